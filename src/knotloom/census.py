@@ -1,0 +1,189 @@
+"""Census: WEAVE over a whole knot table, every cut point and both ends.
+
+The kernel works on all codes of one crossing number at once. For cut r and
+the right end, the passage at position p (of the code as given) is where its
+crossing is removed exactly when it comes after its partner in the cut code,
+that is ``(p - r) mod n > (partner(p) - r) mod n``; reading those passages from
+the end gives the removal order, so one pass over the code per cut, as in
+:func:`knotloom.weave.removal_order`, done as array operations.
+
+>>> rows = census(max_crossings=4)
+>>> [(r.name, r.m_right, r.m_left, r.m_best, r.best_cut, r.best_end) for r in rows]
+[('3_1', 1, 1, 1, 0, 'right'), ('4_1', 1, 1, 1, 1, 'right')]
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Callable, Sequence
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import dataclass
+
+import numpy as np
+
+from knotloom import table
+from knotloom.weave import ENDS
+
+COLUMNS = (
+    "name",
+    "crossings",
+    "m_right",
+    "m_left",
+    "m_best",
+    "best_cut",
+    "best_end",
+    "naive_regrasps",
+)
+
+
+@dataclass(frozen=True)
+class CensusRow:
+    """One knot's re-grasp measures.
+
+    ``m_right`` and ``m_left`` are m for the code as the table gives it;
+    ``m_best`` is the fewest over all cuts and ends (ties broken as in
+    :func:`knotloom.weave.best_weave`), found at ``best_cut`` from ``best_end``;
+    ``naive_regrasps`` is paper §3.3's count for that same cut and end.
+    """
+
+    name: str
+    crossings: int
+    m_right: int
+    m_left: int
+    m_best: int
+    best_cut: int
+    best_end: str
+    naive_regrasps: int
+
+    def as_tuple(self) -> tuple[object, ...]:
+        return tuple(getattr(self, c) for c in COLUMNS)
+
+
+def signed_codes(knots: Sequence[table.TableKnot]) -> list[list[int]]:
+    """KnotInfo's Gauss codes as signed integer lists (positive: over)."""
+    return [json.loads(k.gauss) for k in knots]
+
+
+def measure(codes: np.ndarray) -> dict[str, np.ndarray]:
+    """WEAVE measures for N codes of one length n = 2k, every cut and both ends.
+
+    ``codes`` is an (N, n) array of signed labels. Returns arrays of shape
+    (N, n, 2), indexed by code, cut and end (0 right, 1 left): ``m``,
+    ``first`` (length of the first weaving sequence) and ``naive``.
+    """
+    n_codes, n = codes.shape
+    k = n // 2
+    over = codes > 0
+    order = np.argsort(np.abs(codes), axis=1, kind="stable")
+    partner = np.empty_like(order)
+    rows = np.arange(n_codes)[:, None]
+    partner[rows, order[:, 0::2]] = order[:, 1::2]
+    partner[rows, order[:, 1::2]] = order[:, 0::2]
+
+    cut = np.arange(n)[:, None]
+    step = np.arange(n)[None, :]
+    out: dict[str, list[np.ndarray]] = {"m": [], "first": [], "naive": []}
+    for end in ENDS:
+        # rotated position q of the j-th passage read from this end, for each cut
+        q = n - 1 - step if end == "right" else step
+        pos = (cut + q) % n  # (n cuts, n steps) -> position in the code as given
+        partner_q = (partner[:, pos] - cut) % n
+        removed = partner_q < q if end == "right" else partner_q > q
+        signs = over[:, pos][removed].reshape(n_codes, n, k)
+        for name, value in _runs(signs).items():
+            out[name].append(value)
+    return {name: np.stack(v, axis=-1) for name, v in out.items()}
+
+
+def _runs(signs: np.ndarray) -> dict[str, np.ndarray]:
+    """m, first-sequence length and naive count from signs in removal order."""
+    weft = signs[..., :-1] != signs[..., 1:]
+    before = np.zeros_like(weft)
+    before[..., 1:] = weft[..., :-1]
+    starts = weft & ~before
+    warp_starts = ~weft & (before | (np.arange(weft.shape[-1]) == 0))
+    run = np.cumsum(starts, axis=-1)
+    return {
+        "m": starts.sum(axis=-1),
+        "first": (weft & (run == 1)).sum(axis=-1),
+        "naive": weft.sum(axis=-1) + warp_starts.sum(axis=-1),
+    }
+
+
+def census_rows(knots: Sequence[table.TableKnot]) -> list[CensusRow]:
+    """Census rows for these knots, in their order."""
+    codes = signed_codes(knots)
+    rows: list[CensusRow | None] = [None] * len(knots)
+    by_length: dict[int, list[int]] = {}
+    for i, code in enumerate(codes):
+        by_length.setdefault(len(code), []).append(i)
+    for n, members in by_length.items():
+        result = measure(np.array([codes[i] for i in members], dtype=np.int16))
+        m, first = result["m"], result["first"]
+        # lexicographic (m, -first, cut, end) as one integer per candidate
+        key = ((m * (n + 1) + (n - first)) * n + np.arange(n)[:, None]) * 2 + np.arange(2)
+        best = key.reshape(len(members), -1).argmin(axis=1)
+        best_cut, best_end = np.divmod(best, 2)
+        for row, i in enumerate(members):
+            c, e = best_cut[row], best_end[row]
+            rows[i] = CensusRow(
+                name=knots[i].name,
+                crossings=knots[i].crossings,
+                m_right=int(m[row, 0, 0]),
+                m_left=int(m[row, 0, 1]),
+                m_best=int(m[row, c, e]),
+                best_cut=int(c),
+                best_end=ENDS[e],
+                naive_regrasps=int(result["naive"][row, c, e]),
+            )
+    return [r for r in rows if r is not None]
+
+
+def census(
+    max_crossings: int = 13,
+    jobs: int = 1,
+    chunk: int = 1000,
+    progress: Callable[[int], None] | None = None,
+) -> list[CensusRow]:
+    """Census rows for every table knot up to ``max_crossings``, in table order.
+
+    ``jobs > 1`` spreads chunks of ``chunk`` knots over a process pool;
+    ``progress`` is called with the number of knots each finished chunk held.
+    """
+    knots = [k for k in table.knots() if k.crossings <= max_crossings]
+    chunks = [knots[i : i + chunk] for i in range(0, len(knots), chunk)]
+    rows: list[CensusRow] = []
+    if jobs <= 1:
+        for part in chunks:
+            rows.extend(census_rows(part))
+            if progress:
+                progress(len(part))
+        return rows
+    with ProcessPoolExecutor(max_workers=jobs) as pool:
+        for part, result in zip(chunks, pool.map(census_rows, chunks), strict=True):
+            rows.extend(result)
+            if progress:
+                progress(len(part))
+    return rows
+
+
+def summary(rows: Sequence[CensusRow]) -> list[dict[str, object]]:
+    """Per crossing number: knots, mean m (right end, best) and the naive count,
+    and how many knots need each best m."""
+    out = []
+    for k in sorted({r.crossings for r in rows}):
+        group = [r for r in rows if r.crossings == k]
+        counts: dict[int, int] = {}
+        for r in group:
+            counts[r.m_best] = counts.get(r.m_best, 0) + 1
+        out.append(
+            {
+                "crossings": k,
+                "knots": len(group),
+                "mean_m_right": float(np.mean([r.m_right for r in group])),
+                "mean_m_best": float(np.mean([r.m_best for r in group])),
+                "mean_naive": float(np.mean([r.naive_regrasps for r in group])),
+                "m_best_counts": dict(sorted(counts.items())),
+            }
+        )
+    return out

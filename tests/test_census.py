@@ -1,0 +1,60 @@
+from __future__ import annotations
+
+import pytest
+
+from knotloom import census, table
+from knotloom.notation import read_knot
+from knotloom.weave import best_weave, weave
+
+
+def _expected(knot: table.TableKnot) -> census.CensusRow:
+    code = read_knot(knot.name)
+    best = best_weave(code)
+    return census.CensusRow(
+        name=knot.name,
+        crossings=knot.crossings,
+        m_right=weave(code, "right").regrasps,
+        m_left=weave(code, "left").regrasps,
+        m_best=best.regrasps,
+        best_cut=best.cut,
+        best_end=best.end,
+        naive_regrasps=best.naive_regrasps,
+    )
+
+
+def test_vectorised_kernel_agrees_with_weave(sample: list[table.TableKnot]) -> None:
+    assert census.census_rows(sample) == [_expected(k) for k in sample]
+
+
+@pytest.mark.slow
+def test_vectorised_kernel_agrees_with_weave_on_the_whole_table() -> None:
+    knots = table.knots()
+    assert census.census_rows(knots) == [_expected(k) for k in knots]
+
+
+def test_census_covers_the_table_in_order_with_any_chunking() -> None:
+    rows = census.census(max_crossings=10, chunk=37)
+    names = [k.name for k in table.knots() if k.crossings <= 10]
+    assert [r.name for r in rows] == names
+    assert rows == census.census(max_crossings=10, chunk=1000)
+
+
+def test_process_pool_gives_the_same_rows() -> None:
+    assert census.census(max_crossings=11, jobs=2, chunk=100) == census.census(max_crossings=11)
+
+
+def test_progress_is_reported_per_chunk() -> None:
+    seen: list[int] = []
+    rows = census.census(max_crossings=9, chunk=20, progress=seen.append)
+    assert sum(seen) == len(rows) == 84
+    assert max(seen) == 20
+
+
+def test_summary_counts_every_knot() -> None:
+    rows = census.census(max_crossings=10)
+    summary = census.summary(rows)
+    assert [s["crossings"] for s in summary] == list(range(3, 11))
+    assert sum(s["knots"] for s in summary) == len(rows)
+    for s in summary:
+        assert sum(s["m_best_counts"].values()) == s["knots"]
+        assert s["mean_m_best"] <= s["mean_m_right"] <= s["mean_naive"]

@@ -1,0 +1,125 @@
+from __future__ import annotations
+
+import csv
+import json
+from pathlib import Path
+
+import pyarrow.parquet as pq
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from knotloom.cli import main
+
+
+def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
+    """Exit status, stdout and stderr of ``knotloom ARGV`` (argparse exits on its own)."""
+    try:
+        code = main(list(argv))
+    except SystemExit as exit_:
+        code = int(exit_.code or 0)
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_weave_table(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, err = run(capsys, "weave", "double-coin")
+    assert code == 0 and not err
+    assert "weaving sequence 1: 5 8 3 7 1" in out
+    assert "m = 1, against 6" in out
+
+
+def test_weave_json_schema(capsys: pytest.CaptureFixture[str]) -> None:
+    code, out, _ = run(capsys, "weave", "7+ 8- 9+ 7- 8+ 9-", "--json")
+    data = json.loads(out)
+    assert code == 0 and data["schema"] == "knotloom.weave/1"
+    for key in (
+        "code",
+        "end",
+        "cut",
+        "removal_order",
+        "weft",
+        "warp",
+        "kink",
+        "weaving_sequences",
+        "regrasps",
+        "naive_regrasps",
+        "lemma2",
+        "loops_through_loops",
+    ):
+        assert key in data
+    assert data["code"][0] == [7, "+"]
+    assert data["weaving_sequences"] == [[9, 8]]
+
+
+def test_weave_best_reports_its_cut(capsys: pytest.CaptureFixture[str]) -> None:
+    _, out, _ = run(capsys, "weave", "8_19", "--end", "best", "--json")
+    data = json.loads(out)
+    assert (data["cut"], data["end"], data["regrasps"]) == (3, "right", 1)
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["weave", "1+ 2- 1-"],
+        ["weave", "8_99"],
+        ["weave", "[[1,-2],[2,-1]]"],
+        ["weave", "1+ 2- 3+ 1- 2+ 3-", "--end", "middle"],
+        ["census", "--out", "rows.txt"],
+        ["census", "--max-crossings", "2"],
+        ["census", "--jobs", "0"],
+        ["census", "--max-crossings", "many"],
+        ["frobnicate"],
+    ],
+)
+def test_bad_input_exits_2_with_one_line(
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    argv: list[str],
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, *argv)
+    assert code == 2
+    assert not out
+    assert len(err.strip().splitlines()) == 1 and "error" in err
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_census_writes_csv_atomically(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    out = tmp_path / "census.csv"
+    code, text, _ = run(capsys, "census", "--max-crossings", "9", "--out", str(out))
+    assert code == 0
+    assert "crossings" in text and "84 rows written" in text
+    rows = list(csv.DictReader(out.open()))
+    assert len(rows) == 84
+    assert list(rows[0]) == [
+        "name",
+        "crossings",
+        "m_right",
+        "m_left",
+        "m_best",
+        "best_cut",
+        "best_end",
+        "naive_regrasps",
+    ]
+    assert [p.name for p in tmp_path.iterdir()] == ["census.csv"]
+
+
+def test_census_writes_parquet(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    out = tmp_path / "c.parquet"
+    assert run(capsys, "census", "--max-crossings", "8", "--jobs", "2", "--out", str(out))[0] == 0
+    t = pq.read_table(out)
+    assert t.num_rows == 35 and t.column("name")[0].as_py() == "3_1"
+
+
+@settings(
+    max_examples=60, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(st.text(alphabet="0123456789+-^ ,[](){}OUXDTPabx_:", max_size=40))
+def test_random_text_never_crashes_the_cli(capsys: pytest.CaptureFixture[str], text: str) -> None:
+    code, out, err = run(capsys, "weave", text, "--json")
+    if code == 0:
+        assert json.loads(out)["schema"] == "knotloom.weave/1"
+    else:
+        assert code == 2 and not out and len(err.strip().splitlines()) == 1
