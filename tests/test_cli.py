@@ -70,6 +70,12 @@ def test_weave_best_reports_its_cut(capsys: pytest.CaptureFixture[str]) -> None:
         ["census", "--jobs", "0"],
         ["census", "--max-crossings", "many"],
         ["frobnicate"],
+        ["plan", "1+ 2- 1- 2+", "--out", "p"],
+        ["plan", "8_99", "--out", "p"],
+        ["plan", "3_1", "--out", "p", "--pitch", "-3"],
+        ["plan", "3_1", "--out", "p", "--pitch", "10", "--diameter", "4"],
+        ["plan", "3_1"],
+        ["verify", "missing.json", "--knot", "3_1"],
     ],
 )
 def test_bad_input_exits_2_with_one_line(
@@ -123,3 +129,34 @@ def test_random_text_never_crashes_the_cli(capsys: pytest.CaptureFixture[str], t
         assert json.loads(out)["schema"] == "knotloom.weave/1"
     else:
         assert code == 2 and not out and len(err.strip().splitlines()) == 1
+
+
+def test_plan_writes_plan_and_svg(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    out = tmp_path / "dc"
+    code, text, err = run(capsys, "plan", "double-coin", "--out", str(out))
+    assert code == 0 and not err
+    assert "verified" in text and "12 segments against 3k-2 = 22" in text
+    assert sorted(p.name for p in out.iterdir()) == ["layout.svg", "plan.json"]
+    data = json.loads((out / "plan.json").read_text())
+    assert data["schema"] == "knotloom.plan/1"
+    assert data["weave"]["schema"] == "knotloom.weave/1"
+    assert set(data["layout"]) >= {
+        "method",
+        "segments",
+        "bends",
+        "grid",
+        "length_mm",
+        "min_clearance_mm",
+    }
+    assert set(data["verification"]) >= {"knot_match", "invariant", "chirality", "gauss_match"}
+    line = data["weft_lines"][0]
+    assert line["crossings"] == [5, 8, 3, 7, 1]
+    assert line["end"] == data["string"]["points"][-1]
+
+
+def test_verify_a_plan_and_a_wrong_knot(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert run(capsys, "plan", "7_1", "--out", str(tmp_path))[0] == 0
+    code, text, _ = run(capsys, "verify", str(tmp_path / "plan.json"), "--knot", "7_1")
+    assert code == 0 and "is 7_1" in text
+    code, text, _ = run(capsys, "verify", str(tmp_path / "plan.json"), "--knot", "7_2")
+    assert code == 1 and "is NOT 7_2" in text

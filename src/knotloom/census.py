@@ -15,9 +15,11 @@ the end gives the removal order, so one pass over the code per cut, as in
 from __future__ import annotations
 
 import json
+import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from typing import TypeVar
 
 import numpy as np
 
@@ -139,32 +141,159 @@ def census_rows(knots: Sequence[table.TableKnot]) -> list[CensusRow]:
     return [r for r in rows if r is not None]
 
 
+PLAN_COLUMNS = (
+    "m_plan",
+    "straight",
+    "segments",
+    "bends",
+    "bound",
+    "grid_w",
+    "grid_h",
+    "length_mm",
+    "min_clearance_mm",
+    "knot_match",
+    "gauss_match",
+    "chirality",
+    "plan_seconds",
+    "error",
+)
+
+
+@dataclass(frozen=True)
+class PlanRow:
+    """One knot planned: the measures of its layout and whether it verified."""
+
+    name: str
+    m_plan: int
+    straight: str  # straight weaving sequences of all, "s/m"
+    segments: int
+    bends: int
+    bound: int
+    grid_w: int
+    grid_h: int
+    length_mm: float
+    min_clearance_mm: float
+    knot_match: bool
+    gauss_match: bool
+    chirality: str
+    plan_seconds: float
+    error: str = ""
+
+    @property
+    def all_straight(self) -> bool:
+        done, total = self.straight.split("/") if self.straight else ("0", "1")
+        return done == total
+
+    def as_tuple(self) -> tuple[object, ...]:
+        return tuple(getattr(self, c) for c in PLAN_COLUMNS)
+
+
+def plan_rows(knots: Sequence[table.TableKnot]) -> list[PlanRow]:
+    """Plan and verify each knot; a failure is recorded in its row, not raised."""
+    from knotloom.notation import read_knot
+    from knotloom.plan import plan
+
+    rows = []
+    for knot in knots:
+        start = time.perf_counter()
+        try:
+            p = plan(read_knot(knot.name))
+        except Exception as error:  # a census reports every failure and goes on
+            rows.append(
+                PlanRow(
+                    knot.name,
+                    0,
+                    "",
+                    0,
+                    0,
+                    3 * knot.crossings - 2,
+                    0,
+                    0,
+                    0.0,
+                    0.0,
+                    False,
+                    False,
+                    "",
+                    time.perf_counter() - start,
+                    f"{type(error).__name__}: {error}",
+                )
+            )
+            continue
+        lay, v = p.layout, p.verification
+        rows.append(
+            PlanRow(
+                knot.name,
+                p.weave.regrasps,
+                f"{sum(lay.straight)}/{len(lay.straight)}",
+                lay.segments,
+                lay.bends,
+                lay.bound,
+                *lay.grid,
+                round(lay.length_mm, 1),
+                round(lay.min_clearance_mm, 2),
+                v.knot_match,
+                bool(v.gauss_match),
+                v.chirality,
+                round(time.perf_counter() - start, 4),
+            )
+        )
+    return rows
+
+
+Row = TypeVar("Row")
+
+
 def census(
     max_crossings: int = 13,
     jobs: int = 1,
     chunk: int = 1000,
     progress: Callable[[int], None] | None = None,
-) -> list[CensusRow]:
-    """Census rows for every table knot up to ``max_crossings``, in table order.
+    work: Callable[[Sequence[table.TableKnot]], list[Row]] = census_rows,  # type: ignore[assignment]
+) -> list[Row]:
+    """``work`` (census rows by default) for every table knot up to
+    ``max_crossings``, in table order.
 
     ``jobs > 1`` spreads chunks of ``chunk`` knots over a process pool;
     ``progress`` is called with the number of knots each finished chunk held.
     """
     knots = [k for k in table.knots() if k.crossings <= max_crossings]
     chunks = [knots[i : i + chunk] for i in range(0, len(knots), chunk)]
-    rows: list[CensusRow] = []
+    rows: list[Row] = []
     if jobs <= 1:
         for part in chunks:
-            rows.extend(census_rows(part))
+            rows.extend(work(part))
             if progress:
                 progress(len(part))
         return rows
     with ProcessPoolExecutor(max_workers=jobs) as pool:
-        for part, result in zip(chunks, pool.map(census_rows, chunks), strict=True):
+        for part, result in zip(chunks, pool.map(work, chunks), strict=True):
             rows.extend(result)
             if progress:
                 progress(len(part))
     return rows
+
+
+def plan_summary(rows: Sequence[PlanRow], crossings: dict[str, int]) -> list[dict[str, object]]:
+    """Per crossing number: knots planned and verified, mean segments against
+    3k - 2, knots over the bound, knots with every weaving sequence straight,
+    and the median plan time."""
+    out = []
+    for k in sorted({crossings[r.name] for r in rows}):
+        group = [r for r in rows if crossings[r.name] == k]
+        ok = [r for r in group if not r.error]
+        out.append(
+            {
+                "crossings": k,
+                "knots": len(group),
+                "verified": sum(1 for r in ok if r.knot_match and r.gauss_match),
+                "mean_segments": float(np.mean([r.segments for r in ok])) if ok else 0.0,
+                "bound": 3 * k - 2,
+                "over_bound": sum(1 for r in ok if r.segments > r.bound),
+                "all_straight": sum(1 for r in ok if r.all_straight),
+                "median_ms": float(np.median([r.plan_seconds for r in group]) * 1000),
+            }
+        )
+    return out
 
 
 def summary(rows: Sequence[CensusRow]) -> list[dict[str, object]]:

@@ -10,14 +10,11 @@ import csv
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import NoReturn
 
 from knotloom.errors import KnotInputError
 from knotloom.files import json_text
 from knotloom.weave import Weave
-
-if TYPE_CHECKING:
-    from knotloom.census import CensusRow
 
 
 class _Parser(argparse.ArgumentParser):
@@ -55,14 +52,156 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print the knotloom.weave/1 object")
     p.set_defaults(run=_weave)
 
+    p = sub.add_parser("plan", help="lay the knot out, lift it into 3D and verify it")
+    p.add_argument("knot", help="a table name or a Gauss, PD or DT code")
+    p.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        metavar="DIR",
+        help="write DIR/plan.json and DIR/layout.svg",
+    )
+    _plan_options(p)
+    p.set_defaults(run=_plan)
+
+    p = sub.add_parser("verify", help="check that a 3D curve is a given knot")
+    p.add_argument("curve", type=Path, help="JSON or CSV of [x, y, z] points from one end")
+    p.add_argument("--knot", required=True, help="the knot it should be")
+    p.add_argument("--json", action="store_true", help="print the verification as JSON")
+    p.set_defaults(run=_verify)
+
     p = sub.add_parser("census", help="re-grasp measures for every knot of the table")
     p.add_argument("--max-crossings", type=int, default=13, metavar="N")
     p.add_argument("--jobs", type=int, default=1, metavar="J", help="worker processes")
+    p.add_argument(
+        "--plan",
+        action="store_true",
+        help="also plan and verify every knot (segments, bends, grid, verified)",
+    )
     p.add_argument(
         "--out", type=Path, metavar="FILE", help="write the rows to FILE.csv or FILE.parquet"
     )
     p.set_defaults(run=_census)
     return parser
+
+
+def _plan_options(p: argparse.ArgumentParser) -> None:
+    from knotloom.layout import DIAMETER_MM, PITCH_MM
+
+    p.add_argument(
+        "--method",
+        choices=("orthogonal", "align"),
+        default="orthogonal",
+        help="orthogonal drawing (default) or the paper's ALIGN",
+    )
+    p.add_argument(
+        "--end",
+        choices=("right", "left", "best"),
+        default="best",
+        help="the end the tip is pulled from (best: search cuts and ends)",
+    )
+    p.add_argument(
+        "--open",
+        action="store_true",
+        help="the code is one open string whose ends may lie in any cell",
+    )
+    p.add_argument(
+        "--pitch",
+        type=_positive,
+        default=PITCH_MM,
+        metavar="MM",
+        help=f"grid pitch in mm (default {PITCH_MM:g}: 10 mm rods, 4 mm string)",
+    )
+    p.add_argument(
+        "--diameter",
+        type=_positive,
+        default=DIAMETER_MM,
+        metavar="MM",
+        help=f"string diameter in mm (default {DIAMETER_MM:g})",
+    )
+
+
+def _positive(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not value > 0 or value == float("inf"):
+        raise argparse.ArgumentTypeError(f"{text!r} must be a positive number of millimetres")
+    return value
+
+
+def _plan(args: argparse.Namespace) -> None:
+    from knotloom.files import atomic_path
+    from knotloom.notation import read_knot
+    from knotloom.plan import plan
+    from knotloom.svg import layout_svg
+
+    code = read_knot(args.knot)
+    if args.diameter * 3 > args.pitch:
+        raise KnotInputError(
+            f"--pitch {args.pitch:g} leaves no room for a "
+            f"{args.diameter:g} mm string: use at least 3 diameters"
+        )
+    result = plan(
+        code,
+        open_string=args.open,
+        method=args.method,
+        end=None if args.end == "best" else args.end,
+        pitch=args.pitch,
+        diameter=args.diameter,
+    )
+    out: Path = args.out
+    with atomic_path(out / "plan.json") as tmp:
+        tmp.write_text(json_text(result.to_json()) + "\n")
+    with atomic_path(out / "layout.svg") as tmp:
+        tmp.write_text(layout_svg(result.layout, title=result.knot.name or str(code)))
+    print(_plan_text(result, out))
+
+
+def _plan_text(result: object, out: Path) -> str:
+    from knotloom.plan import Plan
+
+    assert isinstance(result, Plan)
+    lay, w, v = result.layout, result.weave, result.verification
+    straight = sum(lay.straight)
+    verdict = "verified" if v.knot_match and v.gauss_match else "NOT VERIFIED"
+    return "\n".join(
+        [
+            f"{result.knot.name or 'code'}: {w.code.crossings} crossings, cut {w.cut}, "
+            f"tip at the {w.end} end ({result.chosen_by})",
+            f"re-grasps m = {w.regrasps} (naive {w.naive_regrasps}); "
+            f"{straight} of {len(lay.straight)} weaving sequences on one straight line",
+            f"layout ({lay.method}): {lay.segments} segments against 3k-2 = {lay.bound}, "
+            f"{lay.bends} bends, grid {lay.grid[0]} x {lay.grid[1]} at {lay.pitch:g} mm, "
+            f"string {lay.length_mm:.0f} mm, clearance {lay.min_clearance_mm:.0f} mm",
+            f"shape: {result.shape.height_mm:.1f} mm high, crossings "
+            f"{result.shape.separation_mm:g} mm apart",
+            f"{verdict}: {v.invariant} ({v.chirality}), Gauss code "
+            f"{'matches' if v.gauss_match else 'differs'}",
+            f"wrote {out / 'plan.json'} and {out / 'layout.svg'}",
+        ]
+    )
+
+
+def _verify(args: argparse.Namespace) -> int:
+    from knotloom.notation import read_knot
+    from knotloom.plan import expected_pd
+    from knotloom.verify import read_curve, verify_curve
+
+    code = read_knot(args.knot)
+    points = read_curve(args.curve)
+    pd, exact = expected_pd(code)
+    result = verify_curve(points, pd, exact=exact)
+    if args.json:
+        print(json_text(result.to_json()))
+    else:
+        verdict = "is" if result.knot_match else "is NOT"
+        print(
+            f"{args.curve} {verdict} {code.name or args.knot}: {result.invariant} "
+            f"({result.chirality}); {result.crossings} crossings seen"
+        )
+    return 0 if result.knot_match else 1
 
 
 def _weave(args: argparse.Namespace) -> None:
@@ -137,31 +276,66 @@ def _census(args: argparse.Namespace) -> None:
     if args.jobs < 1:
         raise KnotInputError("--jobs must be at least 1")
     total = sum(1 for k in table.knots() if k.crossings <= args.max_crossings)
-    with tqdm(total=total, unit="knot", disable=not sys.stderr.isatty(), file=sys.stderr) as bar:
+    quiet = not sys.stderr.isatty()
+    with tqdm(total=total, unit="knot", disable=quiet, file=sys.stderr, desc="weave") as bar:
         rows = census.census(args.max_crossings, jobs=args.jobs, progress=bar.update)
+    columns: tuple[str, ...] = census.COLUMNS
+    tuples = [r.as_tuple() for r in rows]
+    plans: list[census.PlanRow] = []
+    if args.plan:
+        with tqdm(total=total, unit="knot", disable=quiet, file=sys.stderr, desc="plan") as bar:
+            plans = census.census(
+                args.max_crossings,
+                jobs=args.jobs,
+                chunk=25,
+                progress=bar.update,
+                work=census.plan_rows,
+            )
+        columns += census.PLAN_COLUMNS
+        tuples = [t + p.as_tuple() for t, p in zip(tuples, plans, strict=True)]
     if out is not None:
         with atomic_path(out) as tmp:
-            _write_rows(rows, tmp, out.suffix)
+            _write_rows(columns, tuples, tmp, out.suffix)
     print(_summary_text(census.summary(rows)))
+    if plans:
+        crossings = {r.name: r.crossings for r in rows}
+        print()
+        print(_plan_summary_text(census.plan_summary(plans, crossings)))
+        for p in plans:
+            if p.error or not (p.knot_match and p.gauss_match):
+                print(f"  {p.name}: {p.error or 'not verified'}")
     if out is not None:
         print(f"\n{len(rows)} rows written to {out}")
 
 
-def _write_rows(rows: Sequence[CensusRow], path: Path, suffix: str) -> None:
-    from knotloom.census import COLUMNS
-
-    tuples = [r.as_tuple() for r in rows]
+def _write_rows(
+    columns: tuple[str, ...], tuples: list[tuple[object, ...]], path: Path, suffix: str
+) -> None:
     if suffix == ".parquet":
         import pyarrow as pa
         import pyarrow.parquet as pq
 
-        columns = {c: [t[i] for t in tuples] for i, c in enumerate(COLUMNS)}
-        pq.write_table(pa.table(columns), path)
+        data = {c: [t[i] for t in tuples] for i, c in enumerate(columns)}
+        pq.write_table(pa.table(data), path)
         return
     with path.open("w", newline="") as f:
         writer = csv.writer(f)
-        writer.writerow(COLUMNS)
+        writer.writerow(columns)
         writer.writerows(tuples)
+
+
+def _plan_summary_text(summary: list[dict[str, object]]) -> str:
+    lines = [
+        "plans by crossing number (segments: mean; over 3k-2: knots above the bound)",
+        f"{'crossings':>9} {'knots':>6} {'verified':>8} {'segments':>8} {'3k-2':>5} "
+        f"{'over':>5} {'straight':>8} {'median ms':>9}",
+    ]
+    for s in summary:
+        lines.append(
+            f"{s['crossings']:>9} {s['knots']:>6} {s['verified']:>8} {s['mean_segments']:>8.2f} "
+            f"{s['bound']:>5} {s['over_bound']:>5} {s['all_straight']:>8} {s['median_ms']:>9.1f}"
+        )
+    return "\n".join(lines)
 
 
 def _summary_text(summary: list[dict[str, object]]) -> str:

@@ -9,6 +9,7 @@ points are rotations of the code.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 
 from knotloom.errors import KnotInputError
@@ -148,6 +149,27 @@ def canonical(code: Code) -> tuple[Entry, ...]:
     return tuple((index.setdefault(lab, len(index) + 1), over) for lab, over in code.entries())
 
 
+def match(
+    a: Code, b: Code, rotations: bool = True, mirror: bool = False
+) -> tuple[int, bool] | None:
+    """A cut and a flip that turn ``a`` into ``b`` up to relabelling, or None.
+
+    ``a.rotated(cut)``, with every over/under swapped when ``flip``, relabels
+    to ``b`` passage by passage.
+    """
+    if len(a.labels) != len(b.labels):
+        return None
+    target = canonical(b)
+    flips = (False, True) if mirror else (False,)
+    cuts = range(len(a.labels)) if rotations else (0,)
+    for cut in cuts:
+        rotated = canonical(a.rotated(cut))
+        for flip in flips:
+            if tuple((lab, over ^ flip) for lab, over in rotated) == target:
+                return cut, flip
+    return None
+
+
 def same_diagram(a: Code, b: Code, rotations: bool = True, mirror: bool = False) -> bool:
     """True when ``b`` is ``a`` up to relabelling, and optionally up to a change of
     cut point (rotation) and of every over/under (mirror).
@@ -158,14 +180,23 @@ def same_diagram(a: Code, b: Code, rotations: bool = True, mirror: bool = False)
     >>> same_diagram(read_knot("1+ 2- 3+ 1- 2+ 3-"), read_knot("1- 2+ 3- 1+ 2- 3+"), False)
     False
     """
-    if len(a.labels) != len(b.labels):
-        return False
-    target = canonical(b)
-    flips = (False, True) if mirror else (False,)
-    cuts = range(len(a.labels)) if rotations else (0,)
-    for cut in cuts:
-        rotated = canonical(a.rotated(cut))
-        for flip in flips:
-            if tuple((lab, over ^ flip) for lab, over in rotated) == target:
-                return True
-    return False
+    return match(a, b, rotations, mirror) is not None
+
+
+def with_signs_of(code: Code, signed: Code) -> Code | None:
+    """``code`` with the crossing signs of ``signed``, when both draw one diagram.
+
+    Swapping every over/under and reflecting the plane leaves every crossing's
+    sign as it was, so a match up to mirror transfers the signs too.
+    """
+    if signed.handedness is None:
+        return None
+    found = match(signed, code, mirror=True)
+    if found is None:
+        return None
+    cut, _ = found
+    n = len(code.labels)
+    hand = [0] * code.crossings
+    for i, label in enumerate(code.labels):
+        hand[label - 1] = signed.handedness[signed.labels[(i + cut) % n] - 1]
+    return dataclasses.replace(code, handedness=tuple(hand))

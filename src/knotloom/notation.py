@@ -28,10 +28,11 @@ knotloom.errors.KnotInputError: crossing 3 appears once; every crossing appears 
 
 from __future__ import annotations
 
+import dataclasses
 import re
 
 from knotloom import table
-from knotloom.code import Code
+from knotloom.code import Code, with_signs_of
 from knotloom.errors import KnotInputError
 
 _PREFIX = re.compile(r"^\s*(gauss|pd|dt)\s*:?\s*(?=[\[\({\dXOUou+-])", re.IGNORECASE)
@@ -75,15 +76,18 @@ def read_knot(text: str) -> Code:
 
 
 def from_name(name: str) -> Code:
-    """The code the table (or the alias) gives for this name."""
+    """The Gauss code the table (or the alias) gives for this name.
+
+    The crossing signs come from the table's PD code when both codes draw the
+    same diagram, so the chirality is KnotInfo's PD's: its Gauss code and PD
+    code can be mirror images of each other, and the PD is taken as the knot.
+    """
     entry = table.lookup(name)
-    if isinstance(entry, table.Alias):
-        return _replace_name(from_gauss(_parse_brackets(entry.gauss)), entry.knot)
-    return _replace_name(from_gauss(_parse_brackets(entry.gauss)), entry.name)
-
-
-def _replace_name(code: Code, name: str) -> Code:
-    return Code(code.labels, code.over, code.user_labels, code.handedness, name, "table")
+    knot = table.lookup(entry.knot) if isinstance(entry, table.Alias) else entry
+    assert isinstance(knot, table.TableKnot)
+    code = from_gauss(_parse_brackets(entry.gauss))
+    code = with_signs_of(code, from_pd(_parse_brackets(knot.pd))) or code
+    return dataclasses.replace(code, name=knot.name, notation="table")
 
 
 def _parse_brackets(text: str) -> Tree:
@@ -179,6 +183,9 @@ def _label(text: str) -> object:
 def _ints(tokens: list[object], what: str) -> list[int]:
     out = []
     for token in tokens:
+        if isinstance(token, int) and not isinstance(token, bool):
+            out.append(token)
+            continue
         if not isinstance(token, str) or not _INT.fullmatch(token):
             raise KnotInputError(f"{token!r} in the {what} is not an integer")
         out.append(int(token))
@@ -207,11 +214,14 @@ def from_dt(tree: Tree) -> Code:
     return Code.from_entries(list(passage), notation="dt")
 
 
-def from_pd(tree: Tree) -> Code:
-    """A PD code: X[a, b, c, d] lists the strand labels counter-clockwise from the
-    incoming under-strand a; the under-strand runs a -> c, and labels increase
-    along the knot. The over-strand runs d -> b for a positive crossing."""
-    if tree and all(isinstance(t, str) for t in tree):
+def from_pd(tree: Tree | list[tuple[int, int, int, int]]) -> Code:
+    """A PD code, parsed text or a list of 4-tuples of ints.
+
+    X[a, b, c, d] lists the strand labels counter-clockwise from the incoming
+    under-strand a; the under-strand runs a -> c, and labels increase along the
+    knot. The over-strand runs d -> b for a positive crossing."""
+    tree = [list(t) if isinstance(t, tuple) else t for t in tree]
+    if tree and all(isinstance(t, str | int) for t in tree):
         tree = [tree]  # a single crossing lost its outer bracket
     crossings = []
     for item in tree:
@@ -285,3 +295,27 @@ def _show(item: object) -> str:
     if isinstance(item, list):
         return "[" + ",".join(_show(t) for t in item) + "]"
     return str(item)
+
+
+def pd_of(code: Code) -> list[tuple[int, int, int, int]]:
+    """The PD code of a closed code with crossing signs; the inverse of :func:`from_pd`.
+
+    Strand i + 1 runs into passage i (strand 1 carries the cut).
+
+    >>> sorted(pd_of(read_knot("PD[X[1,5,2,4], X[3,1,4,6], X[5,3,6,2]]")))
+    [(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)]
+    """
+    if code.handedness is None:
+        raise ValueError("a PD code needs the crossing signs")
+    n = len(code.labels)
+    passages: dict[int, list[int]] = {}
+    for p, label in enumerate(code.labels):
+        passages.setdefault(label, []).append(p)
+    pd = []
+    for j in range(1, code.crossings + 1):
+        p, q = passages[j]
+        under, over = (q, p) if code.over[p] else (p, q)
+        u_in, u_out, o_in, o_out = under + 1, (under + 1) % n + 1, over + 1, (over + 1) % n + 1
+        sign = code.handedness[j - 1]
+        pd.append((u_in, o_out, u_out, o_in) if sign > 0 else (u_in, o_in, u_out, o_out))
+    return pd

@@ -1,0 +1,139 @@
+"""3D target shape: a height for every vertex of the layout (a small linear program).
+
+At every crossing the over-strand's centreline is above the under-strand's by
+one string diameter plus a clearance (at least 3 string radii: a simulated
+rope ploughs through thinner gaps); every straight weaving sequence lies at
+one height, so its line is straight in 3D; no piece climbs steeper than
+``max_slope``; the fixed end rests on the table. Subject to that, the string
+is as low as it can be: the highest point first, then the sum of heights.
+
+>>> from knotloom.notation import read_knot
+>>> from knotloom.weave import weave
+>>> from knotloom.layout import lay_out
+>>> s = heights(lay_out(weave(read_knot("3_1"))))
+>>> s.separation_mm, round(s.height_mm, 3)
+(10.0, 22.0)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linprog
+from scipy.sparse import lil_matrix
+
+from knotloom.layout import Layout
+
+MAX_SLOPE = 0.5
+
+
+class ShapeInfeasible(ValueError):
+    """No heights meet the clearance and slope bounds for this layout."""
+
+
+@dataclass(frozen=True)
+class Shape:
+    """The layout with heights: ``points`` in mm, from S1 to the tip."""
+
+    layout: Layout
+    points: tuple[tuple[float, float, float], ...]
+    clearance_mm: float
+    max_slope: float
+    level_lines: tuple[int, ...]  # the weft lines (indices into layout.weft_lines) kept level
+
+    @property
+    def array(self) -> np.ndarray:
+        return np.asarray(self.points, dtype=float)
+
+    @property
+    def separation_mm(self) -> float:
+        """Vertical distance of the centrelines at a crossing: diameter plus clearance."""
+        return self.layout.diameter + self.clearance_mm
+
+    @property
+    def height_mm(self) -> float:
+        return float(self.array[:, 2].max())
+
+    def crossing_gaps(self) -> dict[int, float]:
+        """Over minus under height at each crossing."""
+        z = self.array[:, 2]
+        code, index = self.layout.weave.code, self.layout.passage_index
+        gaps: dict[int, float] = {}
+        for p, (label, over) in enumerate(code.entries()):
+            gaps[label] = gaps.get(label, 0.0) + (z[index[p]] if over else -z[index[p]])
+        return gaps
+
+
+def heights(
+    layout: Layout, clearance_mm: float | None = None, max_slope: float = MAX_SLOPE
+) -> Shape:
+    """Solve for the heights; weft lines that cannot all be level are given up
+    from the last one on, the first line last of all."""
+    clearance = 1.5 * layout.diameter if clearance_mm is None else clearance_mm
+    lines = list(range(len(layout.weft_lines)))
+    while True:
+        z = _solve(layout, layout.diameter + clearance, max_slope, lines)
+        if z is not None:
+            break
+        if not lines:
+            raise ShapeInfeasible(
+                f"no heights keep {clearance:g} mm of clearance with slopes up to {max_slope:g}: "
+                "try a larger pitch or a steeper slope"
+            )
+        lines.pop()
+    xy = layout.array
+    points = tuple((float(x), float(y), float(h)) for (x, y), h in zip(xy, z, strict=True))
+    return Shape(layout, points, clearance, max_slope, tuple(lines))
+
+
+def _solve(layout: Layout, separation: float, max_slope: float, lines: list[int]):  # type: ignore[no-untyped-def]
+    xy = layout.array
+    m = len(xy)
+    radius = layout.diameter / 2
+    top = m  # the variable bounding every height from above
+    rows: list[tuple[dict[int, float], float]] = []  # sum(coef * var) <= rhs
+    code, index = layout.weave.code, layout.passage_index
+    over_at: dict[int, int] = {}
+    under_at: dict[int, int] = {}
+    for p, (label, over) in enumerate(code.entries()):
+        (over_at if over else under_at)[label] = index[p]
+    for label, a in over_at.items():
+        rows.append(({under_at[label]: 1.0, a: -1.0}, -separation))
+    lengths = np.linalg.norm(np.diff(xy, axis=0), axis=1)
+    for i, length in enumerate(lengths):
+        rows.append(({i + 1: 1.0, i: -1.0}, max_slope * length))
+        rows.append(({i: 1.0, i + 1: -1.0}, max_slope * length))
+    for i in range(m):
+        rows.append(({i: 1.0, top: -1.0}, 0.0))
+    a_ub = lil_matrix((len(rows), m + 1))
+    b_ub = np.empty(len(rows))
+    for r, (coefs, rhs) in enumerate(rows):
+        for var, coef in coefs.items():
+            a_ub[r, var] = coef
+        b_ub[r] = rhs
+    equal: list[dict[int, float]] = [{0: 1.0}]
+    for k in lines:
+        line = layout.weft_lines[k]
+        equal += [{line.first: 1.0, i: -1.0} for i in range(line.first + 1, line.last + 1)]
+    a_eq = lil_matrix((len(equal), m + 1))
+    b_eq = np.zeros(len(equal))
+    for r, coefs in enumerate(equal):
+        for var, coef in coefs.items():
+            a_eq[r, var] = coef
+    b_eq[0] = radius
+    cost = np.ones(m + 1)
+    cost[top] = 10.0 * m  # the highest point matters most
+    bounds = [(radius, None)] * m + [(0, None)]
+    result = linprog(
+        cost,
+        A_ub=a_ub.tocsr(),
+        b_ub=b_ub,
+        A_eq=a_eq.tocsr(),
+        b_eq=b_eq,
+        bounds=bounds,
+        method="highs",
+    )
+    if result.status != 0:
+        return None
+    return result.x[:m]
