@@ -160,3 +160,22 @@ def test_verify_a_plan_and_a_wrong_knot(capsys: pytest.CaptureFixture[str], tmp_
     assert code == 0 and "is 7_1" in text
     code, text, _ = run(capsys, "verify", str(tmp_path / "plan.json"), "--knot", "7_2")
     assert code == 1 and "is NOT 7_2" in text
+
+
+def test_out_that_is_a_file_is_refused_before_any_work(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    taken = tmp_path / "taken"
+    taken.write_text("mine")
+    code, out, err = run(capsys, "plan", "3_1", "--out", str(taken))
+    assert code == 2 and not out and "is a file" in err
+    code, out, err = run(capsys, "census", "--out", str(taken / "rows.csv"))
+    assert code == 2 and not out and "is a file" in err
+    assert taken.read_text() == "mine"
+
+
+def test_verify_an_open_plan(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    assert run(capsys, "plan", "O1+ U2+ U1+ O2+", "--open", "--out", str(tmp_path))[0] == 0
+    code, text, _ = run(capsys, "verify", str(tmp_path / "plan.json"), "--knot",
+                        "O1+ U2+ U1+ O2+", "--open")
+    assert code == 0, text

@@ -24,13 +24,14 @@ def test_trefoil_cells_and_terms() -> None:
     assert d.exterior_crossings == (1, 3) and d.interior_crossings == (2,)
 
 
-def test_every_piece_has_a_cell_on_each_side(sample: list[table.TableKnot]) -> None:
+def test_every_cpath_has_two_cells(sample: list[table.TableKnot]) -> None:
     for knot in sample[::3]:
         d = realise(read_knot(knot.name))
         assert len(d.cells) == d.code.crossings + 1
-        for piece in range(d.passages + 1):
+        for piece in d.cpaths:
             left, right = d.cells_of(piece)
-            assert left >= 0 and right >= 0
+            # a reduced diagram has no isthmus: two different cells beside every c-path
+            assert left != right, (knot.name, piece)
         ends = (0, False), (d.passages, True)
         assert all(e in d.cells[d.exterior].darts for e in ends)
 

@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import pytest
 import spherogram
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
@@ -72,3 +73,47 @@ def test_corrupted_codes_fail_cleanly_or_verify(name: str, data: st.DataObject) 
         assert "\n" not in str(error)
     else:
         assert p.verification.knot_match and p.verification.gauss_match
+
+
+def test_align_layouts_draw_the_diagram_and_verify(sample: list[table.TableKnot]) -> None:
+    from knotloom.layout import drawing_realises
+
+    for knot in sample[::12]:
+        p = plan(read_knot(knot.name), method="align")
+        lay = p.layout
+        assert lay.method == "align"
+        assert drawing_realises(lay.diagram, lay.array / lay.pitch, lay.passage_index)
+        assert p.verification.knot_match and p.verification.gauss_match, knot.name
+    assert plan(read_knot("7_1"), method="align").layout.straight == (True,)
+
+
+@pytest.mark.slow
+def test_every_table_knot_plans_and_verifies_within_the_bound() -> None:
+    from knotloom import census
+
+    rows = census.census(jobs=2, chunk=50, work=census.plan_rows)
+    assert len(rows) == 12965
+    assert all(r.knot_match and r.gauss_match and not r.error for r in rows)
+    assert all(r.segments <= r.bound for r in rows)
+
+
+def test_a_mirrored_curve_of_a_chiral_knot_is_not_called_exact() -> None:
+    # 6_1 is chiral, but its knot Floer ranks are those of its mirror image:
+    # only the crossing signs of the matching code can fix the chirality
+    from knotloom.plan import expected_pd
+    from knotloom.verify import verify_curve
+
+    p = plan(read_knot("6_1"))
+    assert p.verification.chirality == "exact" and p.verified
+    pd, exact = expected_pd(p.knot)
+    mirrored = p.shape.array * [1, 1, -1]
+    v = verify_curve(mirrored, pd, code=p.layout.weave.code, exact=exact)
+    assert v.chirality == "up to mirror" and not v.gauss_match
+
+
+def test_composite_plain_codes_keep_one_chirality() -> None:
+    # a square or granny knot: the summands' chiralities are fixed once, for every cut
+    for code in ("1+ 2- 3+ 1- 2+ 3- 4- 5+ 6- 4+ 5- 6+", "1+ 2- 3+ 1- 2+ 3- 4+ 5- 6+ 4- 5+ 6-"):
+        for end in ("left", "right", None):
+            p = plan(read_knot(code), end=end)
+            assert p.verified, (code, end)

@@ -14,7 +14,9 @@ def test_clearance_slope_level_lines_and_table() -> None:
     s = heights(lay)
     pts = s.array
     assert s.separation_mm == pytest.approx(lay.diameter * 2.5)
-    assert min(s.crossing_gaps().values()) >= s.separation_mm - 1e-6
+    assert min(s.crossing_gaps().values()) >= s.vertical_gap_mm - 1e-6
+    # measured in 3D, slopes included: at least the diameter plus 3 string radii
+    assert min(s.crossing_distances().values()) >= s.separation_mm - 1e-2
     rise = np.abs(np.diff(pts[:, 2]))
     run = np.linalg.norm(np.diff(pts[:, :2], axis=0), axis=1)
     assert np.all(rise <= s.max_slope * run + 1e-6)

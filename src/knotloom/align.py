@@ -72,7 +72,7 @@ def align_layout(w: Weave, diagram: Diagram, pitch: float, diameter: float) -> L
     reached = max([start] + [i for i in range(start + 1, len(pts) - 1) if _turns(pts, i)])
     on_line = tuple(c for c in first if index[last[c]] >= reached)
     complete = reached == start
-    lines = (WeftLine(0, on_line, reached, len(pts) - 1, complete),) if len(on_line) > 1 else ()
+    lines = (WeftLine(0, on_line, reached, len(pts) - 1, complete),) if on_line else ()
     flags = (complete,) + (False,) * (len(sequences) - 1)
     return _layout(w, diagram, pts, index, lines, flags, pitch, diameter)
 

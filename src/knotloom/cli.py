@@ -10,11 +10,14 @@ import csv
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import NoReturn
+from typing import TYPE_CHECKING, NoReturn
 
 from knotloom.errors import KnotInputError
 from knotloom.files import json_text
 from knotloom.weave import Weave
+
+if TYPE_CHECKING:
+    from knotloom.plan import Plan
 
 
 class _Parser(argparse.ArgumentParser):
@@ -40,15 +43,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("weave", help="warp and weft crossings, weaving sequences, re-grasps")
     p.add_argument("knot", help="a table name (8_18, K8a12, double-coin) or a Gauss, PD or DT code")
-    p.add_argument(
-        "--end",
-        choices=("right", "left", "best"),
-        default="right",
-        help="the end the crossings are removed from (best: search cuts and ends)",
-    )
-    p.add_argument(
-        "--open", action="store_true", help="the code is one open string: do not move its cut point"
-    )
+    _end_options(p, default="right")
     p.add_argument("--json", action="store_true", help="print the knotloom.weave/1 object")
     p.set_defaults(run=_weave)
 
@@ -68,6 +63,11 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("curve", type=Path, help="JSON or CSV of [x, y, z] points from one end")
     p.add_argument("--knot", required=True, help="the knot it should be")
     p.add_argument("--json", action="store_true", help="print the verification as JSON")
+    p.add_argument(
+        "--open",
+        action="store_true",
+        help="the knot's code is one open string (as planned with --open)",
+    )
     p.set_defaults(run=_verify)
 
     p = sub.add_parser("census", help="re-grasp measures for every knot of the table")
@@ -94,17 +94,7 @@ def _plan_options(p: argparse.ArgumentParser) -> None:
         default="orthogonal",
         help="orthogonal drawing (default) or the paper's ALIGN",
     )
-    p.add_argument(
-        "--end",
-        choices=("right", "left", "best"),
-        default="best",
-        help="the end the tip is pulled from (best: search cuts and ends)",
-    )
-    p.add_argument(
-        "--open",
-        action="store_true",
-        help="the code is one open string whose ends may lie in any cell",
-    )
+    _end_options(p, default="best")
     p.add_argument(
         "--pitch",
         type=_positive,
@@ -121,28 +111,53 @@ def _plan_options(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _end_options(p: argparse.ArgumentParser, default: str) -> None:
+    p.add_argument(
+        "--end",
+        choices=("right", "left", "best"),
+        default=default,
+        help="the end the tip is pulled from, crossings removed first "
+        "(best: search every cut point and both ends)",
+    )
+    p.add_argument(
+        "--open",
+        action="store_true",
+        help="the code is one open string: keep its cut point; its ends may lie in any cell",
+    )
+
+
 def _positive(text: str) -> float:
     try:
         value = float(text)
     except ValueError:
         raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not value > 0 or value == float("inf"):
-        raise argparse.ArgumentTypeError(f"{text!r} must be a positive number of millimetres")
+    if not 0.1 <= value <= 1000:
+        raise argparse.ArgumentTypeError(f"{text!r} must be between 0.1 and 1000 mm")
     return value
 
 
-def _plan(args: argparse.Namespace) -> None:
+def _writable_dir(out: Path) -> None:
+    """Refuse an --out that cannot be a directory, before any work is done."""
+    for parent in (out, *out.parents):
+        if parent.exists():
+            if not parent.is_dir():
+                raise KnotInputError(f"--out {out}: {parent} is a file, not a directory")
+            return
+
+
+def _plan(args: argparse.Namespace) -> int:
     from knotloom.files import atomic_path
     from knotloom.notation import read_knot
     from knotloom.plan import plan
     from knotloom.svg import layout_svg
 
     code = read_knot(args.knot)
-    if args.diameter * 3 > args.pitch:
+    if args.pitch < 3 * args.diameter * (1 - 1e-9):
         raise KnotInputError(
             f"--pitch {args.pitch:g} leaves no room for a "
             f"{args.diameter:g} mm string: use at least 3 diameters"
         )
+    _writable_dir(args.out)
     result = plan(
         code,
         open_string=args.open,
@@ -157,26 +172,25 @@ def _plan(args: argparse.Namespace) -> None:
     with atomic_path(out / "layout.svg") as tmp:
         tmp.write_text(layout_svg(result.layout, title=result.knot.name or str(code)))
     print(_plan_text(result, out))
+    return 0 if result.verified else 1
 
 
-def _plan_text(result: object, out: Path) -> str:
-    from knotloom.plan import Plan
-
-    assert isinstance(result, Plan)
+def _plan_text(result: Plan, out: Path) -> str:
     lay, w, v = result.layout, result.weave, result.verification
     straight = sum(lay.straight)
-    verdict = "verified" if v.knot_match and v.gauss_match else "NOT VERIFIED"
+    verdict = "verified" if result.verified else "NOT VERIFIED"
     return "\n".join(
         [
             f"{result.knot.name or 'code'}: {w.code.crossings} crossings, cut {w.cut}, "
             f"tip at the {w.end} end ({result.chosen_by})",
             f"re-grasps m = {w.regrasps} (naive {w.naive_regrasps}); "
-            f"{straight} of {len(lay.straight)} weaving sequences on one straight line",
+            f"{straight} of {len(lay.straight)} weaving sequences on one straight line"
+            + "".join(f"; sequence {i} is not" for i, ok in enumerate(lay.straight, 1) if not ok),
             f"layout ({lay.method}): {lay.segments} segments against 3k-2 = {lay.bound}, "
             f"{lay.bends} bends, grid {lay.grid[0]} x {lay.grid[1]} at {lay.pitch:g} mm, "
             f"string {lay.length_mm:.0f} mm, clearance {lay.min_clearance_mm:.0f} mm",
-            f"shape: {result.shape.height_mm:.1f} mm high, crossings "
-            f"{result.shape.separation_mm:g} mm apart",
+            f"shape: {result.shape.height_mm:.1f} mm high; at every crossing the centrelines "
+            f"are {result.shape.separation_mm:g} mm apart or more",
             f"{verdict}: {v.invariant} ({v.chirality}), Gauss code "
             f"{'matches' if v.gauss_match else 'differs'}",
             f"wrote {out / 'plan.json'} and {out / 'layout.svg'}",
@@ -191,8 +205,11 @@ def _verify(args: argparse.Namespace) -> int:
 
     code = read_knot(args.knot)
     points = read_curve(args.curve)
-    pd, exact = expected_pd(code)
-    result = verify_curve(points, pd, exact=exact)
+    pd, exact = expected_pd(code, closed=not args.open)
+    try:
+        result = verify_curve(points, pd, exact=exact)
+    except ValueError as error:  # no generic projection of a degenerate curve
+        raise KnotInputError(f"{args.curve}: {error}") from None
     if args.json:
         print(json_text(result.to_json()))
     else:
@@ -205,10 +222,12 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _weave(args: argparse.Namespace) -> None:
+    from knotloom.diagram import realise
     from knotloom.notation import read_knot
     from knotloom.weave import best_weave, weave
 
     code = read_knot(args.knot)
+    realise(code, closed=not args.open)  # a virtual knot is refused here too
     w = best_weave(code, open_string=args.open) if args.end == "best" else weave(code, args.end)
     if args.json:
         print(json_text(w.to_json()))
@@ -275,6 +294,8 @@ def _census(args: argparse.Namespace) -> None:
         raise KnotInputError("--max-crossings must be at least 3: the table starts at 3_1")
     if args.jobs < 1:
         raise KnotInputError("--jobs must be at least 1")
+    if out is not None:
+        _writable_dir(out.parent)
     total = sum(1 for k in table.knots() if k.crossings <= args.max_crossings)
     quiet = not sys.stderr.isatty()
     with tqdm(total=total, unit="knot", disable=quiet, file=sys.stderr, desc="weave") as bar:

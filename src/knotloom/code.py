@@ -102,9 +102,30 @@ class Code:
             notation=self.notation,
         )
 
+    def crossing_passages(self) -> list[tuple[int, int]]:
+        """(under position, over position) of each crossing 1..k."""
+        found: dict[int, list[int]] = {}
+        for p, label in enumerate(self.labels):
+            found.setdefault(label, []).append(p)
+        return [
+            (q, p) if self.over[p] else (p, q)
+            for p, q in (found[j] for j in range(1, self.crossings + 1))
+        ]
+
     def user(self, label: int) -> str:
         """The user's label for normalised crossing ``label``."""
         return self.user_labels[label - 1]
+
+    def describe(self) -> str:
+        """The code as typed: O/U with the crossing signs when they are known.
+
+        >>> Code.from_entries([(1, True), (1, False)], handedness={1: -1}).describe()
+        'O1- U1-'
+        """
+        if self.handedness is None:
+            return str(self)
+        sign = {j: "+" if h > 0 else "-" for j, h in enumerate(self.handedness, start=1)}
+        return " ".join(f"{'O' if o else 'U'}{lab}{sign[lab]}" for lab, o in self.entries())
 
     def __str__(self) -> str:
         return " ".join(f"{lab}{'+' if o else '-'}" for lab, o in self.entries())

@@ -197,24 +197,12 @@ def realise(code: Code, closed: bool = True) -> Diagram:
     """
     if code.handedness is not None:
         rotation = tuple(
-            _rotation_from_sign(code, j, s) for j, s in enumerate(code.handedness, start=1)
+            crossing_ends(u, o, s)
+            for (u, o), s in zip(code.crossing_passages(), code.handedness, strict=True)
         )
     else:
         rotation = _planar_rotation(code, closed)
-    diagram = _build(code, closed, rotation)
-    return diagram
-
-
-def _passages(code: Code) -> list[tuple[int, int]]:
-    """(under passage, over passage) of each crossing."""
-    found: dict[int, list[int]] = {}
-    for p, label in enumerate(code.labels):
-        found.setdefault(label, []).append(p)
-    out = []
-    for j in range(1, code.crossings + 1):
-        p, q = found[j]
-        out.append((q, p) if code.over[p] else (p, q))
-    return out
+    return _build(code, closed, rotation)
 
 
 def _ends(p: int) -> tuple[End, End]:
@@ -222,16 +210,17 @@ def _ends(p: int) -> tuple[End, End]:
     return (p, 1), (p + 1, 0)
 
 
-def _rotation_from_sign(code: Code, j: int, sign: int) -> tuple[End, End, End, End]:
-    under, over = _passages(code)[j - 1]
+def crossing_ends(under: int, over: int, sign: int) -> tuple[End, End, End, End]:
+    """The four ends at a crossing of these passages, counter-clockwise from the
+    incoming under-strand, for a crossing of this sign."""
     u_in, u_out = _ends(under)
     o_in, o_out = _ends(over)
     # PD convention: X[a, b, c, d] from the incoming under-strand; positive runs d -> b
     return (u_in, o_out, u_out, o_in) if sign > 0 else (u_in, o_in, u_out, o_out)
 
 
-def _sign_of(rotation: tuple[End, End, End, End], code: Code, j: int) -> int:
-    return 1 if rotation == _rotation_from_sign(code, j, 1) else -1
+def _sign_of(rotation: tuple[End, End, End, End], under: int, over: int) -> int:
+    return 1 if rotation == crossing_ends(under, over, 1) else -1
 
 
 def _reflect(rotation: tuple[tuple[End, End, End, End], ...]) -> tuple:
@@ -242,7 +231,7 @@ def _planar_rotation(code: Code, closed: bool) -> tuple[tuple[End, End, End, End
     n = len(code.labels)
     graph = nx.Graph()
     rims: dict[End, tuple] = {}
-    for j, (under, over) in enumerate(_passages(code), start=1):
+    for j, (under, over) in enumerate(code.crossing_passages(), start=1):
         u_in, u_out = _ends(under)
         o_in, o_out = _ends(over)
         cycle = [u_in, o_in, u_out, o_out]
@@ -259,12 +248,13 @@ def _planar_rotation(code: Code, closed: bool) -> tuple[tuple[End, End, End, End
         graph.add_edge("S2", "S1")
     planar, embedding = nx.check_planarity(graph)
     if not planar:
-        raise KnotInputError(f"the code {code} has no planar realisation (a virtual knot)")
+        raise KnotInputError(
+            f"the code {code.describe()} has no planar realisation (a virtual knot)"
+        )
     rotation = []
-    for j in range(1, code.crossings + 1):
+    for j, (under, _) in enumerate(code.crossing_passages(), start=1):
         cw = [node[1] for node in embedding.neighbors_cw_order(("hub", j))]
         ccw = cw[::-1]
-        under, _ = _passages(code)[j - 1]
         start = ccw.index(_ends(under)[0])
         rotation.append(tuple(ccw[start:] + ccw[:start]))
     return tuple(rotation)
@@ -295,19 +285,17 @@ def _build(code: Code, closed: bool, rotation: tuple) -> Diagram:
             if dart == start:
                 break
             if dart not in darts_left:
-                raise KnotInputError(f"the code {code} has no planar realisation")
+                raise KnotInputError(f"the code {code.describe()} has no planar realisation")
         faces.append((walk, corners))
     # Euler: V - E + F = 2 with V = k + 2 (crossings and both ends), E = n + 1 pieces
     if (code.crossings + 2) - (n + 1) + len(faces) != 2:
-        what = "with these crossing signs " if code.handedness is not None else ""
-        raise KnotInputError(
-            f"the code {code} has no planar realisation {what}(a virtual knot)".replace("  ", " ")
-        )
+        what = " with these crossing signs" if code.handedness is not None else " (a virtual knot)"
+        raise KnotInputError(f"the code {code.describe()} has no planar realisation{what}")
     tip_face = next(i for i, (walk, _) in enumerate(faces) if (n, True) in walk)
     s1_face = next(i for i, (walk, _) in enumerate(faces) if (0, False) in walk)
     if closed and tip_face != s1_face:
         raise KnotInputError(
-            f"the code {code} has no planar realisation as a closed knot (a virtual knot); "
+            f"the code {code.describe()} has no planar realisation as a closed knot; "
             "use --open for an open string"
         )
     letters = _labels(len(faces) - 1)
@@ -315,7 +303,9 @@ def _build(code: Code, closed: bool, rotation: tuple) -> Diagram:
     for i, (walk, corners) in enumerate(faces):
         label = "ext" if i == tip_face else letters.pop(0)
         cells.append(Cell(label, tuple(walk), tuple(corners)))
-    handedness = tuple(_sign_of(r, code, j) for j, r in enumerate(rotation, start=1))
+    handedness = tuple(
+        _sign_of(r, u, o) for r, (u, o) in zip(rotation, code.crossing_passages(), strict=True)
+    )
     if code.handedness is not None and handedness != code.handedness:
         raise AssertionError("rotation does not match the given crossing signs")
     return Diagram(code, closed, tuple(rotation), handedness, tuple(cells), tip_face)

@@ -114,14 +114,22 @@ class Layout:
         }
 
 
-def min_clearance(points: np.ndarray, crossings: set[tuple[float, float]]) -> float:
+def min_clearance(
+    points: np.ndarray, crossings: set[tuple[float, float]], along_mm: float = 0.0
+) -> float:
     """Least distance between non-adjacent segments of a polyline that do not
-    cross each other at one of ``crossings``."""
+    cross each other at one of ``crossings``.
+
+    Segments less than ``along_mm`` apart along the string count as adjacent
+    (an arc round a rod is many short segments of one piece of string).
+    """
     a, b = points[:-1], points[1:]
     m = len(a)
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(b - a, axis=1))])
     best = np.inf
     for i in range(m - 2):
         j = np.arange(i + 2, m)
+        j = j[run[j] - run[i + 1] >= along_mm]
         d = _segment_distances(a[i], b[i], a[j], b[j])
         touching = d < 1e-9
         if touching.any():
@@ -266,8 +274,12 @@ def lay_out(
     diameter: float = DIAMETER_MM,
     closed: bool = True,
     diagram: Diagram | None = None,
+    priority: int = 0,
 ) -> Layout:
-    """Lay the string out so that its weaving sequences are straight lines."""
+    """Lay the string out so that its weaving sequences are straight lines.
+
+    When they cannot all be, sequence ``priority`` (the first by default) is
+    the one kept straight."""
     w = toward_tip(w)
     if diagram is None:
         diagram = realise(w.code, closed=closed)
@@ -278,7 +290,7 @@ def lay_out(
     if method != "orthogonal":
         raise ValueError(f"unknown layout method {method!r}: orthogonal or align")
     limit = 3 * w.code.crossings - 2 if w.code.crossings >= 3 else None
-    drawing, straight, lines = _straightest(w, diagram, limit)
+    drawing, straight, lines = _straightest(w, diagram, limit, priority)
     origin = np.array(drawing.points).min(axis=0) - 1
     points = tuple(
         (float((x - origin[0]) * pitch), float((y - origin[1]) * pitch)) for x, y in drawing.points
@@ -304,7 +316,7 @@ def _line_start(w: Weave, passage_index: tuple[int, ...], crossings: tuple[int, 
     return passage_index[_removal_positions(w)[crossings[-1]]]
 
 
-def _straightest(w: Weave, diagram: Diagram, limit: int | None = None):  # type: ignore[no-untyped-def]
+def _straightest(w: Weave, diagram: Diagram, limit: int | None = None, priority: int = 0):  # type: ignore[no-untyped-def]
     """The drawing with the most weaving sequences straight, and which they are.
 
     A drawing of more than ``limit`` segments (the paper's 3k - 2) counts as

@@ -305,17 +305,13 @@ def pd_of(code: Code) -> list[tuple[int, int, int, int]]:
     >>> sorted(pd_of(read_knot("PD[X[1,5,2,4], X[3,1,4,6], X[5,3,6,2]]")))
     [(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)]
     """
+    from knotloom.diagram import crossing_ends
+
     if code.handedness is None:
         raise ValueError("a PD code needs the crossing signs")
     n = len(code.labels)
-    passages: dict[int, list[int]] = {}
-    for p, label in enumerate(code.labels):
-        passages.setdefault(label, []).append(p)
-    pd = []
-    for j in range(1, code.crossings + 1):
-        p, q = passages[j]
-        under, over = (q, p) if code.over[p] else (p, q)
-        u_in, u_out, o_in, o_out = under + 1, (under + 1) % n + 1, over + 1, (over + 1) % n + 1
-        sign = code.handedness[j - 1]
-        pd.append((u_in, o_out, u_out, o_in) if sign > 0 else (u_in, o_in, u_out, o_out))
-    return pd
+    # piece i runs into passage i; pieces 0 and n are the two halves of strand 1
+    return [
+        tuple(piece % n + 1 for piece, _ in crossing_ends(u, o, sign))  # type: ignore[misc]
+        for (u, o), sign in zip(code.crossing_passages(), code.handedness, strict=True)
+    ]

@@ -14,6 +14,7 @@ Floer homology is compared with the input knot's.
 from __future__ import annotations
 
 import ast
+import dataclasses
 from dataclasses import dataclass
 
 from knotloom import table
@@ -22,7 +23,7 @@ from knotloom.diagram import realise
 from knotloom.layout import DIAMETER_MM, PITCH_MM, Layout, lay_out
 from knotloom.shape import MAX_SLOPE, Shape, heights
 from knotloom.verify import Verification, verify_curve
-from knotloom.weave import ENDS, End, Weave, weave
+from knotloom.weave import ENDS, End, Weave, laid_over_first, weave
 
 SCHEMA = "knotloom.plan/1"
 
@@ -41,6 +42,11 @@ class Plan:
     shape: Shape
     verification: Verification
     chosen_by: str
+
+    @property
+    def verified(self) -> bool:
+        """The 3D curve is the input knot and draws the planned code."""
+        return self.verification.knot_match and bool(self.verification.gauss_match)
 
     def to_json(self) -> dict[str, object]:
         lay, shp = self.layout, self.shape
@@ -97,6 +103,18 @@ def expected_pd(code: Code, closed: bool = True) -> tuple[list[tuple[int, int, i
     return realise(code, closed=closed).pd_code(), code.handedness is not None
 
 
+def with_chirality(code: Code, closed: bool = True) -> Code:
+    """The code with crossing signs: its own, or those of one planar realisation.
+
+    Realising a plain code once and carrying its signs through every cut and
+    end keeps one chirality for every summand of a composite knot, so the
+    layout and the expected knot are one and the same.
+    """
+    if code.handedness is not None:
+        return code
+    return dataclasses.replace(code, handedness=realise(code, closed=closed).handedness)
+
+
 def plan(
     code: Code,
     open_string: bool = False,
@@ -109,8 +127,10 @@ def plan(
 ) -> Plan:
     """Plan the knot: the cut and end are searched unless ``end`` is given
     (then the code is cut as written)."""
-    pd, exact = expected_pd(code, closed=not open_string)
-    chosen, layout, chosen_by = choose_layout(code, open_string, method, end, pitch, diameter)
+    _, exact = expected_pd(code, closed=not open_string)
+    signed = with_chirality(code, closed=not open_string)
+    pd, _ = expected_pd(signed, closed=not open_string)
+    chosen, layout, chosen_by = choose_layout(signed, open_string, method, end, pitch, diameter)
     shape = heights(layout, clearance_mm, max_slope)
     verification = verify_curve(shape.array, pd, code=layout.weave.code, exact=exact)
     return Plan(code, chosen, layout, shape, verification, chosen_by)
@@ -121,15 +141,19 @@ def candidates(code: Code, open_string: bool = False, end: End | None = None) ->
 
     A weaving sequence whose pull would cross itself cannot be one straight
     line, so weaves without such a sequence come first; then fewer weaving
-    sequences, the longest first sequence, the smallest cut, the right end.
+    sequences, fewer warp crossings (or kink) whose laying passes the tip under
+    a laid strand (each costs a re-grasp), the longest first sequence, the
+    smallest cut, the right end.
     """
     cuts = [0] if open_string or end is not None else range(len(code.labels))
     ends = (end,) if end is not None else ENDS
     found = [weave(code, e, cut) for cut in cuts for e in ends]
 
-    def rank(w: Weave) -> tuple[bool, int, int, int, int]:
+    def rank(w: Weave) -> tuple[bool, int, int, int, int, int]:
         first = len(w.weaving_sequences[0]) if w.weaving_sequences else 0
-        return (any(w.weft_self_crossings), w.regrasps, -first, w.cut, ENDS.index(w.end))
+        weft = set(w.weft)
+        passes = sum(1 for c in laid_over_first(w.code, w.end) if c not in weft)
+        return (any(w.weft_self_crossings), w.regrasps, passes, -first, w.cut, ENDS.index(w.end))
 
     return sorted(found, key=rank)
 

@@ -1,8 +1,9 @@
 """3D target shape: a height for every vertex of the layout (a small linear program).
 
-At every crossing the over-strand's centreline is above the under-strand's by
+At every crossing the over-strand's centreline clears the under-strand's by
 one string diameter plus a clearance (at least 3 string radii: a simulated
-rope ploughs through thinner gaps); every straight weaving sequence lies at
+rope ploughs through thinner gaps), measured in 3D, slopes included; every
+straight weaving sequence lies at
 one height, so its line is straight in 3D; no piece climbs steeper than
 ``max_slope``; the fixed end rests on the table. Subject to that, the string
 is as low as it can be: the highest point first, then the sum of heights.
@@ -11,8 +12,8 @@ is as low as it can be: the highest point first, then the sum of heights.
 >>> from knotloom.weave import weave
 >>> from knotloom.layout import lay_out
 >>> s = heights(lay_out(weave(read_knot("3_1"))))
->>> s.separation_mm, round(s.height_mm, 3)
-(10.0, 22.0)
+>>> s.separation_mm, round(s.vertical_gap_mm, 3), round(s.height_mm, 3)
+(10.0, 12.247, 26.495)
 """
 
 from __future__ import annotations
@@ -23,12 +24,13 @@ import numpy as np
 from scipy.optimize import linprog
 from scipy.sparse import lil_matrix
 
+from knotloom.errors import KnotInputError
 from knotloom.layout import Layout
 
 MAX_SLOPE = 0.5
 
 
-class ShapeInfeasible(ValueError):
+class ShapeInfeasible(KnotInputError):
     """No heights meet the clearance and slope bounds for this layout."""
 
 
@@ -48,8 +50,34 @@ class Shape:
 
     @property
     def separation_mm(self) -> float:
-        """Vertical distance of the centrelines at a crossing: diameter plus clearance."""
+        """Least distance of the centrelines at a crossing: diameter plus clearance."""
         return self.layout.diameter + self.clearance_mm
+
+    @property
+    def vertical_gap_mm(self) -> float:
+        """The over-strand's height above the under-strand at a crossing.
+
+        Both strands may slope there; two lines crossing at right angles in plan
+        with slopes s1, s2 and a vertical gap h are h / sqrt(1 + s1^2 + s2^2)
+        apart, so the gap is the separation times sqrt(1 + 2 max_slope^2)."""
+        return self.separation_mm * float(np.sqrt(1 + 2 * self.max_slope**2))
+
+    def crossing_distances(self) -> dict[int, float]:
+        """The true 3D distance between the two strands at each crossing: the
+        least distance between the segments that meet at its two passages."""
+        pts = self.array
+        code, index = self.layout.weave.code, self.layout.passage_index
+        where: dict[int, list[int]] = {}
+        for p, label in enumerate(code.labels):
+            where.setdefault(label, []).append(index[p])
+        out = {}
+        for label, (a, b) in where.items():
+            out[label] = min(
+                _segment_distance_3d(pts[i], pts[i + 1], pts[j], pts[j + 1])
+                for i in (a - 1, a)
+                for j in (b - 1, b)
+            )
+        return out
 
     @property
     def height_mm(self) -> float:
@@ -71,9 +99,10 @@ def heights(
     """Solve for the heights; weft lines that cannot all be level are given up
     from the last one on, the first line last of all."""
     clearance = 1.5 * layout.diameter if clearance_mm is None else clearance_mm
+    gap = (layout.diameter + clearance) * float(np.sqrt(1 + 2 * max_slope**2))
     lines = list(range(len(layout.weft_lines)))
     while True:
-        z = _solve(layout, layout.diameter + clearance, max_slope, lines)
+        z = _solve(layout, gap, max_slope, lines)
         if z is not None:
             break
         if not lines:
@@ -137,3 +166,14 @@ def _solve(layout: Layout, separation: float, max_slope: float, lines: list[int]
     if result.status != 0:
         return None
     return result.x[:m]
+
+
+def _segment_distance_3d(p: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarray) -> float:
+    """Least distance between segments pq and rs in 3D, sampled on a 65 x 65 grid
+    of their parameters (above the true least distance by far less than 1%)."""
+    t = np.linspace(0.0, 1.0, 65)
+    a = p + t[:, None] * (q - p)
+    b = r + t[:, None] * (s - r)
+    d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
+    i, j = np.unravel_index(np.argmin(d), d.shape)
+    return float(d[i, j])

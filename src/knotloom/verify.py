@@ -53,6 +53,9 @@ from knotloom.errors import KnotInputError
 FloatArray = NDArray[np.float64]
 PD = list[tuple[int, int, int, int]]
 
+MAX_COORDINATE_MM = 1e7
+"""Coordinates beyond 10 km are taken as a mistake, not a knot."""
+
 TOUCH_MM = 1e-6
 """Two strands closer than this (mm) at a crossing touch: over/under is undecided."""
 
@@ -211,16 +214,27 @@ def _clean(points: ArrayLike, closed: bool = False) -> FloatArray:
         raise ValueError(f"a curve is an (N, 3) array of points, not shape {arr.shape}")
     if not np.all(np.isfinite(arr)):
         raise ValueError("a curve's coordinates must be finite numbers")
+    if np.abs(arr).max(initial=0.0) > MAX_COORDINATE_MM:
+        raise ValueError(f"a curve's coordinates must lie within {MAX_COORDINATE_MM:g} mm")
     if len(arr):
-        keep = np.ones(len(arr), dtype=bool)
-        keep[1:] = np.any(arr[1:] != arr[:-1], axis=1)
+        # drop points that repeat the one before, up to a tolerance relative to the size
+        extent = float(np.ptp(arr, axis=0).max()) if len(arr) > 1 else 0.0
+        close = 1e-9 * max(extent, 1e-3)
+        keep = [0]
+        for i in range(1, len(arr)):
+            if np.linalg.norm(arr[i] - arr[keep[-1]]) > close:
+                keep.append(i)
         arr = arr[keep]
     if closed and len(arr) > 1 and np.array_equal(arr[0], arr[-1]):
         arr = arr[:-1]
     need = 3 if closed else 2
     if len(arr) < need:
         kind = "closed" if closed else "open"
-        raise ValueError(f"an {kind} curve needs at least {need} distinct points")
+        raise ValueError(
+            f"a string needs at least {need} distinct points"
+            if not closed
+            else f"an {kind} curve needs at least {need} distinct points"
+        )
     return arr
 
 
@@ -253,8 +267,8 @@ def read_curve(path: str | Path) -> FloatArray:
         raise KnotInputError(f"{p.name}: point {bad} is not finite (NaN or infinity)")
     try:
         return _clean(arr)
-    except ValueError:
-        raise KnotInputError(f"{p.name}: a string needs at least 2 distinct points") from None
+    except ValueError as error:
+        raise KnotInputError(f"{p.name}: {error}") from None
 
 
 def _json_rows(text: str, p: Path) -> list[Any]:
@@ -755,6 +769,15 @@ def floer_summary(hfk: Mapping[str, Any]) -> str:
 # Verification
 
 
+def _signs_in_order(passages: Sequence[tuple[int, bool]], sign: Mapping[int, int]) -> list[int]:
+    """Crossing signs in order of each crossing's first passage."""
+    seen: list[int] = []
+    for label, _ in passages:
+        if label not in seen:
+            seen.append(label)
+    return [sign[label] for label in seen]
+
+
 def verify_curve(
     points: ArrayLike,
     pd: Sequence[Sequence[int]],
@@ -793,10 +816,16 @@ def verify_curve(
             mirror=False,
         )
     gauss_match = None
+    signs_match = False
     if code is not None:
         passages = [(lab, over) for lab, over in proj.passages if lab in own_labels]
         mine = canonical(Code.from_entries(passages)) if passages else ()
         gauss_match = mine == canonical(code)
+        if gauss_match and code.handedness is not None:
+            sign = {c.label: c.sign for c in own}
+            found_signs = _signs_in_order(passages, sign)
+            wanted = _signs_in_order(code.entries(), dict(enumerate(code.handedness, start=1)))
+            signs_match = found_signs == wanted
     expected = _hfk(key)
     found = _hfk(_pd_key(proj.pd()))
     same = found["ranks"] == expected["ranks"]
@@ -806,6 +835,13 @@ def verify_curve(
         summary += f" (expected {floer_summary(expected)})"
     elif mirrored:
         summary += " (the mirror image of the expected knot)"
+    if exact and key and expected["ranks"] == mirror_ranks(expected["ranks"]):
+        # these ranks cannot tell the knot from its mirror: only the signed code can
+        if signs_match:
+            summary += "; chirality from the crossing signs of the matching code"
+        else:
+            chirality = "up to mirror"
+            summary += "; it cannot tell this knot from its mirror image"
     return Verification(
         knot_match=same or (mirrored and not exact),
         invariant=summary,

@@ -192,16 +192,26 @@ def _other_positions(code: Code) -> list[int]:
 
 def _lemma2(code: Code, warp: tuple[int, ...], end: End) -> bool:
     """Lemma 2: laying the string from the fixed end, each warp crossing's
-    under-passage comes before its over-passage, so no re-grasp is needed.
+    under-passage comes before its over-passage, so no re-grasp is needed."""
+    return not set(warp) & set(laid_over_first(code, end))
 
-    The fixed end is the one opposite the chosen end: the string is laid from
-    it, and the crossings removed first from the chosen end are made last.
+
+def laid_over_first(code: Code, end: End = "right") -> tuple[int, ...]:
+    """Crossings whose over-passage is laid before their under-passage.
+
+    The string is laid from the fixed end, the one opposite ``end``: the
+    crossings removed first from ``end`` are made last. Making such a crossing
+    means passing the tip under a strand already laid.
+
+    >>> from knotloom.notation import read_knot
+    >>> laid_over_first(read_knot("1+ 2+ 1- 3- 2- 3+"))
+    (1, 2)
     """
-    under_first: dict[int, bool] = {}
-    positions = range(len(code.labels)) if end == "right" else range(len(code.labels) - 1, -1, -1)
-    for p in positions:
-        under_first.setdefault(code.labels[p], not code.over[p])
-    return all(under_first[label] for label in warp)
+    first: dict[int, bool] = {}
+    n = len(code.labels)
+    for p in range(n) if end == "right" else range(n - 1, -1, -1):
+        first.setdefault(code.labels[p], code.over[p])
+    return tuple(label for label, over in first.items() if over)
 
 
 def loops_through_loops(code: Code) -> tuple[tuple[int, int], ...]:
