@@ -136,7 +136,15 @@ def test_plan_writes_plan_and_svg(capsys: pytest.CaptureFixture[str], tmp_path: 
     code, text, err = run(capsys, "plan", "double-coin", "--out", str(out))
     assert code == 0 and not err
     assert "verified" in text and "12 segments against 3k-2 = 22" in text
-    assert sorted(p.name for p in out.iterdir()) == ["layout.svg", "plan.json"]
+    assert sorted(p.name for p in out.iterdir()) == [
+        "layout.svg",
+        "pinboard.pdf",
+        "plan.json",
+        "report.html",
+        "steps",
+        "untangle.json",
+        "view3d.png",
+    ]
     data = json.loads((out / "plan.json").read_text())
     assert data["schema"] == "knotloom.plan/1"
     assert data["weave"]["schema"] == "knotloom.weave/1"
@@ -149,6 +157,12 @@ def test_plan_writes_plan_and_svg(capsys: pytest.CaptureFixture[str], tmp_path: 
         "min_clearance_mm",
     }
     assert set(data["verification"]) >= {"knot_match", "invariant", "chirality", "gauss_match"}
+    assert data["regrasps"] == 1 and data["one_layout"]
+    kinds = [ph["kind"] for ph in data["phases"]]
+    assert kinds[-2:] == ["regrasp", "weave"] and "lay_warp" in kinds and "kink" in kinds
+    assert all(ph["waypoints"] for ph in data["phases"])
+    assert {f["kind"] for f in data["fixtures"]} == {"rod", "support"}
+    assert all(set(f) == {"kind", "x", "y", "radius", "height"} for f in data["fixtures"])
     line = data["weft_lines"][0]
     assert line["crossings"] == [5, 8, 3, 7, 1]
     assert line["end"] == data["string"]["points"][-1]
@@ -176,6 +190,43 @@ def test_out_that_is_a_file_is_refused_before_any_work(
 
 def test_verify_an_open_plan(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
     assert run(capsys, "plan", "O1+ U2+ U1+ O2+", "--open", "--out", str(tmp_path))[0] == 0
-    code, text, _ = run(capsys, "verify", str(tmp_path / "plan.json"), "--knot",
-                        "O1+ U2+ U1+ O2+", "--open")
+    code, text, _ = run(
+        capsys, "verify", str(tmp_path / "plan.json"), "--knot", "O1+ U2+ U1+ O2+", "--open"
+    )
     assert code == 0, text
+
+
+def test_untangle_a_knot_and_an_observed_curve(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code, text, _ = run(capsys, "untangle", "7_1", "--out", str(tmp_path / "u"))
+    assert code == 0 and "what is left is 0_1" in text
+    data = json.loads((tmp_path / "u" / "untangle.json").read_text())
+    assert data["schema"] == "knotloom.untangle/1" and data["untied"]
+    assert data["pulls"][-1]["remaining_knot"] == "0_1"
+    assert any(p.suffix == ".png" for p in (tmp_path / "u" / "steps").iterdir())
+    assert run(capsys, "plan", "3_1", "--out", str(tmp_path / "p"))[0] == 0
+    code, text, _ = run(
+        capsys,
+        "untangle",
+        "--from",
+        str(tmp_path / "p" / "plan.json"),
+        "--out",
+        str(tmp_path / "v"),
+    )
+    assert code == 0 and text.startswith("3_1")
+
+
+@pytest.mark.parametrize(
+    "argv", [["untangle", "--out", "x"], ["untangle", "3_1", "--from", "c.json", "--out", "x"]]
+)
+def test_untangle_needs_one_input(
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    argv: list[str],
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, *argv)
+    assert code == 2 and not out and len(err.strip().splitlines()) == 1
+    assert list(tmp_path.iterdir()) == []

@@ -19,7 +19,7 @@ def test_double_coin_plan() -> None:
     assert j["verification"] == p.verification.to_json()
     assert p.verification.knot_match and p.verification.gauss_match
     assert p.verification.chirality == "exact"
-    assert len(j["string"]["points"]) == len(p.layout.points)
+    assert len(j["string"]["points"]) == len(p.fixtures.path) > len(p.layout.points)
 
 
 def test_sample_plans_verify(sample: list[table.TableKnot]) -> None:

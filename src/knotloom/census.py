@@ -173,9 +173,16 @@ class PlanRow:
     grid_h: int
     length_mm: float
     min_clearance_mm: float
+    rods: int
+    supports: int
+    regrasps: int  # of the motion plan
+    plan_naive_regrasps: int  # paper §3.3's count for the plan's cut and end
+    one_by_one_regrasps: int
+    gripper_clear: bool
     knot_match: bool
     gauss_match: bool
     chirality: str
+    verified: bool  # every curve of the plan (polyline, wrapped, per-pass) verifies
     plan_seconds: float
     error: str = ""
 
@@ -201,40 +208,54 @@ def plan_rows(knots: Sequence[table.TableKnot]) -> list[PlanRow]:
         except Exception as error:  # a census reports every failure and goes on
             rows.append(
                 PlanRow(
-                    knot.name,
-                    0,
-                    "",
-                    0,
-                    0,
-                    3 * knot.crossings - 2,
-                    0,
-                    0,
-                    0.0,
-                    0.0,
-                    False,
-                    False,
-                    "",
-                    time.perf_counter() - start,
-                    f"{type(error).__name__}: {error}",
+                    name=knot.name,
+                    m_plan=0,
+                    straight="",
+                    segments=0,
+                    bends=0,
+                    bound=3 * knot.crossings - 2,
+                    grid_w=0,
+                    grid_h=0,
+                    length_mm=0.0,
+                    min_clearance_mm=0.0,
+                    rods=0,
+                    supports=0,
+                    regrasps=0,
+                    one_by_one_regrasps=0,
+                    gripper_clear=False,
+                    knot_match=False,
+                    gauss_match=False,
+                    chirality="",
+                    verified=False,
+                    plan_seconds=round(time.perf_counter() - start, 4),
+                    error=f"{type(error).__name__}: {error}",
                 )
             )
             continue
-        lay, v = p.layout, p.verification
+        lay, v, fix, moves = p.layout, p.verification, p.fixtures, p.motion
         rows.append(
             PlanRow(
-                knot.name,
-                p.weave.regrasps,
-                f"{sum(lay.straight)}/{len(lay.straight)}",
-                lay.segments,
-                lay.bends,
-                lay.bound,
-                *lay.grid,
-                round(lay.length_mm, 1),
-                round(lay.min_clearance_mm, 2),
-                v.knot_match,
-                bool(v.gauss_match),
-                v.chirality,
-                round(time.perf_counter() - start, 4),
+                name=knot.name,
+                m_plan=p.weave.regrasps,
+                straight=f"{sum(lay.straight)}/{len(lay.straight)}",
+                segments=lay.segments,
+                bends=lay.bends,
+                bound=lay.bound,
+                grid_w=lay.grid[0],
+                grid_h=lay.grid[1],
+                length_mm=round(lay.length_mm, 1),
+                min_clearance_mm=round(lay.min_clearance_mm, 2),
+                rods=fix.rods,
+                supports=fix.supports,
+                regrasps=moves.regrasps,
+                plan_naive_regrasps=moves.naive_regrasps,
+                one_by_one_regrasps=moves.one_by_one_regrasps,
+                gripper_clear=moves.clear,
+                knot_match=v.knot_match,
+                gauss_match=bool(v.gauss_match),
+                chirality=v.chirality,
+                verified=p.verified,
+                plan_seconds=round(time.perf_counter() - start, 4),
             )
         )
     return rows
@@ -285,7 +306,14 @@ def plan_summary(rows: Sequence[PlanRow], crossings: dict[str, int]) -> list[dic
             {
                 "crossings": k,
                 "knots": len(group),
-                "verified": sum(1 for r in ok if r.knot_match and r.gauss_match),
+                "verified": sum(1 for r in ok if r.verified),
+                "gripper_clear": sum(1 for r in ok if r.gripper_clear),
+                "rods_per_crossing": float(np.mean([r.rods / k for r in ok])) if ok else 0.0,
+                "mean_regrasps": float(np.mean([r.regrasps for r in ok])) if ok else 0.0,
+                "mean_one_by_one": float(np.mean([r.one_by_one_regrasps for r in ok]))
+                if ok
+                else 0.0,
+                "mean_naive": float(np.mean([r.plan_naive_regrasps for r in ok])) if ok else 0.0,
                 "mean_segments": float(np.mean([r.segments for r in ok])) if ok else 0.0,
                 "bound": 3 * k - 2,
                 "over_bound": sum(1 for r in ok if r.segments > r.bound),

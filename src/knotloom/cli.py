@@ -18,6 +18,7 @@ from knotloom.weave import Weave
 
 if TYPE_CHECKING:
     from knotloom.plan import Plan
+    from knotloom.untangle import Untangle
 
 
 class _Parser(argparse.ArgumentParser):
@@ -58,6 +59,25 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     _plan_options(p)
     p.set_defaults(run=_plan)
+
+    p = sub.add_parser("untangle", help="plan the pulls that untie a loose knot")
+    p.add_argument("knot", nargs="?", help="a knot: untangle its planned configuration")
+    p.add_argument(
+        "--from",
+        dest="curve",
+        type=Path,
+        metavar="CURVE",
+        help="an observed string: JSON or CSV of [x, y, z] points from one end",
+    )
+    p.add_argument(
+        "--out",
+        type=Path,
+        required=True,
+        metavar="DIR",
+        help="write DIR/untangle.json and DIR/steps/",
+    )
+    p.add_argument("--diameter", type=_positive, default=4.0, metavar="MM")
+    p.set_defaults(run=_untangle)
 
     p = sub.add_parser("verify", help="check that a 3D curve is a given knot")
     p.add_argument("curve", type=Path, help="JSON or CSV of [x, y, z] points from one end")
@@ -150,6 +170,7 @@ def _plan(args: argparse.Namespace) -> int:
     from knotloom.notation import read_knot
     from knotloom.plan import plan
     from knotloom.svg import layout_svg
+    from knotloom.untangle import untangle
 
     code = read_knot(args.knot)
     if args.pitch < 3 * args.diameter * (1 - 1e-9):
@@ -167,12 +188,48 @@ def _plan(args: argparse.Namespace) -> int:
         diameter=args.diameter,
     )
     out: Path = args.out
+    title = result.knot.name or str(code)
+    undo = untangle(result.fixtures.array, diameter=args.diameter)
     with atomic_path(out / "plan.json") as tmp:
         tmp.write_text(json_text(result.to_json()) + "\n")
+    with atomic_path(out / "untangle.json") as tmp:
+        tmp.write_text(json_text(undo.to_json()) + "\n")
     with atomic_path(out / "layout.svg") as tmp:
-        tmp.write_text(layout_svg(result.layout, title=result.knot.name or str(code)))
+        tmp.write_text(layout_svg(result.layout, title=title))
+    _write_pictures(out, result, undo, title)
     print(_plan_text(result, out))
-    return 0 if result.verified else 1
+    print(
+        f"untangling: {len(undo.pulls)} pull(s), ends in "
+        f"{undo.pulls[-1].remaining_knot if undo.pulls else '0_1'}"
+    )
+    return 0 if result.verified and undo.untied else 1
+
+
+def _write_pictures(out: Path, result: Plan, undo: Untangle, title: str) -> None:
+    import matplotlib.pyplot as plt
+
+    from knotloom import pictures
+    from knotloom.files import atomic_path
+
+    pictures.write_panels(out / "steps", pictures.panels(result.fixtures, result.motion, undo))
+    fig = pictures.view3d(result.fixtures, title)
+    with atomic_path(out / "view3d.png") as tmp:
+        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    lay, fix = result.layout, result.fixtures
+    facts = {
+        "re-grasps": f"{result.motion.regrasps} (naive {result.motion.naive_regrasps}, "
+        f"one by one {result.motion.one_by_one_regrasps})",
+        "weaving sequences straight": f"{sum(lay.straight)} of {len(lay.straight)}",
+        "segments": f"{lay.segments} (3k-2 = {lay.bound})",
+        "fixtures": f"{fix.rods} rods, {fix.supports} supports",
+        "verified": f"{result.verified}: {result.verification.invariant}",
+        "untangling": f"{len(undo.pulls)} pull(s), left: "
+        f"{undo.pulls[-1].remaining_knot if undo.pulls else '0_1'}",
+    }
+    with atomic_path(out / "report.html") as tmp:
+        tmp.write_text(pictures.report_html(fix, result.motion, title, facts))
+    pictures.write_pinboard(out / "pinboard.pdf", fix, result.motion, title)
 
 
 def _plan_text(result: Plan, out: Path) -> str:
@@ -193,9 +250,52 @@ def _plan_text(result: Plan, out: Path) -> str:
             f"are {result.shape.separation_mm:g} mm apart or more",
             f"{verdict}: {v.invariant} ({v.chirality}), Gauss code "
             f"{'matches' if v.gauss_match else 'differs'}",
-            f"wrote {out / 'plan.json'} and {out / 'layout.svg'}",
+            f"fixtures: {result.fixtures.rods} rods, {result.fixtures.supports} supports on "
+            f"{result.fixtures.table_area[0]:.0f} x {result.fixtures.table_area[1]:.0f} mm; "
+            f"re-grasps {result.motion.regrasps} (naive {result.motion.naive_regrasps}, "
+            f"one crossing at a time {result.motion.one_by_one_regrasps}); "
+            + (
+                "one layout serves every pass"
+                if result.one_layout
+                else f"{len(result.configurations)} passes have a configuration of their own"
+            ),
+            f"wrote plan.json, untangle.json, layout.svg, steps/, view3d.png, report.html and "
+            f"pinboard.pdf in {out}",
         ]
     )
+
+
+def _untangle(args: argparse.Namespace) -> int:
+    from knotloom import pictures
+    from knotloom.files import atomic_path
+    from knotloom.notation import read_knot
+    from knotloom.plan import plan
+    from knotloom.untangle import untangle
+    from knotloom.verify import read_curve
+
+    if (args.knot is None) == (args.curve is None):
+        raise KnotInputError("give a knot or --from CURVE, not both and not neither")
+    _writable_dir(args.out)
+    if args.curve is not None:
+        points = read_curve(args.curve)
+    else:
+        points = plan(read_knot(args.knot), diameter=args.diameter).fixtures.array
+    try:
+        undo = untangle(points, diameter=args.diameter)
+    except ValueError as error:  # a curve with no generic projection
+        raise KnotInputError(f"{args.curve}: {error}") from None
+    with atomic_path(args.out / "untangle.json") as tmp:
+        tmp.write_text(json_text(undo.to_json()) + "\n")
+    pictures.write_panels(args.out / "steps", pictures.untangle_panels(undo, first=1))
+    left = undo.pulls[-1].remaining_knot if undo.pulls else "0_1"
+    print(f"{undo.start_knot}: {len(undo.pulls)} pull(s); what is left is {left}")
+    for n, pull in enumerate(undo.pulls, 1):
+        print(
+            f"  pull {n}: {len(pull.cells)} cells on the {pull.side}, grasp at "
+            f"({pull.grasp[0]:.0f}, {pull.grasp[1]:.0f}, {pull.grasp[2]:.0f}) mm, "
+            f"then {pull.remaining_knot}"
+        )
+    return 0 if undo.untied else 1
 
 
 def _verify(args: argparse.Namespace) -> int:
@@ -323,7 +423,7 @@ def _census(args: argparse.Namespace) -> None:
         print()
         print(_plan_summary_text(census.plan_summary(plans, crossings)))
         for p in plans:
-            if p.error or not (p.knot_match and p.gauss_match):
+            if p.error or not p.verified:
                 print(f"  {p.name}: {p.error or 'not verified'}")
     if out is not None:
         print(f"\n{len(rows)} rows written to {out}")
@@ -347,14 +447,19 @@ def _write_rows(
 
 def _plan_summary_text(summary: list[dict[str, object]]) -> str:
     lines = [
-        "plans by crossing number (segments: mean; over 3k-2: knots above the bound)",
+        "plans by crossing number: means of segments, rods per crossing, re-grasps of the\n"
+        "motion plan, of paper 3.3's naive count and of laying crossings one by one; counts\n"
+        "of knots verified, over 3k-2, with every weaving sequence straight, gripper clear",
         f"{'crossings':>9} {'knots':>6} {'verified':>8} {'segments':>8} {'3k-2':>5} "
-        f"{'over':>5} {'straight':>8} {'median ms':>9}",
+        f"{'over':>5} {'straight':>8} {'rods/k':>6} {'regrasps':>8} {'naive':>6} {'1-by-1':>6} "
+        f"{'clear':>6} {'median ms':>9}",
     ]
     for s in summary:
         lines.append(
             f"{s['crossings']:>9} {s['knots']:>6} {s['verified']:>8} {s['mean_segments']:>8.2f} "
-            f"{s['bound']:>5} {s['over_bound']:>5} {s['all_straight']:>8} {s['median_ms']:>9.1f}"
+            f"{s['bound']:>5} {s['over_bound']:>5} {s['all_straight']:>8} "
+            f"{s['rods_per_crossing']:>6.2f} {s['mean_regrasps']:>8.2f} {s['mean_naive']:>6.2f} "
+            f"{s['mean_one_by_one']:>6.2f} {s['gripper_clear']:>6} {s['median_ms']:>9.1f}"
         )
     return "\n".join(lines)
 

@@ -16,11 +16,16 @@ from __future__ import annotations
 import ast
 import dataclasses
 from dataclasses import dataclass
+from functools import partial
+
+import numpy as np
 
 from knotloom import table
 from knotloom.code import Code
 from knotloom.diagram import realise
+from knotloom.fixtures import Fixtures, fixtures
 from knotloom.layout import DIAMETER_MM, PITCH_MM, Layout, lay_out
+from knotloom.motion import MotionPlan, motion
 from knotloom.shape import MAX_SLOPE, Shape, heights
 from knotloom.verify import Verification, verify_curve
 from knotloom.weave import ENDS, End, Weave, laid_over_first, weave
@@ -29,61 +34,128 @@ SCHEMA = "knotloom.plan/1"
 
 
 @dataclass(frozen=True)
+class Configuration:
+    """The string as one weaving sequence's pass needs it, when the main layout
+    cannot keep that sequence straight (paper §4: each grasp its own geometry)."""
+
+    sequence: int
+    fixtures: Fixtures
+    verification: Verification
+
+    def to_json(self) -> dict[str, object]:
+        lay = self.fixtures.shape.layout
+        line = next(x for x in lay.weft_lines if x.sequence == self.sequence - 1)
+        pts = self.fixtures.array
+        return {
+            "sequence": self.sequence,
+            "points": _points(pts),
+            "fixtures": [f.to_json() for f in self.fixtures.items],
+            "weft_line": {
+                "start": _points(pts[[self.fixtures.path_index[line.first]]])[0],
+                "end": _points(pts[[self.fixtures.path_index[line.last]]])[0],
+            },
+            "verification": self.verification.to_json(),
+        }
+
+
+@dataclass(frozen=True)
 class Plan:
     """Everything planned for one knot.
 
     ``weave`` is WEAVE at the chosen cut and end; ``layout.weave`` is the same
-    with the string listed from S1 to the tip.
+    with the string listed from S1 to the tip. ``verification`` checks the
+    string wrapped round its fixtures, ``layout_verification`` the polyline.
     """
 
     knot: Code
     weave: Weave
     layout: Layout
     shape: Shape
+    fixtures: Fixtures
+    motion: MotionPlan
     verification: Verification
+    layout_verification: Verification
+    configurations: tuple[Configuration, ...]
     chosen_by: str
 
     @property
     def verified(self) -> bool:
-        """The 3D curve is the input knot and draws the planned code."""
-        return self.verification.knot_match and bool(self.verification.gauss_match)
+        """Both curves are the input knot and draw the planned code; the wrapped
+        one keeps every weft line straight and every alternative configuration
+        verifies too."""
+        checks = [self.verification, self.layout_verification]
+        checks += [c.verification for c in self.configurations]
+        return (
+            all(v.knot_match and bool(v.gauss_match) for v in checks)
+            and self.fixtures.weft_straight
+        )
+
+    @property
+    def one_layout(self) -> bool:
+        """One configuration serves every weaving sequence's pass."""
+        return all(self.layout.straight)
 
     def to_json(self) -> dict[str, object]:
-        lay, shp = self.layout, self.shape
-        pts = shp.array
+        lay, shp, fix = self.layout, self.shape, self.fixtures
+        pts = fix.array
         string_code = lay.weave.code
+        user = partial(_user, string_code)
         return {
             "schema": SCHEMA,
             "knot": self.knot.name or str(self.knot),
             "chosen_by": self.chosen_by,
             "weave": self.weave.to_json(),
             "string": {
-                "code": [
-                    [_user(string_code, c), "+" if o else "-"] for c, o in string_code.entries()
-                ],
-                "points": [[round(float(v), 4) for v in p] for p in pts],
+                "code": [[user(c), "+" if o else "-"] for c, o in string_code.entries()],
+                "points": _points(pts),
                 "diameter": lay.diameter,
             },
             "weft_lines": [
                 {
                     "sequence": line.sequence + 1,
-                    "crossings": [_user(string_code, c) for c in line.crossings],
+                    "crossings": [user(c) for c in line.crossings],
                     "complete": line.complete,
-                    "level": line.sequence in [lay.weft_lines[k].sequence for k in shp.level_lines],
-                    "start": [round(float(v), 4) for v in pts[line.first]],
-                    "end": [round(float(v), 4) for v in pts[line.last]],
+                    "level": k in shp.level_lines,
+                    "straight_3d": k in shp.straight_lines,
+                    "start": _points(pts[[fix.path_index[line.first]]])[0],
+                    "end": _points(pts[[fix.path_index[line.last]]])[0],
                 }
-                for line in lay.weft_lines
+                for k, line in enumerate(lay.weft_lines)
             ],
             "layout": lay.to_json(),
             "shape": {
                 "clearance_mm": shp.clearance_mm,
                 "separation_mm": shp.separation_mm,
+                "vertical_gap_mm": round(shp.vertical_gap_mm, 3),
                 "max_slope": shp.max_slope,
                 "height_mm": round(shp.height_mm, 3),
             },
+            "fixtures": [f.to_json() for f in fix.items],
+            "fixture_summary": {
+                "rods": fix.rods,
+                "supports": fix.supports,
+                "table_mm": [round(v, 1) for v in fix.table_area],
+                "min_clearance_mm": round(fix.min_clearance_mm, 3),
+                "weft_straight": fix.weft_straight,
+            },
+            "phases": [ph.to_json(user) for ph in self.motion.phases],
+            "regrasps": self.motion.regrasps,
+            "regrasp_counts": {
+                "plan": self.motion.regrasps,
+                "weaving_sequences": self.weave.regrasps,
+                "naive": self.motion.naive_regrasps,
+                "one_by_one": self.motion.one_by_one_regrasps,
+            },
+            "gripper_clear": self.motion.clear,
+            "one_layout": self.one_layout,
+            "configurations": [c.to_json() for c in self.configurations],
             "verification": self.verification.to_json(),
+            "layout_verification": self.layout_verification.to_json(),
         }
+
+
+def _points(pts: np.ndarray) -> list[list[float]]:
+    return [[round(float(v), 4) for v in p] for p in pts]
 
 
 def _user(code: Code, label: int) -> int | str:
@@ -132,8 +204,30 @@ def plan(
     pd, _ = expected_pd(signed, closed=not open_string)
     chosen, layout, chosen_by = choose_layout(signed, open_string, method, end, pitch, diameter)
     shape = heights(layout, clearance_mm, max_slope)
-    verification = verify_curve(shape.array, pd, code=layout.weave.code, exact=exact)
-    return Plan(code, chosen, layout, shape, verification, chosen_by)
+    fix = fixtures(shape)
+
+    def check(curve: np.ndarray) -> Verification:
+        return verify_curve(curve, pd, code=layout.weave.code, exact=exact)
+
+    configurations = []
+    for i, straight in enumerate(layout.straight):
+        if not straight and method == "orthogonal":
+            alt = lay_out(chosen, method, pitch, diameter, closed=not open_string, priority=i)
+            if alt.straight[i]:
+                alt_fix = fixtures(heights(alt, clearance_mm, max_slope))
+                configurations.append(Configuration(i + 1, alt_fix, check(alt_fix.array)))
+    return Plan(
+        code,
+        chosen,
+        layout,
+        shape,
+        fix,
+        motion(fix),
+        check(fix.array),
+        check(shape.array),
+        tuple(configurations),
+        chosen_by,
+    )
 
 
 def candidates(code: Code, open_string: bool = False, end: End | None = None) -> list[Weave]:

@@ -43,6 +43,7 @@ class Shape:
     clearance_mm: float
     max_slope: float
     level_lines: tuple[int, ...]  # the weft lines (indices into layout.weft_lines) kept level
+    straight_lines: tuple[int, ...] = ()  # the weft lines straight in 3D (level or sloping)
 
     @property
     def array(self) -> np.ndarray:
@@ -101,22 +102,26 @@ def heights(
     clearance = 1.5 * layout.diameter if clearance_mm is None else clearance_mm
     gap = (layout.diameter + clearance) * float(np.sqrt(1 + 2 * max_slope**2))
     lines = list(range(len(layout.weft_lines)))
+    level = list(lines)
     while True:
-        z = _solve(layout, gap, max_slope, lines)
+        z = _solve(layout, gap, max_slope, level, lines)
         if z is not None:
             break
-        if not lines:
+        if level:
+            level = []  # straight lines that slope, before giving any line up
+        elif lines:
+            lines.pop()
+        else:
             raise ShapeInfeasible(
                 f"no heights keep {clearance:g} mm of clearance with slopes up to {max_slope:g}: "
                 "try a larger pitch or a steeper slope"
             )
-        lines.pop()
     xy = layout.array
     points = tuple((float(x), float(y), float(h)) for (x, y), h in zip(xy, z, strict=True))
-    return Shape(layout, points, clearance, max_slope, tuple(lines))
+    return Shape(layout, points, clearance, max_slope, tuple(level), tuple(lines))
 
 
-def _solve(layout: Layout, separation: float, max_slope: float, lines: list[int]):  # type: ignore[no-untyped-def]
+def _solve(layout: Layout, separation: float, max_slope: float, level: list[int], lines: list[int]):  # type: ignore[no-untyped-def]
     xy = layout.array
     m = len(xy)
     radius = layout.diameter / 2
@@ -141,10 +146,16 @@ def _solve(layout: Layout, separation: float, max_slope: float, lines: list[int]
         for var, coef in coefs.items():
             a_ub[r, var] = coef
         b_ub[r] = rhs
-    equal: list[dict[int, float]] = [{0: 1.0}]
+    equal: list[dict[int, float]] = [{0: 1.0}]  # the fixed end lies on the table
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
     for k in lines:
-        line = layout.weft_lines[k]
-        equal += [{line.first: 1.0, i: -1.0} for i in range(line.first + 1, line.last + 1)]
+        a, b = layout.weft_lines[k].first, layout.weft_lines[k].last
+        for i in range(a + 1, b + 1):
+            if k in level:
+                equal.append({a: 1.0, i: -1.0})
+            elif i < b:  # on the line through the heights at its ends
+                t = (run[i] - run[a]) / (run[b] - run[a])
+                equal.append({i: 1.0, a: t - 1.0, b: -t})
     a_eq = lil_matrix((len(equal), m + 1))
     b_eq = np.zeros(len(equal))
     for r, coefs in enumerate(equal):

@@ -238,6 +238,11 @@ def _clean(points: ArrayLike, closed: bool = False) -> FloatArray:
     return arr
 
 
+def clean_curve(points: ArrayLike) -> FloatArray:
+    """An open curve as an (N, 3) array, points repeating the one before dropped."""
+    return _clean(points)
+
+
 def read_curve(path: str | Path) -> FloatArray:
     """Read an open string (S1 first) from a JSON or CSV file as an (N, 3) array.
 

@@ -1,0 +1,260 @@
+"""The tying motion plan: lay the warp, re-grasp, one straight weft pass per
+weaving sequence (paper §3.3-3.4), in millimetres, for an arm with no vision.
+
+Tying runs WEAVE backwards: the string is laid from the fixed end S1, and the
+weaving sequence removed last is made first. Each weaving sequence is made by
+one straight pass of the tip along its weft line, after one re-grasp (Lemma 3
+says one is needed). Laying the warp needs no re-grasp when every warp
+crossing is laid under first (Lemma 2); where a laid strand would have to be
+passed under, the plan adds a re-grasp there and says so. Every gripper path
+is checked against the rods, the supports and the strands already laid.
+
+>>> from knotloom.notation import read_knot
+>>> from knotloom.plan import plan
+>>> from knotloom.fixtures import fixtures
+>>> m = motion(fixtures(plan(read_knot("double-coin")).shape))
+>>> [p.kind for p in m.phases], m.regrasps, m.clear
+(['lay_warp', 'kink', 'lay_warp', 'regrasp', 'weave'], 1, True)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from dataclasses import dataclass
+
+import numpy as np
+
+from knotloom.fixtures import Fixtures
+from knotloom.weave import laid_over_first
+
+SAFE_MM = 30.0  # how far above everything the arm travels between grasps
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One step of the motion: the gripper's waypoints and what the step needs."""
+
+    kind: str  # "lay_warp", "kink", "regrasp" or "weave"
+    waypoints: tuple[tuple[float, float, float], ...]
+    crossings: tuple[int, ...] = ()  # crossings made in this step
+    rods: tuple[int, ...] = ()  # fixtures the string goes round, in order
+    sequence: int | None = None  # the weaving sequence (1 the first removed)
+    straight: bool = True
+    note: str = ""
+    span: tuple[int, int] = (0, 0)  # the stretch of the wrapped path it lays or pulls
+
+    def to_json(self, user) -> dict[str, object]:  # type: ignore[no-untyped-def]
+        out: dict[str, object] = {
+            "kind": self.kind,
+            "waypoints": [[round(v, 3) for v in p] for p in self.waypoints],
+        }
+        if self.crossings:
+            out["crossings"] = [user(c) for c in self.crossings]
+        if self.kind in ("lay_warp", "kink"):
+            out["rods"] = list(self.rods)
+            out["heights"] = [
+                round(p[2], 3) for p in self.waypoints[:: max(1, len(self.waypoints) // 8)]
+            ]
+        if self.kind == "weave":
+            start, end = np.array(self.waypoints[0]), np.array(self.waypoints[-1])
+            d = end - start
+            out |= {
+                "sequence": self.sequence,
+                "start": [round(v, 3) for v in start],
+                "end": [round(v, 3) for v in end],
+                "direction": [round(v, 6) for v in d / np.linalg.norm(d)],
+                "height": round(float(start[2]), 3),
+                "straight": self.straight,
+            }
+        if self.note:
+            out["note"] = self.note
+        return out
+
+
+@dataclass(frozen=True)
+class MotionPlan:
+    """The phases in order, and the re-grasp counts to compare."""
+
+    phases: tuple[Phase, ...]
+    naive_regrasps: int
+    one_by_one_regrasps: int
+    collisions: tuple[str, ...]
+
+    @property
+    def regrasps(self) -> int:
+        return sum(1 for p in self.phases if p.kind == "regrasp")
+
+    @property
+    def clear(self) -> bool:
+        """True when no gripper path passes through a rod, a support or a laid strand."""
+        return not self.collisions
+
+
+def one_by_one_regrasps(fix: Fixtures) -> int:
+    """Re-grasps of a plan that lays the string from S1 and arranges crossings one
+    by one: one each time the tip must pass under a strand already laid."""
+    return len(laid_over_first(fix.shape.layout.weave.code))
+
+
+def motion(fix: Fixtures) -> MotionPlan:
+    """The tying phases for the wrapped string of ``fix``."""
+    lay = fix.shape.layout
+    w = lay.weave
+    path = fix.array
+    at = fix.passage_points()  # path index of each passage
+    last = {label: p for p, label in enumerate(w.code.labels)}
+    top = max([float(path[:, 2].max())] + [f.height for f in fix.items]) + SAFE_MM
+    lines = {line.sequence: line for line in lay.weft_lines}
+    phases: list[Phase] = []
+    cursor = 0
+    for i in reversed(range(len(w.weaving_sequences))):
+        seq = w.weaving_sequences[i]
+        start = at[last[seq[-1]]]
+        stop = len(path) - 1 if i == 0 else at[last[seq[0]]]
+        phases += _lay(fix, cursor, start, at)
+        line = lines.get(i)
+        straight = line is not None and line.complete
+        if line is not None:
+            start = fix.path_index[line.first]
+            stop = fix.path_index[line.last]
+        hold = path[start]
+        phases.append(
+            Phase(
+                "regrasp",
+                (tuple(path[start - 1] if start else hold), (hold[0], hold[1], top), tuple(hold)),
+                sequence=i + 1,
+                note="release, travel above everything, grasp the tip here",
+                span=(start, start),
+            )
+        )
+        waypoints = (
+            (tuple(path[start]), tuple(path[stop]))
+            if straight
+            else tuple(tuple(p) for p in path[start : stop + 1])
+        )
+        phases.append(
+            Phase(
+                "weave",
+                waypoints,
+                crossings=seq,
+                sequence=i + 1,
+                straight=straight,
+                span=(start, stop),
+            )
+        )
+        cursor = stop
+    phases += _lay(fix, cursor, len(path) - 1, at)
+    phases = _mark_kink(phases, fix, at)
+    return MotionPlan(
+        tuple(p for p in phases if len(p.waypoints) > 1 or p.kind != "lay_warp"),
+        w.naive_regrasps,
+        one_by_one_regrasps(fix),
+        tuple(_collisions(fix, phases)),
+    )
+
+
+def _lay(fix: Fixtures, begin: int, end: int, at: list[int]) -> list[Phase]:
+    """Lay the string from path index ``begin`` to ``end``; a re-grasp wherever the
+    tip would have to pass under a strand already laid."""
+    if end <= begin:
+        return []
+    code = fix.shape.layout.weave.code
+    path = fix.array
+    over_first = set(laid_over_first(code))
+    under_after = sorted(
+        at[p]
+        for p, (label, over) in enumerate(code.entries())
+        if not over and label in over_first and begin < at[p] < end
+    )
+    phases = []
+    cuts = [begin, *under_after, end]
+    for a, b in itertools.pairwise(cuts):
+        if b > a:
+            phases.append(_lay_phase(fix, a, b, at))
+        if b in under_after:
+            label = code.labels[at.index(b)]
+            phases.append(
+                Phase(
+                    "regrasp",
+                    (tuple(path[b]),),
+                    crossings=(label,),
+                    note=f"pass the tip under the laid strand at crossing {label}",
+                    span=(b, b),
+                )
+            )
+    return phases
+
+
+def _lay_phase(fix: Fixtures, a: int, b: int, at: list[int]) -> Phase:
+    code = fix.shape.layout.weave.code
+    rods = tuple(
+        k for k, f in enumerate(fix.items) if f.kind == "rod" and a <= fix.path_index[f.vertex] <= b
+    )
+    made = tuple(
+        code.labels[p]
+        for p in range(len(code.labels))
+        if a < at[p] < b and code.labels.index(code.labels[p]) != p
+    )
+    return Phase(
+        "lay_warp",
+        tuple(tuple(p) for p in fix.array[a : b + 1]),
+        crossings=made,
+        rods=rods,
+        span=(a, b),
+    )
+
+
+def _mark_kink(phases: list[Phase], fix: Fixtures, at: list[int]) -> list[Phase]:
+    """Split out the laying of the kink, the loop the last removed crossing closes."""
+    code = fix.shape.layout.weave.code
+    kink = fix.shape.layout.weave.kink
+    first, second = (at[p] for p, label in enumerate(code.labels) if label == kink)
+    out = []
+    for ph in phases:
+        begin, end = ph.span
+        if ph.kind == "lay_warp" and begin <= first and second <= end:
+            for a, b, kind in (
+                (begin, first, "lay_warp"),
+                (first, second, "kink"),
+                (second, end, "lay_warp"),
+            ):
+                if b > a:
+                    piece = _lay_phase(fix, a, b, at)
+                    made = (kink,) if kind == "kink" else piece.crossings
+                    out.append(dataclasses.replace(piece, kind=kind, crossings=made))
+        else:
+            out.append(ph)
+    return out
+
+
+def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
+    """Where a gripper path would pass through a rod, a support or a laid strand."""
+    lay = fix.shape.layout
+    r = lay.diameter / 2
+    found = []
+    for n, ph in enumerate(phases, 1):
+        pts = np.asarray(ph.waypoints, dtype=float)
+        if len(pts) < 2:
+            continue
+        a, b = ph.span
+        for f in fix.items:
+            if a <= fix.path_index[f.vertex] <= b:
+                continue  # this stretch wraps the rod or rests on the hook: the point of it
+            clearance = f.radius + r - 1e-6
+            low = pts[:, 2] <= f.height + r
+            if not low.any():
+                continue
+            d = _distance_to_point(pts[:, :2], np.array([f.x, f.y]))
+            if d < clearance:
+                found.append(
+                    f"phase {n} ({ph.kind}) passes through the {f.kind} at ({f.x:.0f}, {f.y:.0f})"
+                )
+    return found
+
+
+def _distance_to_point(poly: np.ndarray, c: np.ndarray) -> float:
+    a, b = poly[:-1], poly[1:]
+    ab = b - a
+    t = np.clip(np.sum((c - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0, 1)
+    return float(np.min(np.linalg.norm(a + t[:, None] * ab - c, axis=1)))

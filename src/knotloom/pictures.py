@@ -1,0 +1,383 @@
+"""Pictures a person can follow: step panels, a 3D view, a pinboard template, a
+self-contained interactive report.
+
+The panels follow the paper's figures 4, 6 and 12: the layout with its
+fixtures, the warp laid with the weft part still free, the straight weft
+pass, and each untangling pull (the cells, their largest inscribed circles,
+the rod's vectors, the grasp and the pull). The pinboard template is drawn at
+1:1 on A4 pages with alignment marks, for tying by hand on a board.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Iterator
+from dataclasses import dataclass
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.backends.backend_pdf import PdfPages
+from matplotlib.figure import Figure
+
+from knotloom.files import atomic_path
+from knotloom.fixtures import Fixtures
+from knotloom.motion import MotionPlan
+from knotloom.untangle import Untangle
+
+STRING, WEFT, ROD, SUPPORT, CELL = "#1b2a41", "#e4572e", "#8d99ae", "#2a9d8f", "#5c7c8a"
+A4_MM = (210.0, 297.0)
+MARGIN_MM = 12.0
+
+
+@dataclass(frozen=True)
+class Panel:
+    """One step picture: its file stem (``NN-name``) and its figure."""
+
+    name: str
+    figure: Figure
+
+
+def _plan_axes(title: str) -> tuple[Figure, plt.Axes]:
+    fig, ax = plt.subplots(figsize=(6, 6))
+    ax.set_aspect("equal")
+    ax.set_title(title, fontsize=11)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    return fig, ax
+
+
+def _draw_string(ax: plt.Axes, pts: np.ndarray, upto: int | None = None, **kw: object) -> None:
+    """The string seen from above, under-passages broken by the over-strand's halo."""
+    laid = pts if upto is None else pts[: upto + 1]
+    ax.plot(
+        laid[:, 0],
+        laid[:, 1],
+        color=kw.get("color", STRING),
+        lw=2.5,
+        solid_capstyle="round",
+        zorder=2,
+    )
+    if upto is not None:
+        ax.plot(pts[upto:, 0], pts[upto:, 1], color=STRING, lw=1.2, ls=(0, (2, 2)), zorder=1)
+    ax.plot(*pts[0, :2], "o", color=STRING, ms=6, zorder=3)
+    ax.annotate("S1", pts[0, :2], textcoords="offset points", xytext=(6, 6), fontsize=9)
+    ax.plot(*pts[-1, :2], "o", color=WEFT, ms=6, zorder=3)
+    ax.annotate("tip", pts[-1, :2], textcoords="offset points", xytext=(6, 6), fontsize=9)
+
+
+def _draw_fixtures(ax: plt.Axes, fix: Fixtures) -> None:
+    for f in fix.items:
+        if f.kind == "rod":
+            ax.add_patch(plt.Circle((f.x, f.y), f.radius, color=ROD, zorder=1.5))
+        else:
+            ax.add_patch(
+                plt.Rectangle(
+                    (f.x - f.radius, f.y - f.radius),
+                    2 * f.radius,
+                    2 * f.radius,
+                    color=SUPPORT,
+                    zorder=1.5,
+                )
+            )
+
+
+def _label_crossings(ax: plt.Axes, fix: Fixtures) -> None:
+    code = fix.shape.layout.weave.code
+    pts = fix.array
+    seen = set()
+    for p, i in enumerate(fix.passage_points()):
+        label = code.labels[p]
+        if label not in seen:
+            seen.add(label)
+            ax.annotate(
+                code.user(label),
+                pts[i, :2],
+                textcoords="offset points",
+                xytext=(5, -11),
+                fontsize=8,
+                weight="bold",
+                color=STRING,
+            )
+
+
+def panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) -> list[Panel]:
+    """The step panels, in the order a person follows them."""
+    pts = fix.array
+    lay = fix.shape.layout
+    out = []
+
+    fig, ax = _plan_axes(f"1. Layout and fixtures: {fix.rods} rods, {fix.supports} supports")
+    _draw_fixtures(ax, fix)
+    _draw_string(ax, pts)
+    _label_crossings(ax, fix)
+    for line in lay.weft_lines:
+        a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]
+        ax.plot([a[0], b[0]], [a[1], b[1]], color=WEFT, lw=8, alpha=0.3, zorder=0)
+    out.append(Panel("01-layout", fig))
+
+    weaves = [p for p in moves.phases if p.kind == "weave"]
+    for n, ph in enumerate(weaves, 1):
+        start = ph.span[0]
+        fig, ax = _plan_axes(f"{2 * n}. Lay the warp up to weaving sequence {ph.sequence}")
+        _draw_fixtures(ax, fix)
+        _draw_string(ax, pts, upto=start)
+        _label_crossings(ax, fix)
+        out.append(Panel(f"{2 * n:02d}-warp-{ph.sequence}", fig))
+
+        fig, ax = _plan_axes(f"{2 * n + 1}. Re-grasp, then one straight weft pass")
+        _draw_fixtures(ax, fix)
+        _draw_string(ax, pts)
+        a, b = np.asarray(ph.waypoints[0]), np.asarray(ph.waypoints[-1])
+        ax.annotate("", b[:2], a[:2], arrowprops={"arrowstyle": "-|>", "color": WEFT, "lw": 3})
+        _label_crossings(ax, fix)
+        out.append(Panel(f"{2 * n + 1:02d}-weft-{ph.sequence}", fig))
+
+    if undo is not None:
+        out += untangle_panels(undo, first=len(out) + 1)
+    return out
+
+
+def untangle_panels(undo: Untangle, first: int = 1) -> list[Panel]:
+    """Two panels per pull: the rod aligning the cells, then the grasp and pull."""
+    out = []
+    step = first
+    if undo is not None:
+        for n, pull in enumerate(undo.pulls, 1):
+            fig, ax = _plan_axes(f"{step}. Untangle, pull {n}: align with the rod")
+            before = np.asarray(pull.points)
+            _draw_string(ax, before)
+            for cell in pull.cells:
+                poly = np.asarray(cell.polygon)
+                ax.fill(poly[:, 0], poly[:, 1], color=CELL, alpha=0.15)
+            for c in pull.circles:
+                ax.add_patch(plt.Circle(c.centre, c.radius, fill=False, color=CELL, lw=1.2))
+                ax.annotate(c.cell, c.centre, fontsize=9, ha="center", color=CELL)
+            for v in pull.vectors:
+                ax.plot(*v.point[:2], marker="^" if v.direction > 0 else "v", color=WEFT, ms=10)
+            rod = np.asarray(pull.rod_path)
+            if len(rod):
+                ax.plot(rod[:, 0], rod[:, 1], color=ROD, lw=4, alpha=0.8)
+            out.append(Panel(f"{step:02d}-untangle-{n}-rod", fig))
+            step += 1
+            fig, ax = _plan_axes(
+                f"{step}. Untangle, pull {n}: grasp and pull (left: {pull.remaining_knot})"
+            )
+            _draw_string(ax, np.asarray(pull.remaining))
+            g, e = np.asarray(pull.pull_start), np.asarray(pull.pull_end)
+            ax.plot(*g[:2], "s", color=WEFT, ms=8)
+            ax.annotate("", e[:2], g[:2], arrowprops={"arrowstyle": "-|>", "color": WEFT, "lw": 3})
+            out.append(Panel(f"{step:02d}-untangle-{n}-pull", fig))
+            step += 1
+    return out
+
+
+def write_panels(directory: Path, items: list[Panel]) -> list[Path]:
+    """Each panel as NN-name.svg and NN-name.png, written atomically."""
+    written = []
+    for panel in items:
+        for ext in ("svg", "png"):
+            target = directory / f"{panel.name}.{ext}"
+            with atomic_path(target) as tmp:
+                panel.figure.savefig(tmp, format=ext, dpi=110, bbox_inches="tight")
+            written.append(target)
+        plt.close(panel.figure)
+    return written
+
+
+def view3d(fix: Fixtures, title: str = "") -> Figure:
+    """The string, rods and supports in 3D."""
+    pts = fix.array
+    fig = plt.figure(figsize=(7, 6))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=STRING, lw=2.5)
+    for line in fix.shape.layout.weft_lines:
+        a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]
+        ax.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=WEFT, lw=5, alpha=0.6)
+    for f in fix.items:
+        color = ROD if f.kind == "rod" else SUPPORT
+        ax.plot([f.x, f.x], [f.y, f.y], [0, f.height], color=color, lw=4 if f.kind == "rod" else 3)
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_zlabel("z (mm)")
+    span = np.ptp(pts[:, :2], axis=0).max()
+    ax.set_box_aspect((1, 1, max(0.15, float(np.ptp(pts[:, 2])) / span * 2)))
+    ax.set_title(title or "string, rods and supports")
+    return fig
+
+
+def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: dict[str, object]) -> str:
+    """A self-contained interactive page (plotly, offline): the 3D string, the
+    rods and supports, and the weft pass animated."""
+    import plotly.graph_objects as go
+
+    pts = fix.array
+    traces = [
+        go.Scatter3d(
+            x=pts[:, 0],
+            y=pts[:, 1],
+            z=pts[:, 2],
+            mode="lines",
+            name="string",
+            line={"color": STRING, "width": 8},
+        )
+    ]
+    for kind, color in (("rod", ROD), ("support", SUPPORT)):
+        xs: list[float | None] = []
+        ys: list[float | None] = []
+        zs: list[float | None] = []
+        for f in fix.items:
+            if f.kind == kind:
+                xs += [f.x, f.x, None]
+                ys += [f.y, f.y, None]
+                zs += [0.0, f.height, None]
+        traces.append(
+            go.Scatter3d(
+                x=xs,
+                y=ys,
+                z=zs,
+                mode="lines",
+                name=f"{kind}s",
+                line={"color": color, "width": 10 if kind == "rod" else 6},
+            )
+        )
+    weaves = [p for p in moves.phases if p.kind == "weave"]
+    frames = []
+    if weaves:
+        a, b = np.asarray(weaves[-1].waypoints[0]), np.asarray(weaves[-1].waypoints[-1])
+        traces.append(
+            go.Scatter3d(
+                x=[a[0]],
+                y=[a[1]],
+                z=[a[2]],
+                mode="markers",
+                name="tip",
+                marker={"color": WEFT, "size": 7},
+            )
+        )
+        for k, t in enumerate(np.linspace(0, 1, 30)):
+            p = a + t * (b - a)
+            frames.append(
+                go.Frame(
+                    name=str(k),
+                    data=[go.Scatter3d(x=[p[0]], y=[p[1]], z=[p[2]])],
+                    traces=[len(traces) - 1],
+                )
+            )
+    fig = go.Figure(data=traces, frames=frames)
+    fig.update_layout(
+        title=title,
+        scene={
+            "aspectmode": "data",
+            "xaxis_title": "x (mm)",
+            "yaxis_title": "y (mm)",
+            "zaxis_title": "z (mm)",
+        },
+        updatemenus=[
+            {
+                "type": "buttons",
+                "buttons": [
+                    {
+                        "label": "play the weft pass",
+                        "method": "animate",
+                        "args": [None, {"frame": {"duration": 80}, "fromcurrent": True}],
+                    }
+                ],
+            }
+        ],
+        margin={"l": 0, "r": 0, "t": 40, "b": 0},
+    )
+    body = fig.to_html(include_plotlyjs=True, full_html=False, div_id="view3d")
+    facts = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in summary.items())
+    steps = "".join(
+        f"<li>{p.kind.replace('_', ' ')}"
+        f"{' of sequence ' + str(p.sequence) if p.sequence else ''}"
+        f"{': ' + p.note if p.note else ''}</li>"
+        for p in moves.phases
+    )
+    return (
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{title}</title>"
+        "<style>body{font-family:sans-serif;margin:1em 2em}th{text-align:left;"
+        "padding-right:1em}</style></head><body>"
+        f"<h1>{title}</h1><table>{facts}</table>{body}<h2>Steps</h2><ol>{steps}</ol>"
+        f"<script>window.knotloom = {json.dumps({'phases': len(moves.phases)})};</script>"
+        "</body></html>"
+    )
+
+
+def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Figure]:
+    """The template at 1:1 scale, tiled over A4 portrait pages with alignment marks."""
+    pts = fix.array
+    lo = pts[:, :2].min(axis=0) - 30
+    hi = pts[:, :2].max(axis=0) + 30
+    width, height = A4_MM[0] - 2 * MARGIN_MM, A4_MM[1] - 2 * MARGIN_MM
+    step = np.array([width - 15, height - 15])  # 15 mm overlap between neighbouring pages
+    cols = max(1, int(np.ceil((hi[0] - lo[0] - 15) / step[0])))
+    rows = max(1, int(np.ceil((hi[1] - lo[1] - 15) / step[1])))
+    numbered = _numbered_steps(fix, moves)
+    for r in range(rows):
+        for c in range(cols):
+            x0, y0 = lo[0] + c * step[0], lo[1] + (rows - 1 - r) * step[1]
+            fig = plt.figure(figsize=(A4_MM[0] / 25.4, A4_MM[1] / 25.4))
+            ax = fig.add_axes(
+                (MARGIN_MM / A4_MM[0], MARGIN_MM / A4_MM[1], width / A4_MM[0], height / A4_MM[1])
+            )
+            ax.set_xlim(x0, x0 + width)
+            ax.set_ylim(y0, y0 + height)
+            ax.set_aspect("equal")
+            ax.axis("off")
+            _draw_fixtures(ax, fix)
+            ax.plot(pts[:, 0], pts[:, 1], color=STRING, lw=fix.shape.layout.diameter * 72 / 25.4)
+            for line in fix.shape.layout.weft_lines:
+                a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]
+                ax.plot([a[0], b[0]], [a[1], b[1]], color=WEFT, lw=6, alpha=0.35)
+            for n, (x, y) in numbered:
+                ax.annotate(
+                    str(n),
+                    (x, y),
+                    fontsize=9,
+                    color="white",
+                    ha="center",
+                    va="center",
+                    bbox={"boxstyle": "circle", "fc": WEFT, "ec": "none"},
+                )
+            for mx in (x0 + 7.5, x0 + width - 7.5):
+                for my in (y0 + 7.5, y0 + height - 7.5):
+                    ax.plot([mx - 5, mx + 5], [my, my], color="black", lw=0.6)
+                    ax.plot([mx, mx], [my - 5, my + 5], color="black", lw=0.6)
+            fig.text(
+                0.5,
+                0.985,
+                f"{title}: page row {r + 1} of {rows}, column {c + 1} of "
+                f"{cols}. Print at 100% (no fit to page); lay the crosses of "
+                "neighbouring pages on each other.",
+                ha="center",
+                va="top",
+                fontsize=7,
+            )
+            ax.plot([x0 + 10, x0 + 60], [y0 + 3, y0 + 3], color="black", lw=1.5)
+            ax.annotate("50 mm", (x0 + 35, y0 + 5), ha="center", fontsize=7)
+            yield fig
+
+
+def _numbered_steps(fix: Fixtures, moves: MotionPlan) -> list[tuple[int, tuple[float, float]]]:
+    """Where each step starts on the board: 1 at S1, then every phase in order."""
+    out = []
+    for n, ph in enumerate(moves.phases, 1):
+        x, y = ph.waypoints[0][:2]
+        out.append((n, (x, y)))
+    return out
+
+
+def write_pinboard(path: Path, fix: Fixtures, moves: MotionPlan, title: str) -> int:
+    """Write the pinboard template PDF atomically; returns the number of pages."""
+    pages = 0
+    with atomic_path(path) as tmp, PdfPages(tmp) as pdf:
+        for fig in pinboard_pages(fix, moves, title):
+            pdf.savefig(fig)
+            plt.close(fig)
+            pages += 1
+    return pages
