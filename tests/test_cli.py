@@ -76,6 +76,8 @@ def test_weave_best_reports_its_cut(capsys: pytest.CaptureFixture[str]) -> None:
         ["plan", "3_1", "--out", "p", "--pitch", "10", "--diameter", "4"],
         ["plan", "3_1"],
         ["verify", "missing.json", "--knot", "3_1"],
+        ["untangle", "--out", "x"],
+        ["untangle", "3_1", "--from", "c.json", "--out", "x"],
     ],
 )
 def test_bad_input_exits_2_with_one_line(
@@ -215,18 +217,3 @@ def test_untangle_a_knot_and_an_observed_curve(
         str(tmp_path / "v"),
     )
     assert code == 0 and text.startswith("3_1")
-
-
-@pytest.mark.parametrize(
-    "argv", [["untangle", "--out", "x"], ["untangle", "3_1", "--from", "c.json", "--out", "x"]]
-)
-def test_untangle_needs_one_input(
-    capsys: pytest.CaptureFixture[str],
-    tmp_path: Path,
-    monkeypatch: pytest.MonkeyPatch,
-    argv: list[str],
-) -> None:
-    monkeypatch.chdir(tmp_path)
-    code, out, err = run(capsys, *argv)
-    assert code == 2 and not out and len(err.strip().splitlines()) == 1
-    assert list(tmp_path.iterdir()) == []

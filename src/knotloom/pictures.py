@@ -50,23 +50,33 @@ def _plan_axes(title: str) -> tuple[Figure, plt.Axes]:
     return fig, ax
 
 
-def _draw_string(ax: plt.Axes, pts: np.ndarray, upto: int | None = None, **kw: object) -> None:
-    """The string seen from above, under-passages broken by the over-strand's halo."""
+def _draw_string(
+    ax: plt.Axes, pts: np.ndarray, upto: int | None = None, fix: Fixtures | None = None
+) -> None:
+    """The string seen from above (the part after ``upto`` dashed, not laid yet);
+    with ``fix``, each under-passage broken by a halo round the over-strand."""
     laid = pts if upto is None else pts[: upto + 1]
-    ax.plot(
-        laid[:, 0],
-        laid[:, 1],
-        color=kw.get("color", STRING),
-        lw=2.5,
-        solid_capstyle="round",
-        zorder=2,
-    )
+    ax.plot(laid[:, 0], laid[:, 1], color=STRING, lw=2.5, solid_capstyle="round", zorder=2)
+    if fix is not None:
+        code = fix.shape.layout.weave.code
+        gap = fix.shape.layout.pitch / 5
+        for i, (_, over) in zip(fix.passage_points(), code.entries(), strict=True):
+            if not over or (upto is not None and i > upto):
+                continue
+            piece = [pts[i] + gap * _unit(pts[j] - pts[i]) for j in (i - 1, i + 1)]
+            xy = np.array([piece[0], pts[i], piece[1]])[:, :2]
+            ax.plot(xy[:, 0], xy[:, 1], color="white", lw=7, zorder=2.4)
+            ax.plot(xy[:, 0], xy[:, 1], color=STRING, lw=2.5, zorder=2.5)
     if upto is not None:
         ax.plot(pts[upto:, 0], pts[upto:, 1], color=STRING, lw=1.2, ls=(0, (2, 2)), zorder=1)
     ax.plot(*pts[0, :2], "o", color=STRING, ms=6, zorder=3)
     ax.annotate("S1", pts[0, :2], textcoords="offset points", xytext=(6, 6), fontsize=9)
     ax.plot(*pts[-1, :2], "o", color=WEFT, ms=6, zorder=3)
     ax.annotate("tip", pts[-1, :2], textcoords="offset points", xytext=(6, 6), fontsize=9)
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / max(float(np.linalg.norm(v)), 1e-12)
 
 
 def _draw_fixtures(ax: plt.Axes, fix: Fixtures) -> None:
@@ -112,7 +122,7 @@ def panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) -> li
 
     fig, ax = _plan_axes(f"1. Layout and fixtures: {fix.rods} rods, {fix.supports} supports")
     _draw_fixtures(ax, fix)
-    _draw_string(ax, pts)
+    _draw_string(ax, pts, fix=fix)
     _label_crossings(ax, fix)
     for line in lay.weft_lines:
         a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]
@@ -124,13 +134,13 @@ def panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) -> li
         start = ph.span[0]
         fig, ax = _plan_axes(f"{2 * n}. Lay the warp up to weaving sequence {ph.sequence}")
         _draw_fixtures(ax, fix)
-        _draw_string(ax, pts, upto=start)
+        _draw_string(ax, pts, upto=start, fix=fix)
         _label_crossings(ax, fix)
         out.append(Panel(f"{2 * n:02d}-warp-{ph.sequence}", fig))
 
         fig, ax = _plan_axes(f"{2 * n + 1}. Re-grasp, then one straight weft pass")
         _draw_fixtures(ax, fix)
-        _draw_string(ax, pts)
+        _draw_string(ax, pts, fix=fix)
         a, b = np.asarray(ph.waypoints[0]), np.asarray(ph.waypoints[-1])
         ax.annotate("", b[:2], a[:2], arrowprops={"arrowstyle": "-|>", "color": WEFT, "lw": 3})
         _label_crossings(ax, fix)
