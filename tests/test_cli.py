@@ -217,3 +217,17 @@ def test_untangle_a_knot_and_an_observed_curve(
         str(tmp_path / "v"),
     )
     assert code == 0 and text.startswith("3_1")
+
+
+def test_census_plan_rows_carry_every_plan_column(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    from knotloom.census import COLUMNS, PLAN_COLUMNS
+
+    out = tmp_path / "plans.csv"
+    code, text, _ = run(capsys, "census", "--plan", "--max-crossings", "6", "--out", str(out))
+    assert code == 0 and "rods/k" in text
+    rows = list(csv.DictReader(out.open()))
+    assert list(rows[0]) == list(COLUMNS + PLAN_COLUMNS)
+    assert {"rods", "regrasps", "gripper_clear", "verified"} <= set(rows[0])
+    assert all(r["verified"] == "True" and r["gripper_clear"] == "True" for r in rows)

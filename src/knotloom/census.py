@@ -14,6 +14,7 @@ the end gives the removal order, so one pass over the code per cut, as in
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import time
 from collections.abc import Callable, Sequence
@@ -141,24 +142,6 @@ def census_rows(knots: Sequence[table.TableKnot]) -> list[CensusRow]:
     return [r for r in rows if r is not None]
 
 
-PLAN_COLUMNS = (
-    "m_plan",
-    "straight",
-    "segments",
-    "bends",
-    "bound",
-    "grid_w",
-    "grid_h",
-    "length_mm",
-    "min_clearance_mm",
-    "knot_match",
-    "gauss_match",
-    "chirality",
-    "plan_seconds",
-    "error",
-)
-
-
 @dataclass(frozen=True)
 class PlanRow:
     """One knot planned: the measures of its layout and whether it verified."""
@@ -193,6 +176,9 @@ class PlanRow:
 
     def as_tuple(self) -> tuple[object, ...]:
         return tuple(getattr(self, c) for c in PLAN_COLUMNS)
+
+
+PLAN_COLUMNS = tuple(f.name for f in dataclasses.fields(PlanRow) if f.name != "name")
 
 
 def plan_rows(knots: Sequence[table.TableKnot]) -> list[PlanRow]:

@@ -122,7 +122,7 @@ def motion(fix: Fixtures) -> MotionPlan:
         phases.append(
             Phase(
                 "regrasp",
-                (tuple(path[start - 1] if start else hold), (hold[0], hold[1], top), tuple(hold)),
+                _over_the_top(path[start - 1] if start else hold, hold, top),
                 sequence=i + 1,
                 note="release, travel above everything, grasp the tip here",
                 span=(start, start),
@@ -237,24 +237,28 @@ def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
         pts = np.asarray(ph.waypoints, dtype=float)
         if len(pts) < 2:
             continue
+        dense = _densify(pts, step=r)
         a, b = ph.span
         for f in fix.items:
             if a <= fix.path_index[f.vertex] <= b:
                 continue  # this stretch wraps the rod or rests on the hook: the point of it
-            clearance = f.radius + r - 1e-6
-            low = pts[:, 2] <= f.height + r
-            if not low.any():
-                continue
-            d = _distance_to_point(pts[:, :2], np.array([f.x, f.y]))
-            if d < clearance:
+            near = np.linalg.norm(dense[:, :2] - [f.x, f.y], axis=1) < f.radius + r - 1e-6
+            if np.any(near & (dense[:, 2] <= f.height + r)):
                 found.append(
                     f"phase {n} ({ph.kind}) passes through the {f.kind} at ({f.x:.0f}, {f.y:.0f})"
                 )
     return found
 
 
-def _distance_to_point(poly: np.ndarray, c: np.ndarray) -> float:
-    a, b = poly[:-1], poly[1:]
-    ab = b - a
-    t = np.clip(np.sum((c - a) * ab, axis=1) / np.maximum(np.sum(ab * ab, axis=1), 1e-12), 0, 1)
-    return float(np.min(np.linalg.norm(a + t[:, None] * ab - c, axis=1)))
+def _densify(pts: np.ndarray, step: float) -> np.ndarray:
+    """The polyline sampled at most ``step`` apart, so that no obstacle slips between."""
+    out = [pts[:1]]
+    for a, b in itertools.pairwise(pts):
+        n = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
+        out.append(a + np.linspace(0, 1, n + 1)[1:, None] * (b - a))
+    return np.vstack(out)
+
+
+def _over_the_top(release: np.ndarray, grasp: np.ndarray, top: float) -> tuple:
+    """Up from where the hand lets go, across above everything, down to the grasp."""
+    return (tuple(release), (release[0], release[1], top), (grasp[0], grasp[1], top), tuple(grasp))
