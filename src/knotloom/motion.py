@@ -114,24 +114,35 @@ def motion(fix: Fixtures) -> MotionPlan:
         stop = len(path) - 1 if i == 0 else at[last[seq[0]]]
         phases += _lay(fix, cursor, start, at)
         line = lines.get(i)
-        straight = line is not None and line.complete
+        # straight in 3D: one segment for the hand; otherwise it follows the string
+        straight = (
+            line is not None
+            and line.complete
+            and lay.weft_lines.index(line) in (fix.shape.straight_lines)
+        )
         if line is not None:
             start = fix.path_index[line.first]
             stop = fix.path_index[line.last]
-        hold = path[start]
+        # the tip is passed under the line's first crossing and grasped again in the open,
+        # half a pitch on, where no strand lies above it (Lemma 3's re-grasp)
+        grasp, after = _clear_point(fix, start, len(path) - 1)
+        if after > stop:  # a line of one crossing: the pass draws the tip a pitch on
+            stop = _along(path, start, len(path) - 1, lay.pitch)[1]
+            straight = False
         phases.append(
             Phase(
                 "regrasp",
-                _over_the_top(path[start - 1] if start else hold, hold, top),
+                _over_the_top(_clear_point(fix, start, 0)[0], grasp, top),
                 sequence=i + 1,
-                note="release, travel above everything, grasp the tip here",
+                note="pass the tip under the line's first crossing, travel above everything, "
+                "grasp it again half a pitch on",
                 span=(start, start),
             )
         )
         waypoints = (
-            (tuple(path[start]), tuple(path[stop]))
+            (tuple(grasp), tuple(path[stop]))
             if straight
-            else tuple(tuple(p) for p in path[start : stop + 1])
+            else (tuple(grasp), *(tuple(p) for p in path[after : stop + 1]))
         )
         phases.append(
             Phase(
@@ -243,11 +254,62 @@ def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
             if a <= fix.path_index[f.vertex] <= b:
                 continue  # this stretch wraps the rod or rests on the hook: the point of it
             near = np.linalg.norm(dense[:, :2] - [f.x, f.y], axis=1) < f.radius + r - 1e-6
-            if np.any(near & (dense[:, 2] <= f.height + r)):
+            # a string resting on a flat hook, sloping, dips below its top toward the edge
+            dip = fix.shape.max_slope * (f.radius + r) if f.kind == "support" else 1e-6
+            if np.any(near & (dense[:, 2] < f.height + r - dip)):
                 found.append(
                     f"phase {n} ({ph.kind}) passes through the {f.kind} at ({f.x:.0f}, {f.y:.0f})"
                 )
+        if ph.kind == "regrasp":  # the hand lets go of the string where it starts
+            dense = dense[np.linalg.norm(dense - pts[0], axis=1) > lay.diameter]
+        gap = _gap_to_laid(fix, dense, a)
+        if gap < lay.diameter - 1e-6:
+            found.append(f"phase {n} ({ph.kind}) comes within {gap:.1f} mm of a laid strand")
     return found
+
+
+def _gap_to_laid(fix: Fixtures, dense: np.ndarray, laid_up_to: int) -> float:
+    """Least 3D distance from the samples to the string already laid, leaving out
+    the last pitch of it, which the gripper is still drawing out."""
+    path = fix.array
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    keep = run[: laid_up_to + 1] < run[laid_up_to] - fix.shape.layout.pitch
+    end = int(np.count_nonzero(keep))
+    if end < 2:
+        return float("inf")
+    a, b = path[: end - 1], path[1:end]
+    ab = b - a
+    best = float("inf")
+    for p in dense:
+        t = np.clip(((p - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-12), 0, 1)
+        best = min(best, float(np.linalg.norm(a + t[:, None] * ab - p, axis=1).min()))
+    return best
+
+
+def _clear_point(fix: Fixtures, start: int, toward: int) -> tuple[np.ndarray, int]:
+    """A point on the string near ``start`` (half a pitch toward index ``toward``,
+    or a quarter or three quarters where that one stands over a fixture) that the
+    hand can reach from straight above."""
+    pitch = fix.shape.layout.pitch
+    r = fix.shape.layout.diameter / 2
+    for share in (0.5, 0.25, 0.75):
+        point, after = _along(fix.array, start, toward, share * pitch)
+        if all(np.hypot(point[0] - f.x, point[1] - f.y) >= f.radius + 2 * r for f in fix.items):
+            return point, after
+    return _along(fix.array, start, toward, pitch / 2)
+
+
+def _along(path: np.ndarray, start: int, stop: int, distance: float) -> tuple[np.ndarray, int]:
+    """The point ``distance`` along the path from index ``start`` toward index
+    ``stop`` (either way, not beyond it), and the index of the next path point."""
+    way = 1 if stop >= start else -1
+    run = 0.0
+    for i in range(start, stop, way):
+        step = float(np.linalg.norm(path[i + way] - path[i]))
+        if run + step >= distance:
+            return path[i] + (distance - run) / step * (path[i + way] - path[i]), i + way
+        run += step
+    return path[stop], stop
 
 
 def _densify(pts: np.ndarray, step: float) -> np.ndarray:
