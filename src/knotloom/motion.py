@@ -279,10 +279,13 @@ def _gap_to_laid(fix: Fixtures, dense: np.ndarray, laid_up_to: int) -> float:
         return float("inf")
     a, b = path[: end - 1], path[1:end]
     ab = b - a
+    norm = np.maximum((ab * ab).sum(axis=1), 1e-12)
     best = float("inf")
-    for p in dense:
-        t = np.clip(((p - a) * ab).sum(axis=1) / np.maximum((ab * ab).sum(axis=1), 1e-12), 0, 1)
-        best = min(best, float(np.linalg.norm(a + t[:, None] * ab - p, axis=1).min()))
+    for chunk in np.array_split(dense, max(1, len(dense) // 64)):
+        ap = chunk[:, None, :] - a[None, :, :]
+        t = np.clip((ap * ab[None]).sum(axis=2) / norm[None], 0, 1)
+        d = np.linalg.norm(ap - t[..., None] * ab[None], axis=2)
+        best = min(best, float(d.min()))
     return best
 
 
