@@ -154,15 +154,20 @@ def _meeting_point(p: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarray) -
     return (float(round(x[0], 6)), float(round(x[1], 6)))
 
 
+def point_segment_distances(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Distances from points x to segments ab, broadcast over leading axes (any dimension).
+
+    >>> float(point_segment_distances(np.array([1.0, 1.0]), np.zeros(2), np.array([2.0, 0.0])))
+    1.0
+    """
+    ab = b - a
+    t = np.clip(np.sum((x - a) * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300), 0, 1)
+    return np.linalg.norm(x - (a + t[..., None] * ab), axis=-1)
+
+
 def _segment_distances(p: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarray) -> np.ndarray:
     """Distances from segment pq to each segment r[i]s[i] (2D)."""
-
-    def point_segment(x: np.ndarray, a: np.ndarray, b: np.ndarray) -> np.ndarray:
-        ab = b - a
-        t = np.clip(
-            np.sum((x - a) * ab, axis=-1) / np.maximum(np.sum(ab * ab, axis=-1), 1e-300), 0, 1
-        )
-        return np.linalg.norm(x - (a + t[..., None] * ab), axis=-1)
+    point_segment = point_segment_distances
 
     def orient(a: np.ndarray, b: np.ndarray, c: np.ndarray) -> np.ndarray:
         return np.sign(

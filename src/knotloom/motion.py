@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from knotloom.fixtures import Fixtures
+from knotloom.layout import point_segment_distances
 from knotloom.weave import laid_over_first
 
 SAFE_MM = 30.0  # how far above everything the arm travels between grasps
@@ -278,15 +279,12 @@ def _gap_to_laid(fix: Fixtures, dense: np.ndarray, laid_up_to: int) -> float:
     if end < 2:
         return float("inf")
     a, b = path[: end - 1], path[1:end]
-    ab = b - a
-    norm = np.maximum((ab * ab).sum(axis=1), 1e-12)
-    best = float("inf")
-    for chunk in np.array_split(dense, max(1, len(dense) // 64)):
-        ap = chunk[:, None, :] - a[None, :, :]
-        t = np.clip((ap * ab[None]).sum(axis=2) / norm[None], 0, 1)
-        d = np.linalg.norm(ap - t[..., None] * ab[None], axis=2)
-        best = min(best, float(d.min()))
-    return best
+    if not len(dense):
+        return float("inf")
+    return min(
+        float(point_segment_distances(chunk[:, None, :], a[None], b[None]).min())
+        for chunk in np.array_split(dense, max(1, len(dense) // 64))
+    )
 
 
 def _clear_point(fix: Fixtures, start: int, toward: int) -> tuple[np.ndarray, int]:
