@@ -172,7 +172,12 @@ def expected_pd(code: Code, closed: bool = True) -> tuple[list[tuple[int, int, i
     """
     if code.notation == "table" and code.name:
         return [tuple(x) for x in ast.literal_eval(table.lookup(code.name).pd)], True
-    return realise(code, closed=closed).pd_code(), code.handedness is not None
+    return realise(code, closed=closed).pd_code(), fixes_chirality(code)
+
+
+def fixes_chirality(code: Code) -> bool:
+    """A table knot (taken with its PD code) or a code with crossing signs."""
+    return bool(code.notation == "table" and code.name) or code.handedness is not None
 
 
 def with_chirality(code: Code, closed: bool = True) -> Code:
@@ -199,7 +204,7 @@ def plan(
 ) -> Plan:
     """Plan the knot: the cut and end are searched unless ``end`` is given
     (then the code is cut as written)."""
-    _, exact = expected_pd(code, closed=not open_string)
+    exact = fixes_chirality(code)
     signed = with_chirality(code, closed=not open_string)
     pd, _ = expected_pd(signed, closed=not open_string)
     chosen, layout, chosen_by = choose_layout(signed, open_string, method, end, pitch, diameter)
