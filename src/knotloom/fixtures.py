@@ -25,12 +25,16 @@ from knotloom.layout import ROD_DIAMETER_MM, min_clearance
 from knotloom.shape import Shape
 
 ARC_STEPS = 8  # points per quarter turn of an arc
+ROD_HEADROOM = 3.0  # a rod's top stands this many string diameters above the string
 
 
 @dataclass(frozen=True)
 class Fixture:
     """A rod or a support standing on the table: centre (x, y), radius, and the
-    height of its top (a rod) or of its hook (a support)."""
+    height of its top (a rod) or of its hook (a support). ``collar``: the
+    height of the ledge a rod carries for a string wrapped above the table to
+    rest on (0 when it wraps on the table): a smooth rod alone lets a raised
+    wrap slide down it."""
 
     kind: str
     x: float
@@ -38,15 +42,19 @@ class Fixture:
     radius: float
     height: float
     vertex: int  # the layout vertex it serves
+    collar: float = 0.0
 
     def to_json(self) -> dict[str, object]:
-        return {
+        out: dict[str, object] = {
             "kind": self.kind,
             "x": round(self.x, 3),
             "y": round(self.y, 3),
             "radius": self.radius,
             "height": round(self.height, 3),
         }
+        if self.kind == "rod":
+            out["collar"] = round(self.collar, 3)
+        return out
 
 
 @dataclass(frozen=True)
@@ -127,8 +135,13 @@ def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
         centre, points = arc
         index.append(len(path) + len(points) // 2)
         path.extend(points)
-        top = float(max(p[2] for p in points)) + lay.diameter
-        items.append(Fixture("rod", float(centre[0]), float(centre[1]), rod_r, top, i))
+        # tall enough that a string pulled taut and sloping cannot ride over the top
+        # (one diameter let the simulated warp slip off its rods)
+        top = float(max(p[2] for p in points)) + ROD_HEADROOM * lay.diameter
+        collar = float(min(p[2] for p in points)) - lay.diameter / 2
+        items.append(
+            Fixture("rod", float(centre[0]), float(centre[1]), rod_r, top, i, max(collar, 0.0))
+        )
     index.append(len(path))
     path.append(pts[-1])
     items += _supports(shape, rod_r)

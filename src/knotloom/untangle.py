@@ -213,10 +213,12 @@ def _pull(pts: np.ndarray, diameter: float) -> Pull | None:
         rod.append((cx, cy, z + direction * lift))
     tail = pts[int(np.floor(u_grasp)) + 1 :]
     tail_length = float(np.linalg.norm(np.diff(np.vstack([grasp, tail]), axis=0), axis=1).sum())
+    # away from the tip: the pull draws the tail back out of its cells the way it
+    # went in (pulling toward the tip drags the grasped loop across the knot)
     if len(rod) >= 2:
-        along = np.array(rod[0][:2]) - np.array(rod[-1][:2])
+        along = np.array(rod[-1][:2]) - np.array(rod[0][:2])
     else:
-        along = pts[-1][:2] - np.asarray(grasp[:2])
+        along = np.asarray(grasp[:2]) - pts[-1][:2]
     along = along / max(np.linalg.norm(along), 1e-12)
     pull_end = np.asarray(grasp) + tail_length * np.array([along[0], along[1], 0.0])
     remaining = np.vstack([pts[: int(np.floor(u_grasp)) + 1], grasp])

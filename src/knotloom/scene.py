@@ -1,0 +1,483 @@
+"""The MuJoCo scene of a plan: table, fixtures, the string as a 1D flex rod, the
+hands, and the moves that drive them (paper §3.4 tying, §4 untangling).
+
+Built from the plan files alone (``plan.json``, ``untangle.json``), as a
+robot would read them; no planner code is called, so a simulated success is
+evidence about the plan, not an echo of it. The scene is a value: the MJCF
+text (with the start shape as a keyframe, so MuJoCo's own viewer opens it
+where the run starts) and the moves of each hand.
+
+Tying starts from the warp laid on its fixtures. The weft part of the string,
+from a little before the weft line's first crossing to the tip, starts clear
+of the knot: a bight standing above that point and leaning back, away from
+the shed, with the tip held at the mouth of the shed. The tip is then drawn
+along the weft line, through the shed, as a shuttle through a loom, and
+re-grasped where the plan re-grasps it. Untangling starts from the tied
+configuration with the fixtures taken away (a loose knot on the table); the
+plan's rod pushes are pins lowered into the cells, then the hand grasps the
+string where the plan says and pulls along the plan's line.
+
+>>> import json, pathlib  # doctest: +SKIP
+>>> s = scene(json.loads(pathlib.Path("plans/double-coin/plan.json").read_text()))  # doctest: +SKIP
+>>> [m.kind for m in s.moves]  # doctest: +SKIP
+['settle', 'thread', 'regrasp', 'weave', 'settle']
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from knotloom.errors import KnotInputError
+
+Point = tuple[float, float, float]
+
+MM = 1e-3
+MAX_SEGMENT_DIAMETERS = 2.25  # the issue asks for segments of about 2.5 diameters at most
+TIMESTEP_S = 0.004
+SPEED_MM_S = 45.0  # the hand's mean speed on a pass (minimum-jerk, so peaks near 85 mm/s)
+DAMPING = 0.02  # N s/m on every vertex: keeps impacts slow enough not to pass strands through
+YOUNG_PA = 2e5  # a limp cord: stiffer rods spring open from the plan's sharp turns
+DENSITY = 1100.0  # kg/m3, nylon
+FRICTION = 0.6
+PIN_RADIUS_MM = 3.0
+PIN_LENGTH_MM = 60.0
+
+
+@dataclass(frozen=True)
+class Move:
+    """One step of a run: for ``duration_s`` seconds each named hand (a mocap
+    body) moves through its waypoints (mm) on a minimum-jerk profile, starting
+    from where it is; ``grips`` names the hands that hold the string meanwhile."""
+
+    kind: str  # settle, thread, regrasp, weave, push, grasp, pull, lift
+    duration_s: float
+    paths: tuple[tuple[str, tuple[Point, ...]], ...] = ()
+    grips: frozenset[str] = frozenset()
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What :func:`knotloom.simulate.simulate` runs.
+
+    ``xml``: MJCF in metres, with the keyframe ``start``. ``start``: the string's
+    vertices at the start (mm, S1 first). ``target``: the curve the run must end
+    as, the planned 3D string for tying and ``None`` for untangling (the unknot).
+    ``grasp_vertex``: which vertex each gripping hand holds.
+    """
+
+    mode: str  # "tie" or "untangle"
+    knot: str
+    xml: str
+    start: tuple[Point, ...]
+    spacing_mm: float
+    diameter_mm: float
+    moves: tuple[Move, ...]
+    target: tuple[Point, ...] | None
+    grasp_vertex: tuple[tuple[str, int], ...]
+    labels: tuple[int | str, ...]  # the plan's crossing labels in string order
+
+    @property
+    def vertices(self) -> int:
+        return len(self.start)
+
+    @property
+    def duration_s(self) -> float:
+        return sum(m.duration_s for m in self.moves)
+
+
+def scene(plan: Mapping[str, Any], mode: str = "tie", undo: Mapping[str, Any] | None = None) -> Scene:
+    """The scene of a ``knotloom.plan/1`` object (and, to untangle, its
+    ``knotloom.untangle/1`` object). Raises :class:`KnotInputError` when the
+    files are not such objects or ask for what the simulator cannot run."""
+    _check_schema(plan, "knotloom.plan/1")
+    try:
+        path = np.asarray(plan["string"]["points"], dtype=float)
+        diameter = float(plan["string"]["diameter"])
+        labels = tuple(entry[0] for entry in plan["string"]["code"])
+        phases = list(plan["phases"])
+        fixtures = list(plan["fixtures"])
+        knot = str(plan.get("knot") or "code")
+    except (KeyError, TypeError, ValueError) as error:
+        raise KnotInputError(f"plan.json lacks what a scene needs ({error})") from None
+    if path.ndim != 2 or path.shape[1] != 3 or len(path) < 2 or not np.isfinite(path).all():
+        raise KnotInputError("plan.json: string.points must be a list of [x, y, z] points")
+    length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+    count = math.ceil(length / (MAX_SEGMENT_DIAMETERS * diameter)) + 1
+    spacing = length / (count - 1)
+    if mode == "tie":
+        start, moves, grasp = _tying(path, phases, spacing, count, diameter)
+        target: tuple[Point, ...] | None = _points(path)
+        shown = [_with_direction(f, path) for f in fixtures]
+    elif mode == "untangle":
+        if undo is None:
+            raise KnotInputError("untangling needs untangle.json beside plan.json")
+        _check_schema(undo, "knotloom.untangle/1")
+        start = chord_resample(path, spacing, count)
+        moves, grasp, pins = _untangling(start, list(undo.get("pulls", [])), path)
+        target, shown = None, pins
+    else:
+        raise ValueError(f"mode is 'tie' or 'untangle', not {mode!r}")
+    xml = mjcf(start, spacing, diameter, shown, grasp, knot)
+    return Scene(
+        mode, knot, xml, _points(start), spacing, diameter, tuple(moves), target, grasp, labels
+    )
+
+
+def _with_direction(f: Mapping[str, Any], path: np.ndarray) -> dict[str, Any]:
+    """A support with ``along``: the heading of the strand nearest it (radians)."""
+    out = dict(f)
+    if f.get("kind") == "support":
+        mid = (path[:-1, :2] + path[1:, :2]) / 2
+        i = int(np.argmin(np.linalg.norm(mid - [f["x"], f["y"]], axis=1)))
+        d = path[i + 1] - path[i]
+        out["along"] = math.atan2(d[1], d[0])
+    return out
+
+
+def _check_schema(obj: Mapping[str, Any], schema: str) -> None:
+    if not isinstance(obj, Mapping) or obj.get("schema") != schema:
+        raise KnotInputError(f"expected a {schema} object")
+
+
+# ---------------------------------------------------------------------------
+# Tying
+
+
+def _tying(
+    path: np.ndarray, phases: list[dict[str, Any]], spacing: float, count: int, diameter: float
+) -> tuple[np.ndarray, list[Move], tuple[tuple[str, int], ...]]:
+    weaves = [p for p in phases if p.get("kind") == "weave"]
+    if len(weaves) != 1:
+        raise KnotInputError(
+            f"the simulator runs plans with one weft pass; this plan has {len(weaves)} "
+            "(the warp laid between passes is not simulated)"
+        )
+    regrasp = next(p for p in reversed(phases) if p.get("kind") == "regrasp")
+    weave = weaves[0]
+    way = np.asarray(weave["waypoints"], dtype=float)
+    release = np.asarray(regrasp["waypoints"][0], dtype=float)  # before the first crossing
+    run = _arc(path)
+    s_mouth = _arc_at(path, run, release)
+    mouth = _at_arc(path, run, s_mouth)
+    u = way[1] - way[0]
+    u /= np.linalg.norm(u)
+    tail = float(run[-1] - s_mouth)  # the weft part: from the mouth of the shed to the tip
+    laid = chord_resample(np.vstack([path[run < s_mouth], mouth]), spacing)
+    # the rest of the string, a little longer than its chords need, stands as a bight
+    bight = _bight(laid[-1], u, 1.1 * spacing * (count - len(laid)), diameter)
+    start = np.vstack([laid[:-1], chord_resample(bight, spacing, count - len(laid) + 1)])
+    mouth_tip = bight[-1]
+    thread = math.dist(start[-1], mouth_tip) + math.dist(mouth_tip, way[0])
+    pull = float(np.linalg.norm(np.diff(way, axis=0), axis=1).sum())
+    tip = ("tip",)
+    moves = [
+        Move("settle", 0.5, grips=frozenset(tip), note="the warp on its fixtures, the weft clear"),
+        Move(
+            "thread",
+            max(0.8, thread / SPEED_MM_S),
+            (("tip", (_p(mouth_tip), _p(way[0]))),),
+            frozenset(tip),
+            note="pass the tip under the line's first crossing",
+        ),
+        # the paper re-grasps with a second arm: a hand-over, so the tip never drops
+        Move("regrasp", 0.3, grips=frozenset(tip), note="the second arm takes the tip"),
+        Move(
+            "weave",
+            max(1.5, pull / SPEED_MM_S),
+            (("tip", tuple(_p(p) for p in way[1:])),),
+            frozenset(tip),
+            note="the straight weft pass",
+        ),
+        Move("settle", 1.0, grips=frozenset(tip), note="hold the tip at the end of the line"),
+    ]
+    return start, moves, (("tip", len(start) - 1),)
+
+
+def _bight(mouth: np.ndarray, u: np.ndarray, length: float, diameter: float) -> np.ndarray:
+    """A smooth hairpin of ``length`` from ``mouth`` (on the weft line, before its
+    first crossing): up and leaning back against the pass direction ``u``, over
+    a wide top behind the mouth, and down to the tip two diameters ahead of it.
+
+    Wide, rounded turns: the discrete rod's bending force grows without bound
+    as one vertex's turning angle nears 180 degrees.
+    """
+    ahead = np.array([u[0], u[1], 0.0])
+    ahead /= np.linalg.norm(ahead)
+    up = np.array([0.0, 0.0, 1.0])
+    g = 2 * diameter
+
+    def hairpin(h: float) -> np.ndarray:
+        back, half = 0.35 * h, min(6 * diameter, 0.3 * h)  # all of it behind the mouth
+        ctrl = [(0, 0), (g / 2, 0), (-back - half, h), (-back + half, h), (g, g),
+                (g, 0)]  # fmt: skip
+        return _chaikin(np.array([mouth + a * ahead + z * up for a, z in ctrl]), 5)
+
+    low, high = 4 * diameter, 4 * length + 10 * diameter
+    for _ in range(50):  # the hairpin's length grows with its height
+        mid = (low + high) / 2
+        low, high = (mid, high) if _arc(hairpin(mid))[-1] < length else (low, mid)
+    return hairpin(high)
+
+
+def _chaikin(poly: np.ndarray, rounds: int) -> np.ndarray:
+    """Corner cutting with the end points kept: a smooth quadratic B-spline."""
+    for _ in range(rounds):
+        a, b = poly[:-1], poly[1:]
+        cut = np.empty((2 * len(a), 3))
+        cut[0::2], cut[1::2] = 0.75 * a + 0.25 * b, 0.25 * a + 0.75 * b
+        poly = np.vstack([poly[:1], cut[1:-1], poly[-1:]])
+    return poly
+
+
+# ---------------------------------------------------------------------------
+# Untangling
+
+
+def _untangling(
+    start: np.ndarray, pulls: list[dict[str, Any]], path: np.ndarray
+) -> tuple[list[Move], tuple[tuple[str, int], ...], list[dict[str, Any]]]:
+    if not pulls:
+        raise KnotInputError("untangle.json has no pulls: the knot is already untied")
+    top = float(path[:, 2].max())
+    moves = [Move("settle", 1.0, note="fixtures taken away: a loose knot on the table")]
+    pins: list[dict[str, Any]] = []
+    grasp: list[tuple[str, int]] = []
+    for n, pull in enumerate(pulls, 1):
+        try:
+            rod = [np.asarray(p, dtype=float) for p in pull["rod_path"]]
+            at = np.asarray(pull["grasp"], dtype=float)
+            end = np.asarray(pull["pull"]["end"], dtype=float)
+        except (KeyError, TypeError, ValueError) as error:
+            raise KnotInputError(f"untangle.json: pull {n} lacks {error}") from None
+        names = [f"pin{len(pins) + k + 1}" for k in range(len(rod))]
+        for name, p in zip(names, rod, strict=True):
+            pins.append({"kind": "pin", "name": name, "x": p[0], "y": p[1], "parked": top + 40.0})
+        hand = f"hand{n}"
+        vertex = int(np.argmin(np.linalg.norm(start - at, axis=1)))
+        grasp.append((hand, vertex))
+        lift = np.array([0.0, 0.0, 2.0])
+        moves += [
+            Move(
+                "push",
+                1.0,
+                tuple((name, (_p(p),)) for name, p in zip(names, rod, strict=True)),
+                note=f"pull {n}: the rod's vectors, as pins lowered into the cells",
+            ),
+            Move("grasp", 0.3, grips=frozenset({hand}), note=f"pull {n}: grasp"),
+            Move(
+                "pull",
+                max(2.0, math.dist(at, end) / SPEED_MM_S),
+                ((hand, (_p(end + lift),)),),
+                frozenset({hand}),
+                note=f"pull {n}: along the rod's direction",
+            ),
+            Move(
+                "lift",
+                0.8,
+                tuple((name, (_p(p + [0, 0, top + 40.0 - p[2]]),)) for name, p in zip(names, rod, strict=True)),
+                frozenset({hand}),
+                note=f"pull {n}: pins out",
+            ),
+        ]
+    moves.append(Move("settle", 1.0, note="let go; the string lies on the table"))
+    return moves, tuple(grasp), pins
+
+
+# ---------------------------------------------------------------------------
+# MJCF
+
+
+def mjcf(
+    start: np.ndarray,
+    spacing_mm: float,
+    diameter_mm: float,
+    fixtures: Sequence[Mapping[str, Any]],
+    grasp: Sequence[tuple[str, int]],
+    title: str,
+) -> str:
+    """The MJCF text: metres, the string straight in its rest shape along +x from
+    S1, the start shape as the keyframe ``start``."""
+    n = len(start)
+    r = diameter_mm / 2 * MM
+    length = spacing_mm * (n - 1) * MM
+    s1 = start[0] * MM
+    mass = DENSITY * math.pi * r * r * length
+    sol = f"{2 * TIMESTEP_S:g} 1"
+    geoms = []
+    bodies = []
+    for k, f in enumerate(fixtures):
+        x, y = f["x"] * MM, f["y"] * MM
+        if f["kind"] == "rod":
+            rad, h = f["radius"] * MM, f["height"] * MM
+            geoms.append(
+                f'<geom name="rod{k}" type="cylinder" size="{rad:.5g} {h / 2:.5g}" '
+                f'pos="{x:.5g} {y:.5g} {h / 2:.5g}" rgba=".55 .6 .68 1"/>'
+            )
+            collar = float(f.get("collar", 0.0)) * MM
+            if collar > 0.5 * MM:  # the ledge a raised wrap rests on
+                geoms.append(
+                    f'<geom name="rod{k}_collar" type="cylinder" '
+                    f'size="{rad + 0.75 * diameter_mm * MM:.5g} {0.5 * MM:.5g}" '
+                    f'pos="{x:.5g} {y:.5g} {collar - 0.5 * MM:.5g}" rgba=".55 .6 .68 1"/>'
+                )
+        elif f["kind"] == "support":
+            geoms += _hook(k, f, diameter_mm)
+        else:  # a pin of the untangling rod, parked above the knot
+            half = PIN_LENGTH_MM / 2 * MM
+            z = f["parked"] * MM + half
+            bodies.append(
+                f'<body name="{f["name"]}" mocap="true" pos="{x:.5g} {y:.5g} {z:.5g}">'
+                f'<geom type="capsule" size="{PIN_RADIUS_MM * MM:.5g} {half:.5g}" '
+                f'rgba=".55 .6 .68 1"/></body>'
+            )
+    equality = []
+    for hand, vertex in grasp:
+        # a connect's second anchor is fixed at compile time, in the straight rest
+        # shape: the hand must sit on its vertex there (the keyframe moves it)
+        p = s1 + np.array([vertex * spacing_mm * MM, 0.0, 0.0])
+        bodies.append(
+            f'<body name="{hand}" mocap="true" pos="{p[0]:.5g} {p[1]:.5g} {p[2]:.5g}">'
+            f'<geom type="sphere" size="{1.5 * r:.5g}" contype="0" conaffinity="0" '
+            f'rgba=".1 .4 .9 .5"/></body>'
+        )
+        equality.append(
+            f'<connect name="{hand}" body1="rope_{vertex}" body2="{hand}" anchor="0 0 0" '
+            f'solref="{sol}"/>'
+        )
+    extent = np.ptp(start[:, :2], axis=0).max() * MM
+    centre = start.mean(axis=0) * MM
+    return f"""<mujoco model="knotloom {title}">
+  <!-- knotloom scene: the string is a 1D flex rod; the run also puts {DAMPING} N s/m
+       of viscous damping on every vertex (MJCF refuses joint damping on flex vertices) -->
+  <compiler angle="radian"/>
+  <option timestep="{TIMESTEP_S}" integrator="discrete" solver="CG" iterations="200"
+          cone="pyramidal" gravity="0 0 -9.81"/>
+  <visual><global offwidth="1280" offheight="960"/><quality shadowsize="2048"/>
+    <map znear="0.001"/></visual>
+  <statistic center="{centre[0]:.4g} {centre[1]:.4g} {centre[2]:.4g}" extent="{extent:.4g}"/>
+  <default><geom solref="{sol}" friction="{FRICTION} 0.005 0.0001"/></default>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1=".88 .88 .86" rgb2=".8 .8 .78"
+             width="256" height="256"/>
+    <material name="grid" texture="grid" texrepeat="30 30"/>
+  </asset>
+  <worldbody>
+    <light pos="{centre[0]:.4g} {centre[1]:.4g} 1" dir="0 0 -1" directional="true"/>
+    <geom name="table" type="plane" size="1 1 0.01" material="grid"/>
+    {chr(10).join("    " + g for g in geoms).strip()}
+    <flexcomp name="rope" type="grid" dim="1" count="{n} 1 1"
+              spacing="{spacing_mm * MM:.8g} 0.01 0.01"
+              pos="{s1[0] + length / 2:.8g} {s1[1]:.8g} {s1[2]:.8g}" radius="{r:.5g}"
+              mass="{mass:.5g}" rgba=".86 .33 .18 1">
+      <edge equality="true" solref="{sol}" solimp="0.95 0.99 0.001"/>
+      <elasticity young="{YOUNG_PA:g}" poisson="0.3" damping="0.002"/>
+      <contact selfcollide="auto" condim="3" friction="{FRICTION}" solref="{sol}"
+               margin="{r / 2:.5g}" gap="0"/>
+      <pin id="0"/>
+    </flexcomp>
+    {chr(10).join("    " + b for b in bodies).strip()}
+  </worldbody>
+  <equality>
+    {chr(10).join("    " + e for e in equality).strip()}
+  </equality>
+</mujoco>
+"""
+
+
+def _hook(k: int, f: Mapping[str, Any], diameter_mm: float) -> list[str]:
+    """A support as the paper's hook: a post whose top, at the planned height,
+    is a notch along the strand (``f["along"]``, radians) with a wall one
+    diameter high on either side, so the strand cannot slide off sideways."""
+    x, y, rad, h = (f[key] * MM for key in ("x", "y", "radius", "height"))
+    d = diameter_mm * MM
+    turn = f'euler="0 0 {f.get("along", 0.0):.5g}"'
+    wall = 0.15 * d
+    out = [
+        f'<geom name="support{k}" type="box" size="{rad:.5g} {rad:.5g} {h / 2:.5g}" '
+        f'pos="{x:.5g} {y:.5g} {h / 2:.5g}" {turn} rgba=".16 .62 .56 1"/>'
+    ]
+    for side in (-1, 1):
+        off = side * (0.5 * d + 0.2 * d + wall)
+        c, s = math.cos(f.get("along", 0.0)), math.sin(f.get("along", 0.0))
+        out.append(
+            f'<geom name="support{k}_wall{(side + 1) // 2}" type="box" '
+            f'size="{rad:.5g} {wall:.5g} {d / 2:.5g}" '
+            f'pos="{x - s * off:.5g} {y + c * off:.5g} {h + d / 2:.5g}" {turn} '
+            f'rgba=".16 .62 .56 1"/>'
+        )
+    return out
+
+
+# ---------------------------------------------------------------------------
+# Polylines
+
+
+def chord_resample(poly: np.ndarray, spacing: float, count: int | None = None) -> np.ndarray:
+    """``count`` points along ``poly`` from its first point, each exactly
+    ``spacing`` from the one before (continuing straight past the end), or
+    without ``count`` as many as the polyline holds.
+
+    Equal chords, not equal arcs: arcs cut corners short, and the rod's
+    inextensible edges would snap open at the start.
+
+    >>> chord_resample(np.array([[0.0, 0, 0], [10, 0, 0]]), 4.0, 4)[:, 0].tolist()
+    [0.0, 4.0, 8.0, 12.0]
+    >>> len(chord_resample(np.array([[0.0, 0, 0], [10, 0, 0]]), 4.0))
+    3
+    """
+    poly = np.asarray(poly, dtype=float)
+    out = [poly[0]]
+    seg = 0
+    while count is None or len(out) < count:
+        p = out[-1]
+        found = None
+        while seg < len(poly) - 1:
+            a, d = poly[seg], poly[seg + 1] - poly[seg]
+            f = a - p
+            qa, qb, qc = d @ d, 2 * f @ d, f @ f - spacing**2
+            disc = qb * qb - 4 * qa * qc
+            if qa > 1e-18 and disc >= 0:
+                t = (-qb + math.sqrt(disc)) / (2 * qa)
+                if 0 <= t <= 1:
+                    found = a + t * d
+                    break
+            seg += 1
+        if found is None:
+            if count is None:
+                break
+            d = poly[-1] - poly[-2]
+            found = p + spacing * d / np.linalg.norm(d)
+        out.append(found)
+    return np.array(out)
+
+
+def _arc(path: np.ndarray) -> np.ndarray:
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+
+
+def _arc_at(path: np.ndarray, run: np.ndarray, point: np.ndarray) -> float:
+    """The arc length of the point of ``path`` nearest ``point``."""
+    a, b = path[:-1], path[1:]
+    d = b - a
+    t = np.clip(np.einsum("ij,ij->i", point - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1)
+    gap = np.linalg.norm(a + t[:, None] * d - point, axis=1)
+    i = int(np.argmin(gap))
+    return float(run[i] + t[i] * np.linalg.norm(d[i]))
+
+
+def _at_arc(path: np.ndarray, run: np.ndarray, s: float) -> np.ndarray:
+    return np.array([np.interp(s, run, path[:, k]) for k in range(3)])
+
+
+def _p(v: Sequence[float]) -> Point:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _points(arr: np.ndarray) -> tuple[Point, ...]:
+    return tuple(_p(p) for p in np.asarray(arr))

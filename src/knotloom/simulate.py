@@ -1,0 +1,533 @@
+"""Run a :class:`~knotloom.scene.Scene` in MuJoCo and judge the result
+independently: the final centreline goes through :mod:`knotloom.verify`
+(closed over the top, projected, knot Floer homology), against the planned
+3D string after tying and against the unknot after untangling.
+
+A run fails when the final knot is wrong, when the rope passes through itself
+(two strands overlapping by more than half a diameter at any moment), when the
+solver diverges, or when it is interrupted; the result says where.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from knotloom.scene import DAMPING, MM, Move, Point, Scene
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames; osmesa works as well
+
+FrameSink = Callable[[float, np.ndarray], None]
+
+
+@dataclass(frozen=True)
+class CrossingGap:
+    """A planned crossing after the run: where it is, the planned vertical
+    distance of the over-strand's centreline above the under-strand's, and the
+    simulated one (negative when the strands swapped; ``None`` when the
+    crossing is gone)."""
+
+    label: int | str
+    x: float
+    y: float
+    planned_mm: float
+    simulated_mm: float | None
+
+
+@dataclass(frozen=True)
+class Overlap:
+    """The deepest rope-rope overlap of a run (2 radii minus the distance of the
+    two centrelines), when and where it happened."""
+
+    depth_mm: float
+    time_s: float
+    point: Point
+    move: str
+    near: int | str | None  # the nearest planned crossing
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """The outcome of a run (the ``knotloom.sim/1`` object)."""
+
+    mode: str
+    knot: str
+    success: bool
+    failure: str | None
+    final_points: tuple[Point, ...]
+    final_knot: str
+    verification: Any  # knotloom.verify.Verification
+    overlap: Overlap
+    crossings: tuple[CrossingGap, ...]
+    max_stretch: float
+    sim_time_s: float
+    wall_time_s: float
+    interrupted: bool
+    vertices: int
+    spacing_mm: float
+
+    @property
+    def max_overlap_mm(self) -> float:
+        return self.overlap.depth_mm
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s else math.inf
+
+    def to_json(self) -> dict[str, object]:
+        o = self.overlap
+        return {
+            "schema": "knotloom.sim/1",
+            "knot": self.knot,
+            "mode": self.mode,
+            "success": self.success,
+            "failure": self.failure,
+            "final_knot": self.final_knot,
+            "verification": self.verification.to_json(),
+            "max_overlap_mm": round(o.depth_mm, 3),
+            "max_overlap": {
+                "time_s": round(o.time_s, 3),
+                "point": [round(v, 2) for v in o.point],
+                "move": o.move,
+                "near_crossing": o.near,
+            },
+            "crossings": [
+                {
+                    "label": c.label,
+                    "x": round(c.x, 2),
+                    "y": round(c.y, 2),
+                    "planned_mm": round(c.planned_mm, 3),
+                    "simulated_mm": None if c.simulated_mm is None else round(c.simulated_mm, 3),
+                }
+                for c in self.crossings
+            ],
+            "max_stretch": round(self.max_stretch, 4),
+            "sim_time_s": round(self.sim_time_s, 3),
+            "wall_time_s": round(self.wall_time_s, 3),
+            "real_time_factor": round(self.real_time_factor, 3),
+            "interrupted": self.interrupted,
+            "vertices": self.vertices,
+            "spacing_mm": round(self.spacing_mm, 3),
+            "final_points": [[round(v, 3) for v in p] for p in self.final_points],
+        }
+
+
+class _Rope:
+    """Addresses of the flex rod's vertices in mjModel/mjData."""
+
+    def __init__(self, m: Any, mujoco: Any) -> None:
+        self.flex = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_FLEX, "rope")
+        self.adr = int(m.flex_vertadr[self.flex])
+        self.count = int(m.flex_vertnum[self.flex])
+        self.eadr = int(m.flex_elemdataadr[self.flex])
+        self.bodies = m.flex_vertbodyid[self.adr : self.adr + self.count]
+        self.qadr = np.array(
+            [m.jnt_qposadr[m.body_jntadr[b]] if m.body_jntnum[b] == 3 else -1 for b in self.bodies]
+        )
+
+    def points(self, d: Any) -> np.ndarray:
+        return np.array(d.flexvert_xpos[self.adr : self.adr + self.count])
+
+    def set_points(self, m: Any, d: Any, x: np.ndarray) -> None:
+        for i, b in enumerate(self.bodies):
+            a = self.qadr[i]
+            if a >= 0:
+                d.qpos[a : a + 3] = x[i] - m.body_pos[b]
+
+
+def load(scene: Scene) -> tuple[Any, Any, _Rope]:
+    """The compiled model at the start keyframe, with the vertex damping set."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(scene.xml)
+    d = mujoco.MjData(m)
+    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "start")
+    if key >= 0:
+        mujoco.mj_resetDataKeyframe(m, d, key)
+    slide = np.flatnonzero(m.jnt_type == mujoco.mjtJoint.mjJNT_SLIDE)
+    m.dof_damping[m.jnt_dofadr[slide]] = DAMPING
+    mujoco.mj_forward(m, d)
+    return m, d, _Rope(m, mujoco)
+
+
+def with_keyframe(scene: Scene, clearance_mm: float = 0.2) -> Scene:
+    """The scene with its start shape pushed clear of fixtures, table and itself
+    (the plan's string touches its rods exactly and its chords cut into them)
+    and written into the MJCF as the keyframe ``start``."""
+    import dataclasses
+
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(scene.xml)
+    d = mujoco.MjData(m)
+    rope = _Rope(m, mujoco)
+    x = np.asarray(scene.start) * MM
+    rest = scene.spacing_mm * MM
+    for _ in range(60):
+        rope.set_points(m, d, x)
+        mujoco.mj_forward(m, d)
+        push = np.zeros_like(x)
+        hits = np.zeros(len(x))
+        for c in d.contact[: d.ncon] if d.ncon else []:
+            depth = clearance_mm * MM - c.dist
+            if depth <= 0:
+                continue
+            for side, sign in ((0, -1.0), (1, 1.0)):  # the normal points from side 0 to side 1
+                if c.flex[side] == rope.flex and c.elem[side] >= 0:
+                    share = 0.5 if c.flex[0] == c.flex[1] else 1.0
+                    e = rope.eadr + 2 * c.elem[side]
+                    for v in m.flex_elem[e : e + 2]:
+                        push[v] += sign * share * depth * c.frame[:3]
+                        hits[v] += 1
+        if not hits.any():
+            break
+        push[0] = 0  # S1 is pinned
+        x = _keep_lengths(x + push / np.maximum(hits, 1)[:, None], rest)
+    rope.set_points(m, d, x)
+    for hand, vertex in scene.grasp_vertex:
+        d.mocap_pos[m.body(hand).mocapid[0]] = x[vertex]
+    mujoco.mj_forward(m, d)
+    qpos = " ".join(f"{q:.8g}" for q in d.qpos)
+    mpos = " ".join(f"{q:.8g}" for q in d.mocap_pos.ravel())
+    key = f'  <keyframe><key name="start" qpos="{qpos}" mpos="{mpos}"/></keyframe>\n</mujoco>'
+    xml = scene.xml.replace("</mujoco>", key)
+    start = tuple((float(a), float(b), float(c)) for a, b, c in x / MM)
+    return dataclasses.replace(scene, xml=xml, start=start)
+
+
+def _keep_lengths(x: np.ndarray, rest: float, sweeps: int = 30) -> np.ndarray:
+    """Project every edge back to its rest length, S1 fixed."""
+    x = x.copy()
+    w = np.ones(len(x))
+    w[0] = 0
+    for _ in range(sweeps):
+        for i in range(len(x) - 1):
+            d = x[i + 1] - x[i]
+            length = float(np.linalg.norm(d))
+            if length < 1e-12:
+                continue
+            c = (length - rest) / length / (w[i] + w[i + 1])
+            x[i] += w[i] * c * d
+            x[i + 1] -= w[i + 1] * c * d
+    return x
+
+
+def simulate(
+    scene: Scene,
+    *,
+    progress: bool = False,
+    on_frame: FrameSink | None = None,
+    fps: float = 10.0,
+    frame_size: tuple[int, int] = (640, 480),
+) -> Simulation:
+    """Run every move of ``scene`` and judge the final centreline.
+
+    ``on_frame(t, rgb)`` receives an offscreen frame every ``1/fps`` simulated
+    seconds. Ctrl-C stops the run between steps; the result then records what
+    was reached, with ``interrupted`` set.
+    """
+    import mujoco
+    from tqdm import tqdm
+
+    m, d, rope = load(scene)
+    dt = float(m.opt.timestep)
+    r = scene.diameter_mm / 2
+    rest = scene.spacing_mm
+    hands = {name: int(m.body(name).mocapid[0]) for name in _hand_names(scene)}
+    eq = {name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, name) for name, _ in scene.grasp_vertex}
+    vertex_of = dict(scene.grasp_vertex)
+    planned = _planned_crossings(scene)
+    worst = Overlap(0.0, 0.0, (0.0, 0.0, 0.0), "start", None)
+    stretch = 1.0
+    failure = None
+    interrupted = False
+    renderer = camera = None
+    if on_frame is not None:
+        renderer = mujoco.Renderer(m, height=frame_size[1], width=frame_size[0])
+        camera = _camera(mujoco, scene)
+    next_frame = 0.0
+    bar = tqdm(total=round(scene.duration_s, 1), unit="sim s", disable=not progress, leave=False)
+    wall = time.perf_counter()
+    try:
+        for move in scene.moves:
+            bar.set_description(move.kind)
+            for name, e in eq.items():
+                on = name in move.grips
+                if on and not d.eq_active[e]:  # take hold where the string is now
+                    d.mocap_pos[hands[name]] = rope.points(d)[vertex_of[name]]
+                d.eq_active[e] = on
+            routes = {
+                name: _route(np.array(d.mocap_pos[hands[name]]), np.asarray(way) * MM)
+                for name, way in move.paths
+            }
+            steps = max(1, round(move.duration_s / dt))
+            for k in range(1, steps + 1):
+                u = _min_jerk(k / steps)
+                for name, route in routes.items():
+                    d.mocap_pos[hands[name]] = route(u)
+                mujoco.mj_step(m, d)
+                if not np.isfinite(d.qpos).all():
+                    failure = f"the solver diverged at t = {d.time:.2f} s ({move.kind})"
+                    break
+                depth, where = _self_contact(d, rope.flex)
+                if k % 10 == 0:
+                    x = rope.points(d) / MM
+                    g_depth, g_where = _geometric_overlap(x, r)
+                    if g_depth > depth:
+                        depth, where = g_depth, g_where * MM
+                    stretch = max(stretch, float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / rest))
+                if depth > worst.depth_mm:
+                    p = tuple(float(v) for v in np.asarray(where) / MM)
+                    worst = Overlap(depth, float(d.time), p, move.kind, _nearest(planned, p))
+                if renderer is not None and d.time >= next_frame - 1e-9:
+                    renderer.update_scene(d, camera=camera)
+                    on_frame(float(d.time), renderer.render())
+                    next_frame += 1.0 / fps
+                if k % 25 == 0:
+                    bar.update(round(25 * dt, 3))
+            if failure:
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+        failure = f"interrupted at t = {d.time:.2f} s"
+    finally:
+        bar.close()
+        if renderer is not None:
+            renderer.close()
+    wall = time.perf_counter() - wall
+    final = rope.points(d) / MM
+    return _judge(scene, final, worst, stretch, float(d.time), wall, failure, interrupted, planned)
+
+
+def _hand_names(scene: Scene) -> list[str]:
+    names = {name for name, _ in scene.grasp_vertex}
+    for move in scene.moves:
+        names |= {name for name, _ in move.paths}
+    return sorted(names)
+
+
+def _route(start: np.ndarray, way: np.ndarray) -> Callable[[float], np.ndarray]:
+    """The point at fraction u of the polyline from ``start`` through ``way``."""
+    pts = np.vstack([start, way])
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    if run[-1] == 0:
+        return lambda u: pts[0]
+
+    def at(u: float) -> np.ndarray:
+        s = u * run[-1]
+        return np.array([np.interp(s, run, pts[:, k]) for k in range(3)])
+
+    return at
+
+
+def _min_jerk(u: float) -> float:
+    """0 to 1 with zero velocity and acceleration at both ends."""
+    u = min(max(u, 0.0), 1.0)
+    return u**3 * (10 - 15 * u + 6 * u * u)
+
+
+def _self_contact(d: Any, flex: int) -> tuple[float, np.ndarray]:
+    """The deepest rope-rope contact the collider reports (mm of overlap)."""
+    n = d.ncon
+    if not n:
+        return 0.0, np.zeros(3)
+    pair = d.contact.flex[:n]
+    mine = np.flatnonzero((pair[:, 0] == flex) & (pair[:, 1] == flex))
+    if not len(mine):
+        return 0.0, np.zeros(3)
+    dist = d.contact.dist[:n][mine]
+    k = int(np.argmin(dist))
+    return float(-dist[k] / MM), np.array(d.contact.pos[:n][mine[k]])
+
+
+def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """Closest distances between segments p0p1 and q0q1, row by row.
+
+    >>> a = np.array([[0.0, 0, 0]]); b = np.array([[1.0, 0, 0]])
+    >>> segment_distances(a, b, np.array([[0.5, 1, 1]]), np.array([[0.5, -1, 1]])).tolist()
+    [1.0]
+    """
+    d1, d2, w = p1 - p0, q1 - q0, p0 - q0
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    b = np.einsum("ij,ij->i", d1, d2)
+    c = np.einsum("ij,ij->i", d1, w)
+    f = np.einsum("ij,ij->i", d2, w)
+    den = a * e - b * b
+    s = np.where(den > 1e-12, np.clip((b * f - c * e) / np.where(den > 1e-12, den, 1), 0, 1), 0)
+    t = (b * s + f) / e
+    s = np.where(t < 0, np.clip(-c / a, 0, 1), np.where(t > 1, np.clip((b - c) / a, 0, 1), s))
+    t = np.clip(t, 0, 1)
+    return np.linalg.norm(p0 + d1 * s[:, None] - q0 - d2 * t[:, None], axis=1)
+
+
+def _geometric_overlap(x: np.ndarray, radius: float) -> tuple[float, np.ndarray]:
+    """The deepest overlap between segments that share no vertex, and where."""
+    i, j = np.triu_indices(len(x) - 1, k=2)
+    dist = segment_distances(x[i], x[i + 1], x[j], x[j + 1])
+    k = int(np.argmin(dist))
+    return float(2 * radius - dist[k]), (x[i[k]] + x[i[k] + 1] + x[j[k]] + x[j[k] + 1]) / 4
+
+
+def vertical_gaps(points: np.ndarray) -> list[tuple[float, float, float, float, float]]:
+    """The crossings of the string seen from straight above: for each, its
+    (x, y), the arc positions (in segments) of the earlier and the later
+    strand along the string, and the height of the earlier strand above the
+    later one.
+
+    >>> z = vertical_gaps(np.array([[0.0, 0, 0], [10, 0, 0], [10, 10, 0], [5, 10, 0], [5, -5, 6]]))
+    >>> [round(v, 2) for v in z[0]]
+    [5.0, 0.0, 0.5, 3.33, -4.0]
+    """
+    x = np.asarray(points, dtype=float)
+    i, j = np.triu_indices(len(x) - 1, k=2)
+    a, b, c, e = x[i], x[i + 1], x[j], x[j + 1]
+    d1, d2, w = (b - a)[:, :2], (e - c)[:, :2], (c - a)[:, :2]
+    den = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    ok = np.abs(den) > 1e-12
+    safe = np.where(ok, den, 1)
+    s = (w[:, 0] * d2[:, 1] - w[:, 1] * d2[:, 0]) / safe
+    t = (w[:, 0] * d1[:, 1] - w[:, 1] * d1[:, 0]) / safe
+    hit = ok & (s >= 0) & (s < 1) & (t >= 0) & (t < 1)
+    out = []
+    for k in np.flatnonzero(hit):
+        p = a[k] + s[k] * (b[k] - a[k])
+        q = c[k] + t[k] * (e[k] - c[k])
+        out.append((float(p[0]), float(p[1]), float(i[k] + s[k]), float(j[k] + t[k]), float(p[2] - q[2])))
+    return out
+
+
+@dataclass(frozen=True)
+class _Planned:
+    label: int | str
+    x: float
+    y: float
+    over_first: bool  # the earlier strand along the string is the over one
+    gap_mm: float
+    arcs_mm: tuple[float, float]
+
+
+def _planned_crossings(scene: Scene) -> list[_Planned]:
+    """The planned crossings with the plan's labels (passages in string order)."""
+    if scene.target is None:
+        return []
+    target = np.asarray(scene.target)
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(target, axis=0), axis=1))])
+    gaps = vertical_gaps(target)
+
+    def arc(s: float) -> float:
+        return float(np.interp(s, np.arange(len(run)), run))
+
+    passages = sorted((arc(s), n) for n, g in enumerate(gaps) for s in g[2:4])
+    label: dict[int, int | str] = {}
+    if len(passages) == len(scene.labels):
+        for (_, n), lab in zip(passages, scene.labels, strict=True):
+            label.setdefault(n, lab)
+    return [
+        _Planned(label.get(n, n + 1), g[0], g[1], g[4] > 0, abs(g[4]), (arc(g[2]), arc(g[3])))
+        for n, g in enumerate(gaps)
+    ]
+
+
+def _nearest(planned: list[_Planned], p: Point) -> int | str | None:
+    if not planned:
+        return None
+    c = min(planned, key=lambda c: math.hypot(c.x - p[0], c.y - p[1]))
+    return c.label
+
+
+def _crossing_gaps(scene: Scene, final: np.ndarray, planned: list[_Planned]) -> tuple[CrossingGap, ...]:
+    """Each planned crossing in the final centreline: the crossing seen from
+    above whose two strands lie nearest the planned places along the string
+    (the string slides round its fixtures, so places, not positions, are kept)."""
+    found = vertical_gaps(final)
+    spacing, near = scene.spacing_mm, 8 * scene.diameter_mm
+    out = []
+    for c in planned:
+        best = None
+        for g in found:
+            off = max(abs(g[2] * spacing - c.arcs_mm[0]), abs(g[3] * spacing - c.arcs_mm[1]))
+            if off < near and (best is None or off < best[0]):
+                best = (off, g[4])
+        sim = None if best is None else (best[1] if c.over_first else -best[1])
+        out.append(CrossingGap(c.label, c.x, c.y, c.gap_mm, sim))
+    return tuple(out)
+
+
+def _judge(
+    scene: Scene,
+    final: np.ndarray,
+    worst: Overlap,
+    stretch: float,
+    sim_time: float,
+    wall: float,
+    failure: str | None,
+    interrupted: bool,
+    planned: list[_Planned],
+) -> Simulation:
+    from knotloom.identify import identify
+    from knotloom.verify import StrandsTouch, curve_code, curve_pd, verify_curve
+
+    if scene.target is None:
+        verdict = verify_curve(final, [])
+    else:
+        target = np.asarray(scene.target)
+        verdict = verify_curve(final, curve_pd(target), curve_code(target, closed=False))
+    try:
+        name = identify(curve_pd(final))
+    except (StrandsTouch, ValueError) as error:
+        name = f"undecided ({error})"
+    r = scene.diameter_mm / 2
+    if failure is None and worst.depth_mm > r:
+        where = f" near crossing {worst.near}" if worst.near is not None else ""
+        failure = (
+            f"the rope passed through itself{where}: strands overlapped by "
+            f"{worst.depth_mm:.1f} mm at t = {worst.time_s:.2f} s during {worst.move}"
+        )
+    if failure is None and not verdict.knot_match:
+        wanted = "the unknot" if scene.target is None else scene.knot
+        failure = f"the string ended as {name}, not {wanted}"
+    if failure is None and verdict.mirror:
+        failure = f"the string ended as the mirror image of {scene.knot}"
+    gaps = _crossing_gaps(scene, final, planned)
+    if failure is None:
+        swapped = [c.label for c in gaps if c.simulated_mm is not None and c.simulated_mm < 0]
+        if swapped:
+            failure = f"crossings {swapped} came out with over and under swapped"
+    return Simulation(
+        mode=scene.mode,
+        knot=scene.knot,
+        success=failure is None,
+        failure=failure,
+        final_points=tuple((float(a), float(b), float(c)) for a, b, c in final),
+        final_knot=name,
+        verification=verdict,
+        overlap=worst,
+        crossings=gaps,
+        max_stretch=stretch,
+        sim_time_s=sim_time,
+        wall_time_s=wall,
+        interrupted=interrupted,
+        vertices=scene.vertices,
+        spacing_mm=scene.spacing_mm,
+    )
+
+
+def _camera(mujoco: Any, scene: Scene) -> Any:
+    pts = np.asarray(scene.start)
+    cam = mujoco.MjvCamera()
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    cam.lookat[:] = (lo + hi) / 2 * MM
+    cam.lookat[2] = 0.01
+    cam.distance = float(np.ptp(pts[:, :2], axis=0).max()) * MM * 1.9
+    cam.azimuth, cam.elevation = 120.0, -55.0
+    return cam
+
+
+__all__ = ["CrossingGap", "Move", "Overlap", "Simulation", "load", "simulate", "with_keyframe"]
