@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import os
 import random
+
+os.environ.setdefault("MUJOCO_GL", "egl")  # before any test module imports mujoco
 
 import pytest
 

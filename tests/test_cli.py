@@ -164,7 +164,9 @@ def test_plan_writes_plan_and_svg(capsys: pytest.CaptureFixture[str], tmp_path: 
     assert kinds[-2:] == ["regrasp", "weave"] and "lay_warp" in kinds and "kink" in kinds
     assert all(ph["waypoints"] for ph in data["phases"])
     assert {f["kind"] for f in data["fixtures"]} == {"rod", "support"}
-    assert all(set(f) == {"kind", "x", "y", "radius", "height"} for f in data["fixtures"])
+    for f in data["fixtures"]:
+        extra = {"collar"} if f["kind"] == "rod" else set()
+        assert set(f) == {"kind", "x", "y", "radius", "height"} | extra
     line = data["weft_lines"][0]
     assert line["crossings"] == [5, 8, 3, 7, 1]
     assert line["end"] == data["string"]["points"][-1]

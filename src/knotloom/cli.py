@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import csv
+import dataclasses
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -18,6 +19,7 @@ from knotloom.weave import Weave
 
 if TYPE_CHECKING:
     from knotloom.plan import Plan
+    from knotloom.simulate import SimRow, Simulation
     from knotloom.untangle import Untangle
 
 
@@ -90,6 +92,13 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(run=_verify)
 
+    p = sub.add_parser("simulate", help="tie (or untangle) a plan in MuJoCo and verify the result")
+    p.add_argument("dir", type=Path, metavar="DIR", help="a directory written by knotloom plan")
+    p.add_argument("--untangle", action="store_true", help="run untangle.json from the tied knot")
+    p.add_argument("--render", action="store_true", help="also write frames/ and sim.gif")
+    p.add_argument("--fps", type=_positive, default=10.0, help="frames per simulated second")
+    p.set_defaults(run=_simulate)
+
     p = sub.add_parser("census", help="re-grasp measures for every knot of the table")
     p.add_argument("--max-crossings", type=int, default=13, metavar="N")
     p.add_argument("--jobs", type=int, default=1, metavar="J", help="worker processes")
@@ -97,6 +106,11 @@ def _build_parser() -> argparse.ArgumentParser:
         "--plan",
         action="store_true",
         help="also plan and verify every knot (segments, bends, grid, verified)",
+    )
+    p.add_argument(
+        "--simulate",
+        action="store_true",
+        help="also tie and untangle every plan in MuJoCo (success rates, failures)",
     )
     p.add_argument(
         "--out", type=Path, metavar="FILE", help="write the rows to FILE.csv or FILE.parquet"
@@ -414,10 +428,23 @@ def _census(args: argparse.Namespace) -> None:
             )
         columns += census.PLAN_COLUMNS
         tuples = [t + p.as_tuple() for t, p in zip(tuples, plans, strict=True)]
+    sims: list[SimRow] = []
+    if args.simulate:
+        from knotloom.simulate import SIM_COLUMNS, sim_rows
+
+        with tqdm(total=total, unit="knot", disable=quiet, file=sys.stderr, desc="simulate") as bar:
+            sims = census.census(
+                args.max_crossings, jobs=args.jobs, chunk=4, progress=bar.update, work=sim_rows
+            )
+        columns += SIM_COLUMNS[1:]
+        tuples = [t + dataclasses.astuple(s)[1:] for t, s in zip(tuples, sims, strict=True)]
     if out is not None:
         with atomic_path(out) as tmp:
             _write_rows(columns, tuples, tmp, out.suffix)
     print(_summary_text(census.summary(rows)))
+    if sims:
+        print()
+        print(_sim_summary_text(sims))
     if plans:
         crossings = {r.name: r.crossings for r in rows}
         print()
@@ -427,6 +454,89 @@ def _census(args: argparse.Namespace) -> None:
                 print(f"  {p.name}: {p.error or 'not verified'}")
     if out is not None:
         print(f"\n{len(rows)} rows written to {out}")
+
+
+def _sim_summary_text(sims: list[SimRow]) -> str:
+    n = len(sims)
+    tied = sum(s.tie_success for s in sims)
+    untied = sum(s.untangle_success for s in sims)
+    sim, wall = sum(s.sim_seconds for s in sims), sum(s.wall_seconds for s in sims)
+    lines = [
+        f"simulation: tied {tied} of {n} ({100 * tied / n:.1f} %), untangled {untied} of {n} "
+        f"({100 * untied / n:.1f} %); {sim:.0f} s simulated in {wall:.0f} s "
+        f"({sim / max(wall, 1e-9):.2f}x real time)"
+    ]
+    for s in sims:
+        if not s.tie_success:
+            lines.append(f"  {s.name} tie: {s.tie_failure}")
+        if not s.untangle_success:
+            lines.append(f"  {s.name} untangle: {s.untangle_failure}")
+    return "\n".join(lines)
+
+
+def _simulate(args: argparse.Namespace) -> int:
+    from knotloom import pictures
+    from knotloom.files import atomic_path
+    from knotloom.scene import scene
+    from knotloom.simulate import simulate, with_keyframe
+
+    directory: Path = args.dir
+    mode = "untangle" if args.untangle else "tie"
+    plan_json = _read_json(directory / "plan.json")
+    undo_json = _read_json(directory / "untangle.json") if args.untangle else None
+    run = with_keyframe(scene(plan_json, mode, undo_json))
+    _writable_dir(directory)
+    with atomic_path(directory / "scene.xml") as tmp:
+        tmp.write_text(run.xml)
+    frames = pictures.FrameWriter(directory / "frames") if args.render else None
+    result = simulate(run, progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps)
+    with atomic_path(directory / "sim.json") as tmp:
+        tmp.write_text(json_text(result.to_json()) + "\n")
+    pictures.write_centreline(directory / "centreline.png", result, run)
+    if frames is not None:
+        frames.finish(directory / "sim.gif", fps=args.fps)
+    print(_sim_text(result, directory, frames is not None))
+    if result.interrupted:
+        return 130
+    return 0 if result.success else 1
+
+
+def _read_json(path: Path) -> dict[str, object]:
+    import json
+
+    try:
+        value = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise KnotInputError(f"{path}: no such file (run knotloom plan first)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise KnotInputError(f"{path}: not a JSON file ({error})") from None
+    if not isinstance(value, dict):
+        raise KnotInputError(f"{path}: expected a JSON object")
+    return value
+
+
+def _sim_text(result: Simulation, directory: Path, rendered: bool) -> str:
+    verdict = "success" if result.success else f"FAILED: {result.failure}"
+    gaps = [c.simulated_mm for c in result.crossings if c.simulated_mm is not None]
+    lines = [
+        f"{result.knot} {result.mode}: {verdict}",
+        f"final knot {result.final_knot} ({result.verification.invariant})",
+        f"deepest rope-rope overlap {result.max_overlap_mm:.2f} mm "
+        f"(at t = {result.overlap.time_s:.2f} s, {result.overlap.move}); "
+        f"{result.vertices} vertices {result.spacing_mm:.1f} mm apart",
+    ]
+    if gaps:
+        lines.append(
+            f"crossings: over-strand {min(gaps):.1f} to {max(gaps):.1f} mm above the under-strand "
+            f"({len(gaps)} of {len(result.crossings)} found)"
+        )
+    lines.append(
+        f"simulated {result.sim_time_s:.2f} s in {result.wall_time_s:.2f} s wall "
+        f"({result.real_time_factor:.2f}x real time)"
+    )
+    written = "scene.xml, sim.json, centreline.png" + (", frames/, sim.gif" if rendered else "")
+    lines.append(f"wrote {written} in {directory}")
+    return "\n".join(lines)
 
 
 def _write_rows(

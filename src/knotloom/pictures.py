@@ -391,3 +391,66 @@ def write_pinboard(path: Path, fix: Fixtures, moves: MotionPlan, title: str) -> 
             plt.close(fig)
             pages += 1
     return pages
+
+
+class FrameWriter:
+    """Receives simulation frames: PNGs into ``directory`` (swapped in whole by
+    :meth:`finish`, so a reader never sees half a set) and an animated GIF."""
+
+    def __init__(self, directory: Path) -> None:
+        import tempfile
+
+        self.directory = directory
+        directory.parent.mkdir(parents=True, exist_ok=True)
+        self._tmp = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
+        self._gif: list[object] = []
+        self.count = 0
+
+    def __call__(self, time_s: float, rgb: np.ndarray) -> None:
+        from PIL import Image
+
+        image = Image.fromarray(rgb)
+        image.save(self._tmp / f"{self.count:04d}.png")
+        self._gif.append(image.resize((rgb.shape[1] // 2, rgb.shape[0] // 2)))
+        self.count += 1
+
+    def finish(self, gif: Path, fps: float) -> None:
+        import shutil
+
+        if self._gif:
+            with atomic_path(gif) as tmp:
+                first, *rest = self._gif
+                first.save(  # type: ignore[attr-defined]
+                    tmp, format="GIF", save_all=True, append_images=rest,
+                    duration=round(1000 / fps), loop=0,
+                )  # fmt: skip
+        if self.directory.exists():
+            shutil.rmtree(self.directory)
+        self._tmp.rename(self.directory)
+
+
+def write_centreline(path: Path, result: object, scene: object) -> None:
+    """The final simulated centreline in 3D over the planned string (tying) or
+    the start (untangling), with the verdict in the title."""
+    final = np.asarray(result.final_points)  # type: ignore[attr-defined]
+    target = scene.target  # type: ignore[attr-defined]
+    ref = np.asarray(target if target is not None else scene.start)  # type: ignore[attr-defined]
+    fig = plt.figure(figsize=(6.4, 5.2))
+    ax = fig.add_subplot(projection="3d")
+    ax.plot(*ref.T, color=ROD, lw=1.2, ls="--", label="planned" if target is not None else "start")
+    ax.plot(*final.T, color=WEFT, lw=2.4, label="simulated")
+    ax.scatter(*final[0], color=STRING, s=18)
+    ax.text(*final[0], "S1")
+    ax.set_xlabel("x (mm)")
+    ax.set_ylabel("y (mm)")
+    ax.set_zlabel("z (mm)")
+    ax.set_box_aspect((np.ptp(ref[:, 0]), np.ptp(ref[:, 1]), max(np.ptp(final[:, 2]), 20) * 2))
+    verdict = "success" if result.success else "failed"  # type: ignore[attr-defined]
+    ax.set_title(
+        f"{result.knot} {result.mode}: {verdict}, ends as {result.final_knot}",  # type: ignore[attr-defined]
+        fontsize=9,
+    )
+    ax.legend(loc="upper left", fontsize=8)
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)

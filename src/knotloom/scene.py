@@ -91,10 +91,25 @@ class Scene:
         return sum(m.duration_s for m in self.moves)
 
 
-def scene(plan: Mapping[str, Any], mode: str = "tie", undo: Mapping[str, Any] | None = None) -> Scene:
+def scene(
+    plan: Mapping[str, Any], mode: str = "tie", undo: Mapping[str, Any] | None = None
+) -> Scene:
     """The scene of a ``knotloom.plan/1`` object (and, to untangle, its
     ``knotloom.untangle/1`` object). Raises :class:`KnotInputError` when the
     files are not such objects or ask for what the simulator cannot run."""
+    if mode not in ("tie", "untangle"):
+        raise ValueError(f"mode is 'tie' or 'untangle', not {mode!r}")
+    try:
+        return _scene(plan, mode, undo)
+    except KnotInputError:
+        raise
+    except (KeyError, TypeError, ValueError, IndexError, StopIteration) as error:
+        raise KnotInputError(
+            f"the plan files are malformed ({type(error).__name__}: {error})"
+        ) from None
+
+
+def _scene(plan: Mapping[str, Any], mode: str, undo: Mapping[str, Any] | None) -> Scene:
     _check_schema(plan, "knotloom.plan/1")
     try:
         path = np.asarray(plan["string"]["points"], dtype=float)
@@ -114,15 +129,13 @@ def scene(plan: Mapping[str, Any], mode: str = "tie", undo: Mapping[str, Any] | 
         start, moves, grasp = _tying(path, phases, spacing, count, diameter)
         target: tuple[Point, ...] | None = _points(path)
         shown = [_with_direction(f, path) for f in fixtures]
-    elif mode == "untangle":
+    else:
         if undo is None:
             raise KnotInputError("untangling needs untangle.json beside plan.json")
         _check_schema(undo, "knotloom.untangle/1")
         start = chord_resample(path, spacing, count)
         moves, grasp, pins = _untangling(start, list(undo.get("pulls", [])), path)
         target, shown = None, pins
-    else:
-        raise ValueError(f"mode is 'tie' or 'untangle', not {mode!r}")
     xml = mjcf(start, spacing, diameter, shown, grasp, knot)
     return Scene(
         mode, knot, xml, _points(start), spacing, diameter, tuple(moves), target, grasp, labels
@@ -167,7 +180,6 @@ def _tying(
     mouth = _at_arc(path, run, s_mouth)
     u = way[1] - way[0]
     u /= np.linalg.norm(u)
-    tail = float(run[-1] - s_mouth)  # the weft part: from the mouth of the shed to the tip
     laid = chord_resample(np.vstack([path[run < s_mouth], mouth]), spacing)
     # the rest of the string, a little longer than its chords need, stands as a bight
     bight = _bight(laid[-1], u, 1.1 * spacing * (count - len(laid)), diameter)
@@ -280,7 +292,10 @@ def _untangling(
             Move(
                 "lift",
                 0.8,
-                tuple((name, (_p(p + [0, 0, top + 40.0 - p[2]]),)) for name, p in zip(names, rod, strict=True)),
+                tuple(
+                    (name, ((float(p[0]), float(p[1]), top + 40.0),))
+                    for name, p in zip(names, rod, strict=True)
+                ),
                 frozenset({hand}),
                 note=f"pull {n}: pins out",
             ),
@@ -465,7 +480,9 @@ def _arc_at(path: np.ndarray, run: np.ndarray, point: np.ndarray) -> float:
     """The arc length of the point of ``path`` nearest ``point``."""
     a, b = path[:-1], path[1:]
     d = b - a
-    t = np.clip(np.einsum("ij,ij->i", point - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1)
+    t = np.clip(
+        np.einsum("ij,ij->i", point - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1
+    )
     gap = np.linalg.norm(a + t[:, None] * d - point, axis=1)
     i = int(np.argmin(gap))
     return float(run[i] + t[i] * np.linalg.norm(d[i]))

@@ -10,16 +10,18 @@ solver diverges, or when it is interrupted; the result says where.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
+import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 
-from knotloom.scene import DAMPING, MM, Move, Point, Scene
+from knotloom.scene import DAMPING, MM, Point, Scene
 
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames; osmesa works as well
 
@@ -160,8 +162,6 @@ def with_keyframe(scene: Scene, clearance_mm: float = 0.2) -> Scene:
     """The scene with its start shape pushed clear of fixtures, table and itself
     (the plan's string touches its rods exactly and its chords cut into them)
     and written into the MJCF as the keyframe ``start``."""
-    import dataclasses
-
     import mujoco
 
     m = mujoco.MjModel.from_xml_string(scene.xml)
@@ -240,7 +240,10 @@ def simulate(
     r = scene.diameter_mm / 2
     rest = scene.spacing_mm
     hands = {name: int(m.body(name).mocapid[0]) for name in _hand_names(scene)}
-    eq = {name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, name) for name, _ in scene.grasp_vertex}
+    eq = {
+        name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, name)
+        for name, _ in scene.grasp_vertex
+    }
     vertex_of = dict(scene.grasp_vertex)
     planned = _planned_crossings(scene)
     worst = Overlap(0.0, 0.0, (0.0, 0.0, 0.0), "start", None)
@@ -252,7 +255,8 @@ def simulate(
         renderer = mujoco.Renderer(m, height=frame_size[1], width=frame_size[0])
         camera = _camera(mujoco, scene)
     next_frame = 0.0
-    bar = tqdm(total=round(scene.duration_s, 1), unit="sim s", disable=not progress, leave=False)
+    total = sum(max(1, round(mv.duration_s / dt)) for mv in scene.moves)
+    bar = tqdm(total=total, unit="step", disable=not progress, leave=False, file=sys.stderr)
     wall = time.perf_counter()
     try:
         for move in scene.moves:
@@ -281,7 +285,9 @@ def simulate(
                     g_depth, g_where = _geometric_overlap(x, r)
                     if g_depth > depth:
                         depth, where = g_depth, g_where * MM
-                    stretch = max(stretch, float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / rest))
+                    stretch = max(
+                        stretch, float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / rest)
+                    )
                 if depth > worst.depth_mm:
                     p = tuple(float(v) for v in np.asarray(where) / MM)
                     worst = Overlap(depth, float(d.time), p, move.kind, _nearest(planned, p))
@@ -290,7 +296,8 @@ def simulate(
                     on_frame(float(d.time), renderer.render())
                     next_frame += 1.0 / fps
                 if k % 25 == 0:
-                    bar.update(round(25 * dt, 3))
+                    bar.update(25)
+                    bar.set_postfix_str(f"t = {d.time:.1f} s", refresh=False)
             if failure:
                 break
     except KeyboardInterrupt:
@@ -383,7 +390,7 @@ def vertical_gaps(points: np.ndarray) -> list[tuple[float, float, float, float, 
 
     >>> z = vertical_gaps(np.array([[0.0, 0, 0], [10, 0, 0], [10, 10, 0], [5, 10, 0], [5, -5, 6]]))
     >>> [round(v, 2) for v in z[0]]
-    [5.0, 0.0, 0.5, 3.33, -4.0]
+    [5.0, 0.0, 0.5, 3.67, -4.0]
     """
     x = np.asarray(points, dtype=float)
     i, j = np.triu_indices(len(x) - 1, k=2)
@@ -399,7 +406,9 @@ def vertical_gaps(points: np.ndarray) -> list[tuple[float, float, float, float, 
     for k in np.flatnonzero(hit):
         p = a[k] + s[k] * (b[k] - a[k])
         q = c[k] + t[k] * (e[k] - c[k])
-        out.append((float(p[0]), float(p[1]), float(i[k] + s[k]), float(j[k] + t[k]), float(p[2] - q[2])))
+        out.append(
+            (float(p[0]), float(p[1]), float(i[k] + s[k]), float(j[k] + t[k]), float(p[2] - q[2]))
+        )
     return out
 
 
@@ -442,7 +451,9 @@ def _nearest(planned: list[_Planned], p: Point) -> int | str | None:
     return c.label
 
 
-def _crossing_gaps(scene: Scene, final: np.ndarray, planned: list[_Planned]) -> tuple[CrossingGap, ...]:
+def _crossing_gaps(
+    scene: Scene, final: np.ndarray, planned: list[_Planned]
+) -> tuple[CrossingGap, ...]:
     """Each planned crossing in the final centreline: the crossing seen from
     above whose two strands lie nearest the planned places along the string
     (the string slides round its fixtures, so places, not positions, are kept)."""
@@ -530,4 +541,58 @@ def _camera(mujoco: Any, scene: Scene) -> Any:
     return cam
 
 
-__all__ = ["CrossingGap", "Move", "Overlap", "Simulation", "load", "simulate", "with_keyframe"]
+@dataclass(frozen=True)
+class SimRow:
+    """One knot of a simulation batch: both runs' verdicts, failures and figures."""
+
+    name: str
+    tie_success: bool
+    tie_failure: str
+    tie_overlap_mm: float
+    untangle_success: bool
+    untangle_failure: str
+    untangle_overlap_mm: float
+    sim_seconds: float
+    wall_seconds: float
+
+
+SIM_COLUMNS = tuple(f.name for f in dataclasses.fields(SimRow))
+
+
+def sim_rows(knots: Sequence[Any]) -> list[SimRow]:
+    """Plan each table knot, then tie it and untangle it in simulation, from the
+    plan's own JSON objects (the files a robot would read)."""
+    from knotloom.notation import read_knot
+    from knotloom.plan import plan
+    from knotloom.scene import scene
+    from knotloom.untangle import untangle
+
+    rows = []
+    for knot in knots:
+        try:
+            p = plan(read_knot(knot.name))
+            plan_json = p.to_json()
+            undo_json = untangle(p.fixtures.array, diameter=p.layout.diameter).to_json()
+            runs = [
+                simulate(with_keyframe(scene(plan_json, mode, undo_json)))
+                for mode in ("tie", "untangle")
+            ]
+        except Exception as error:  # one knot's failure is a row, not the end of the batch
+            rows.append(SimRow(knot.name, False, f"{type(error).__name__}: {error}", 0.0,
+                               False, "", 0.0, 0.0, 0.0))  # fmt: skip
+            continue
+        tie, undo = runs
+        rows.append(
+            SimRow(
+                knot.name,
+                tie.success,
+                tie.failure or "",
+                round(tie.max_overlap_mm, 3),
+                undo.success,
+                undo.failure or "",
+                round(undo.max_overlap_mm, 3),
+                round(tie.sim_time_s + undo.sim_time_s, 3),
+                round(tie.wall_time_s + undo.wall_time_s, 3),
+            )
+        )
+    return rows
