@@ -26,6 +26,7 @@ from knotloom.scene import DAMPING, MM, Point, Scene
 os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames; osmesa works as well
 
 FrameSink = Callable[[float, np.ndarray], None]
+STALL_STRETCH = 1.10  # the edge stretch at which a pulling hand stops, as at a force limit
 
 
 @dataclass(frozen=True)
@@ -71,6 +72,7 @@ class Simulation:
     sim_time_s: float
     wall_time_s: float
     interrupted: bool
+    events: tuple[str, ...]  # what the run did that the moves did not say, such as a stalled pull
     vertices: int
     spacing_mm: float
 
@@ -114,6 +116,7 @@ class Simulation:
             "wall_time_s": round(self.wall_time_s, 3),
             "real_time_factor": round(self.real_time_factor, 3),
             "interrupted": self.interrupted,
+            "events": list(self.events),
             "vertices": self.vertices,
             "spacing_mm": round(self.spacing_mm, 3),
             "final_points": [[round(v, 3) for v in p] for p in self.final_points],
@@ -248,6 +251,7 @@ def simulate(
     planned = _planned_crossings(scene)
     worst = Overlap(0.0, 0.0, (0.0, 0.0, 0.0), "start", None)
     stretch = 1.0
+    stalls: list[str] = []
     failure = None
     interrupted = False
     renderer = camera = None
@@ -271,10 +275,12 @@ def simulate(
                 for name, way in move.paths
             }
             steps = max(1, round(move.duration_s / dt))
+            stalled = False
             for k in range(1, steps + 1):
                 u = _min_jerk(k / steps)
                 for name, route in routes.items():
-                    d.mocap_pos[hands[name]] = route(u)
+                    if not (stalled and name in move.grips):
+                        d.mocap_pos[hands[name]] = route(u)
                 mujoco.mj_step(m, d)
                 if not np.isfinite(d.qpos).all():
                     failure = f"the solver diverged at t = {d.time:.2f} s ({move.kind})"
@@ -285,9 +291,12 @@ def simulate(
                     g_depth, g_where = _geometric_overlap(x, r)
                     if g_depth > depth:
                         depth, where = g_depth, g_where * MM
-                    stretch = max(
-                        stretch, float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / rest)
-                    )
+                    now = float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / rest)
+                    stretch = max(stretch, now)
+                    # an arm pulls up to a force limit: a taut string stops the hand
+                    if move.kind == "pull" and now > STALL_STRETCH and not stalled:
+                        stalled = True
+                        stalls.append(f"{move.note} stopped at t = {d.time:.2f} s: string taut")
                 if depth > worst.depth_mm:
                     p = tuple(float(v) for v in np.asarray(where) / MM)
                     worst = Overlap(depth, float(d.time), p, move.kind, _nearest(planned, p))
@@ -309,7 +318,9 @@ def simulate(
             renderer.close()
     wall = time.perf_counter() - wall
     final = rope.points(d) / MM
-    return _judge(scene, final, worst, stretch, float(d.time), wall, failure, interrupted, planned)
+    return _judge(
+        scene, final, worst, stretch, float(d.time), wall, failure, interrupted, planned, stalls
+    )
 
 
 def _hand_names(scene: Scene) -> list[str]:
@@ -481,6 +492,7 @@ def _judge(
     failure: str | None,
     interrupted: bool,
     planned: list[_Planned],
+    events: list[str],
 ) -> Simulation:
     from knotloom.identify import identify
     from knotloom.verify import StrandsTouch, curve_code, curve_pd, verify_curve
@@ -525,6 +537,7 @@ def _judge(
         sim_time_s=sim_time,
         wall_time_s=wall,
         interrupted=interrupted,
+        events=tuple(events),
         vertices=scene.vertices,
         spacing_mm=scene.spacing_mm,
     )

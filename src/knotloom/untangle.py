@@ -220,7 +220,9 @@ def _pull(pts: np.ndarray, diameter: float) -> Pull | None:
     else:
         along = np.asarray(grasp[:2]) - pts[-1][:2]
     along = along / max(np.linalg.norm(along), 1e-12)
-    pull_end = np.asarray(grasp) + tail_length * np.array([along[0], along[1], 0.0])
+    # the grasp pulls a bight: each of its two legs gives about half the hand's
+    # travel, so the tail comes out only after twice its own length
+    pull_end = np.asarray(grasp) + 2 * tail_length * np.array([along[0], along[1], 0.0])
     remaining = np.vstack([pts[: int(np.floor(u_grasp)) + 1], grasp])
     rem_proj = project_curve(remaining, closed=False)
     return Pull(
