@@ -146,10 +146,11 @@ def _with_direction(f: Mapping[str, Any], path: np.ndarray) -> dict[str, Any]:
     """A support with ``along``: the heading of the strand nearest it (radians)."""
     out = dict(f)
     if f.get("kind") == "support":
-        mid = (path[:-1, :2] + path[1:, :2]) / 2
-        i = int(np.argmin(np.linalg.norm(mid - [f["x"], f["y"]], axis=1)))
-        d = path[i + 1] - path[i]
-        out["along"] = math.atan2(d[1], d[0])
+        a, d = path[:-1, :2], np.diff(path[:, :2], axis=0)
+        rel = np.array([f["x"], f["y"]]) - a
+        t = np.clip(np.einsum("ij,ij->i", rel, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1)
+        i = int(np.argmin(np.linalg.norm(rel - t[:, None] * d, axis=1)))
+        out["along"] = math.atan2(d[i][1], d[i][0])
     return out
 
 

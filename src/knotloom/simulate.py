@@ -513,16 +513,25 @@ def _judge(
             f"the rope passed through itself{where}: strands overlapped by "
             f"{worst.depth_mm:.1f} mm at t = {worst.time_s:.2f} s during {worst.move}"
         )
+    gaps = _crossing_gaps(scene, final, planned)
+    swapped = [c for c in gaps if c.simulated_mm is not None and c.simulated_mm < 0]
+    lost = [c for c in gaps if c.simulated_mm is None]
+    where = "".join(
+        [
+            "; over and under swapped at "
+            + ", ".join(f"crossing {c.label} ({c.simulated_mm:+.1f} mm)" for c in swapped)
+            if swapped
+            else "",
+            "; gone: " + ", ".join(f"crossing {c.label}" for c in lost) if lost else "",
+        ]
+    )
     if failure is None and not verdict.knot_match:
         wanted = "the unknot" if scene.target is None else scene.knot
-        failure = f"the string ended as {name}, not {wanted}"
+        failure = f"the string ended as {name}, not {wanted}{where}"
     if failure is None and verdict.mirror:
-        failure = f"the string ended as the mirror image of {scene.knot}"
-    gaps = _crossing_gaps(scene, final, planned)
-    if failure is None:
-        swapped = [c.label for c in gaps if c.simulated_mm is not None and c.simulated_mm < 0]
-        if swapped:
-            failure = f"crossings {swapped} came out with over and under swapped"
+        failure = f"the string ended as the mirror image of {scene.knot}{where}"
+    if failure is None and swapped:
+        failure = f"the knot is right but {where[2:]}"
     return Simulation(
         mode=scene.mode,
         knot=scene.knot,
