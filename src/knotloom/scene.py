@@ -148,7 +148,9 @@ def _with_direction(f: Mapping[str, Any], path: np.ndarray) -> dict[str, Any]:
     if f.get("kind") == "support":
         a, d = path[:-1, :2], np.diff(path[:, :2], axis=0)
         rel = np.array([f["x"], f["y"]]) - a
-        t = np.clip(np.einsum("ij,ij->i", rel, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1)
+        t = np.clip(
+            np.einsum("ij,ij->i", rel, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1
+        )
         i = int(np.argmin(np.linalg.norm(rel - t[:, None] * d, axis=1)))
         out["along"] = math.atan2(d[i][1], d[i][0])
     return out
@@ -166,15 +168,17 @@ def _check_schema(obj: Mapping[str, Any], schema: str) -> None:
 def _tying(
     path: np.ndarray, phases: list[dict[str, Any]], spacing: float, count: int, diameter: float
 ) -> tuple[np.ndarray, list[Move], tuple[tuple[str, int], ...]]:
-    weaves = [p for p in phases if p.get("kind") == "weave"]
-    if len(weaves) != 1:
-        raise KnotInputError(
-            f"the simulator runs plans with one weft pass; this plan has {len(weaves)} "
-            "(the warp laid between passes is not simulated)"
-        )
-    regrasp = next(p for p in reversed(phases) if p.get("kind") == "regrasp")
-    weave = weaves[0]
-    way = np.asarray(weave["waypoints"], dtype=float)
+    """The start shape and the tip's moves. The string trails its tip as a
+    shuttle's thread does, so the tip drives everything after the first pass's
+    mouth along the plan: each weft line, the warp laid between passes (the
+    rods on the insides of the turns guide the trailing string), each re-grasp
+    where the plan has one, to the tip's planned end."""
+    kinds = [p["kind"] for p in phases]
+    if "weave" not in kinds:
+        raise KnotInputError("plan.json has no weave phase to simulate")
+    first = kinds.index("weave")
+    regrasp = next(p for p in reversed(phases[:first]) if p["kind"] == "regrasp")
+    way = np.asarray(phases[first]["waypoints"], dtype=float)
     release = np.asarray(regrasp["waypoints"][0], dtype=float)  # before the first crossing
     run = _arc(path)
     s_mouth = _arc_at(path, run, release)
@@ -183,36 +187,60 @@ def _tying(
     u /= np.linalg.norm(u)
     laid = chord_resample(np.vstack([path[run < s_mouth], mouth]), spacing)
     # the rest of the string, a little longer than its chords need, stands as a bight
-    bight = _bight(laid[-1], u, 1.1 * spacing * (count - len(laid)), diameter)
+    # it leans away from the knot, and never forward over the shed
+    away = laid[-1][:2] - path[:, :2].mean(axis=0)
+    away = away - max(float(away @ u[:2]), 0.0) * u[:2]
+    if np.linalg.norm(away) < 1e-6:
+        away = -u[:2]
+    bight = _bight(laid[-1], u, 1.1 * spacing * (count - len(laid)), diameter, away)
     start = np.vstack([laid[:-1], chord_resample(bight, spacing, count - len(laid) + 1)])
-    mouth_tip = bight[-1]
-    thread = math.dist(start[-1], mouth_tip) + math.dist(mouth_tip, way[0])
-    pull = float(np.linalg.norm(np.diff(way, axis=0), axis=1).sum())
-    tip = ("tip",)
+    tip = frozenset({"tip"})
     moves = [
-        Move("settle", 0.5, grips=frozenset(tip), note="the warp on its fixtures, the weft clear"),
-        Move(
-            "thread",
-            max(0.8, thread / SPEED_MM_S),
-            (("tip", (_p(mouth_tip), _p(way[0]))),),
-            frozenset(tip),
-            note="pass the tip under the line's first crossing",
+        Move("settle", 0.5, grips=tip, note="the warp on its fixtures, the weft clear"),
+        _drive(
+            "thread", [bight[-1], way[0]], start[-1], "pass the tip under the line's first crossing"
         ),
         # the paper re-grasps with a second arm: a hand-over, so the tip never drops
-        Move("regrasp", 0.3, grips=frozenset(tip), note="the second arm takes the tip"),
-        Move(
-            "weave",
-            max(1.5, pull / SPEED_MM_S),
-            (("tip", tuple(_p(p) for p in way[1:])),),
-            frozenset(tip),
-            note="the straight weft pass",
-        ),
-        Move("settle", 1.0, grips=frozenset(tip), note="hold the tip at the end of the line"),
+        Move("regrasp", 0.3, grips=tip, note="the second arm takes the tip"),
     ]
+    here = way[0]
+    for n, phase in enumerate(phases[first:], first):
+        pts = np.asarray(phase["waypoints"], dtype=float).reshape(-1, 3)
+        if phase["kind"] == "regrasp":
+            after = phases[n + 1] if n + 1 < len(phases) else None
+            if after is not None and after["kind"] == "weave":
+                grasp = np.asarray(after["waypoints"][0], dtype=float)
+                moves.append(
+                    _drive("thread", [grasp], here, "along the line, under its first crossing")
+                )
+                here = grasp
+            moves.append(Move("regrasp", 0.3, grips=tip, note=phase.get("note", "hand-over")))
+        elif len(pts) > 1:
+            kind = "weave" if phase["kind"] == "weave" else "lay_warp"
+            note = (
+                "the straight weft pass" if kind == "weave" else "lay the warp, trailing the string"
+            )
+            moves.append(_drive(kind, list(pts[1:]), pts[0], note))
+            here = pts[-1]
+    moves.append(Move("settle", 1.0, grips=tip, note="hold the tip at its planned end"))
     return start, moves, (("tip", len(start) - 1),)
 
 
-def _bight(mouth: np.ndarray, u: np.ndarray, length: float, diameter: float) -> np.ndarray:
+def _drive(kind: str, way: Sequence[np.ndarray], start: np.ndarray, note: str) -> Move:
+    """The tip through ``way`` from ``start`` at the hand's mean speed."""
+    length = float(np.linalg.norm(np.diff(np.vstack([start, *way]), axis=0), axis=1).sum())
+    return Move(
+        kind,
+        max(0.8, length / SPEED_MM_S),
+        (("tip", tuple(_p(p) for p in way)),),
+        frozenset({"tip"}),
+        note=note,
+    )
+
+
+def _bight(
+    mouth: np.ndarray, u: np.ndarray, length: float, diameter: float, away: np.ndarray
+) -> np.ndarray:
     """A smooth hairpin of ``length`` from ``mouth`` (on the weft line, before its
     first crossing): up and leaning back against the pass direction ``u``, over
     a wide top behind the mouth, and down to the tip two diameters ahead of it.
@@ -224,12 +252,14 @@ def _bight(mouth: np.ndarray, u: np.ndarray, length: float, diameter: float) -> 
     ahead /= np.linalg.norm(ahead)
     up = np.array([0.0, 0.0, 1.0])
     g = 2 * diameter
+    lean = -np.array([away[0], away[1], 0.0]) / np.linalg.norm(away[:2])
 
     def hairpin(h: float) -> np.ndarray:
         back, half = 0.35 * h, min(6 * diameter, 0.3 * h)  # all of it behind the mouth
         ctrl = [(0, 0), (g / 2, 0), (-back - half, h), (-back + half, h), (g, g),
                 (g, 0)]  # fmt: skip
-        return _chaikin(np.array([mouth + a * ahead + z * up for a, z in ctrl]), 5)
+        pts = [mouth + a * (lean if a < 0 else ahead) + z * up for a, z in ctrl]
+        return _chaikin(np.array(pts), 5)
 
     low, high = 4 * diameter, 4 * length + 10 * diameter
     for _ in range(50):  # the hairpin's length grows with its height
