@@ -66,10 +66,21 @@ def test_bad_plan_files_are_one_clear_error(trefoil: tuple[dict, dict]) -> None:
     del broken["fixtures"][0]["x"]
     with pytest.raises(KnotInputError, match="malformed"):
         scene(broken)
-    two = copy.deepcopy(plan_json)
-    two["phases"] += [ph for ph in plan_json["phases"] if ph["kind"] == "weave"]
-    with pytest.raises(KnotInputError, match="one weft pass"):
-        scene(two)
+    none = copy.deepcopy(plan_json)
+    none["phases"] = [ph for ph in plan_json["phases"] if ph["kind"] != "weave"]
+    with pytest.raises(KnotInputError, match="no weave phase"):
+        scene(none)
+
+
+def test_with_two_passes_the_tip_drives_the_plan_between_them() -> None:
+    p = plan(read_knot("8_19"))
+    assert p.motion.phases[-1].kind == "weave" and p.weave.regrasps == 2
+    s = scene(p.to_json())
+    kinds = [mv.kind for mv in s.moves]
+    assert kinds.count("weave") == 2 and "lay_warp" in kinds
+    # the tip ends where the plan's string ends
+    last = [mv for mv in s.moves if mv.paths][-1]
+    assert np.allclose(last.paths[0][1][-1], p.to_json()["string"]["points"][-1], atol=1e-3)
 
 
 def test_chord_resample_keeps_every_chord() -> None:

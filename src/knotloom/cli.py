@@ -8,6 +8,7 @@ from __future__ import annotations
 import argparse
 import csv
 import dataclasses
+import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
@@ -484,12 +485,22 @@ def _simulate(args: argparse.Namespace) -> int:
     mode = "untangle" if args.untangle else "tie"
     plan_json = _read_json(directory / "plan.json")
     undo_json = _read_json(directory / "untangle.json") if args.untangle else None
-    run = with_keyframe(scene(plan_json, mode, undo_json))
+    run_scene = scene(plan_json, mode, undo_json)
     _writable_dir(directory)
+    if args.render:
+        os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is first imported
+    from knotloom.simulate import RenderError
+
+    run = with_keyframe(run_scene)
+    frames = pictures.FrameWriter(directory / "frames") if args.render else None
+    try:
+        result = simulate(run, progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps)
+    except RenderError as error:
+        if frames is not None:
+            frames.discard()
+        raise KnotInputError(str(error)) from None
     with atomic_path(directory / "scene.xml") as tmp:
         tmp.write_text(run.xml)
-    frames = pictures.FrameWriter(directory / "frames") if args.render else None
-    result = simulate(run, progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps)
     with atomic_path(directory / "sim.json") as tmp:
         tmp.write_text(json_text(result.to_json()) + "\n")
     pictures.write_centreline(directory / "centreline.png", result, run)

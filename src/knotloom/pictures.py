@@ -414,6 +414,11 @@ class FrameWriter:
         self._gif.append(image.resize((rgb.shape[1] // 2, rgb.shape[0] // 2)))
         self.count += 1
 
+    def discard(self) -> None:
+        import shutil
+
+        shutil.rmtree(self._tmp, ignore_errors=True)
+
     def finish(self, gif: Path, fps: float) -> None:
         import shutil
 

@@ -23,10 +23,12 @@ import numpy as np
 
 from knotloom.scene import DAMPING, MM, Point, Scene
 
-os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames; osmesa works as well
-
 FrameSink = Callable[[float, np.ndarray], None]
 STALL_STRETCH = 1.10  # the edge stretch at which a pulling hand stops, as at a force limit
+
+
+class RenderError(RuntimeError):
+    """Offscreen rendering is not available on this machine."""
 
 
 @dataclass(frozen=True)
@@ -235,6 +237,8 @@ def simulate(
     seconds. Ctrl-C stops the run between steps; the result then records what
     was reached, with ``interrupted`` set.
     """
+    if on_frame is not None and "mujoco" not in sys.modules:
+        os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames; osmesa works as well
     import mujoco
     from tqdm import tqdm
 
@@ -256,7 +260,14 @@ def simulate(
     interrupted = False
     renderer = camera = None
     if on_frame is not None:
-        renderer = mujoco.Renderer(m, height=frame_size[1], width=frame_size[0])
+        try:
+            renderer = mujoco.Renderer(m, height=frame_size[1], width=frame_size[0])
+        except Exception as error:  # no GL: say which backend and what it needs
+            backend = os.environ.get("MUJOCO_GL", "glfw")
+            raise RenderError(
+                f"offscreen rendering failed with MUJOCO_GL={backend} ({error}); "
+                "EGL needs libegl1 and libegl-mesa0, MUJOCO_GL=osmesa needs libosmesa6"
+            ) from None
         camera = _camera(mujoco, scene)
     next_frame = 0.0
     total = sum(max(1, round(mv.duration_s / dt)) for mv in scene.moves)
