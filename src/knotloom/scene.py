@@ -40,6 +40,7 @@ MM = 1e-3
 MAX_SEGMENT_DIAMETERS = 2.25  # the issue asks for segments of about 2.5 diameters at most
 TIMESTEP_S = 0.004
 SPEED_MM_S = 45.0  # the hand's mean speed on a pass (minimum-jerk, so peaks near 85 mm/s)
+PULL_SPEED_MM_S = 25.0  # slower: a dragged bight hits the strands it crosses side-on
 DAMPING = 0.02  # N s/m on every vertex: keeps impacts slow enough not to pass strands through
 YOUNG_PA = 2e5  # a limp cord: stiffer rods spring open from the plan's sharp turns
 DENSITY = 1100.0  # kg/m3, nylon
@@ -315,7 +316,7 @@ def _untangling(
             Move("grasp", 0.3, grips=frozenset({hand}), note=f"pull {n}: grasp"),
             Move(
                 "pull",
-                max(2.0, math.dist(at, end) / SPEED_MM_S),
+                max(2.0, math.dist(at, end) / PULL_SPEED_MM_S),
                 ((hand, (_p(end + lift),)),),
                 frozenset({hand}),
                 note=f"pull {n}: along the rod's direction",
