@@ -23,7 +23,7 @@ import mujoco
 from knotloom.notation import read_knot
 from knotloom.plan import plan
 from knotloom.scene import scene
-from knotloom.simulate import load, simulate, with_keyframe
+from knotloom.simulate import load, simulate
 from knotloom.untangle import untangle
 
 
@@ -50,7 +50,7 @@ def main() -> None:
         f"{os.cpu_count()} cores, Python {platform.python_version()}"
     )
     for mode in ("tie", "untangle"):
-        run = with_keyframe(scene(plan_json, mode, undo_json))
+        run = scene(plan_json, mode, undo_json)
         factors, ok = [], []
         for _ in range(args.repeat):
             r = simulate(run)

@@ -36,7 +36,7 @@ def test_tying_scene_compiles_with_the_planned_fixtures(trefoil: tuple[dict, dic
     assert s.spacing_mm <= MAX_SEGMENT_DIAMETERS * s.diameter_mm + 1e-9
     pts = np.asarray(s.start)
     edges = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    assert np.allclose(edges, s.spacing_mm, rtol=1e-6)
+    assert np.allclose(edges, s.spacing_mm, rtol=1e-3)  # after pushing clear of the rods
     assert np.allclose(pts[0], plan_json["string"]["points"][0])
     # the weft part starts clear of the knot: the tail stands above everything laid
     assert pts[len(pts) // 2 :, 2].max() > max(f["height"] for f in plan_json["fixtures"])

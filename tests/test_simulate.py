@@ -16,7 +16,7 @@ from knotloom.cli import main
 from knotloom.notation import read_knot
 from knotloom.plan import plan
 from knotloom.scene import scene
-from knotloom.simulate import segment_distances, simulate, vertical_gaps, with_keyframe
+from knotloom.simulate import segment_distances, simulate, vertical_gaps
 from knotloom.untangle import untangle
 
 
@@ -31,7 +31,7 @@ def trefoil() -> tuple[dict, dict]:
 
 
 def test_trefoil_ties_in_simulation(trefoil: tuple[dict, dict]) -> None:
-    s = with_keyframe(scene(trefoil[0]))
+    s = scene(trefoil[0])
     r = simulate(s)
     assert r.success, r.failure
     assert r.final_knot.startswith("3_1") and r.verification.chirality == "exact"
@@ -45,13 +45,13 @@ def test_trefoil_ties_in_simulation(trefoil: tuple[dict, dict]) -> None:
 
 
 def test_trefoil_untangles_in_simulation(trefoil: tuple[dict, dict]) -> None:
-    r = simulate(with_keyframe(scene(trefoil[0], "untangle", trefoil[1])))
+    r = simulate(scene(trefoil[0], "untangle", trefoil[1]))
     assert r.success, r.failure
     assert r.final_knot == "0_1" and r.mode == "untangle"
 
 
 def test_the_judge_fails_a_run_that_ends_as_another_knot(trefoil: tuple[dict, dict]) -> None:
-    s = with_keyframe(scene(trefoil[0]))
+    s = scene(trefoil[0])
     other = plan(read_knot("4_1")).fixtures.array
     r = simulate(dataclasses.replace(s, target=tuple(map(tuple, other)), knot="4_1"))
     assert not r.success and "not 4_1" in (r.failure or "")
@@ -60,7 +60,7 @@ def test_the_judge_fails_a_run_that_ends_as_another_knot(trefoil: tuple[dict, di
 def test_ctrl_c_stops_cleanly_with_what_was_reached(
     trefoil: tuple[dict, dict], monkeypatch: pytest.MonkeyPatch
 ) -> None:
-    s = with_keyframe(scene(trefoil[0]))
+    s = scene(trefoil[0])
     step, calls = mujoco.mj_step, [0]
 
     def interrupted(m: object, d: object) -> None:

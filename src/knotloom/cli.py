@@ -476,22 +476,19 @@ def _sim_summary_text(sims: list[SimRow]) -> str:
 
 
 def _simulate(args: argparse.Namespace) -> int:
+    if args.render:
+        os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is first imported
     from knotloom import pictures
     from knotloom.files import atomic_path
     from knotloom.scene import scene
-    from knotloom.simulate import simulate, with_keyframe
+    from knotloom.simulate import RenderError, simulate
 
     directory: Path = args.dir
     mode = "untangle" if args.untangle else "tie"
     plan_json = _read_json(directory / "plan.json")
     undo_json = _read_json(directory / "untangle.json") if args.untangle else None
-    run_scene = scene(plan_json, mode, undo_json)
+    run = scene(plan_json, mode, undo_json)
     _writable_dir(directory)
-    if args.render:
-        os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is first imported
-    from knotloom.simulate import RenderError
-
-    run = with_keyframe(run_scene)
     frames = pictures.FrameWriter(directory / "frames") if args.render else None
     try:
         result = simulate(run, progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps)

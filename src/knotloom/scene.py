@@ -8,28 +8,34 @@ text (with the start shape as a keyframe, so MuJoCo's own viewer opens it
 where the run starts) and the moves of each hand.
 
 Tying starts from the warp laid on its fixtures. The weft part of the string,
-from a little before the weft line's first crossing to the tip, starts clear
-of the knot: a bight standing above that point and leaning back, away from
-the shed, with the tip held at the mouth of the shed. The tip is then drawn
-along the weft line, through the shed, as a shuttle through a loom, and
-re-grasped where the plan re-grasps it. Untangling starts from the tied
-configuration with the fixtures taken away (a loose knot on the table); the
-plan's rod pushes are pins lowered into the cells, then the hand grasps the
-string where the plan says and pulls along the plan's line.
+from half a pitch before the first weft line's first crossing to the tip,
+starts clear of the knot: a bight standing above that point and leaning away
+from the knot, the tip at the mouth of the shed. The tip is then drawn along
+the plan, through the shed, as a shuttle through a loom, with the string
+trailing it; a re-grasp is a hand-over to a second arm, as in the paper's
+two-arm experiments. Untangling starts from the tied configuration with the
+fixtures taken away (a loose knot on the table); the rod's vectors are pins
+lowered into the cells, then a hand grasps the string where the plan says and
+pulls along the plan's line.
 
->>> import json, pathlib  # doctest: +SKIP
->>> s = scene(json.loads(pathlib.Path("plans/double-coin/plan.json").read_text()))  # doctest: +SKIP
->>> [m.kind for m in s.moves]  # doctest: +SKIP
+>>> from knotloom.notation import read_knot
+>>> from knotloom.plan import plan
+>>> s = scene(plan(read_knot("double-coin")).to_json())
+>>> [m.kind for m in s.moves]
 ['settle', 'thread', 'regrasp', 'weave', 'settle']
+>>> s.vertices, round(s.spacing_mm, 2)
+(136, 8.97)
 """
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
+import mujoco
 import numpy as np
 
 from knotloom.errors import KnotInputError
@@ -38,6 +44,7 @@ Point = tuple[float, float, float]
 
 MM = 1e-3
 MAX_SEGMENT_DIAMETERS = 2.25  # the issue asks for segments of about 2.5 diameters at most
+MAX_VERTICES = 1000  # a 9 m string of 4 mm cord; beyond, a run would take hours
 TIMESTEP_S = 0.004
 SPEED_MM_S = 45.0  # the hand's mean speed on a pass (minimum-jerk, so peaks near 85 mm/s)
 PULL_SPEED_MM_S = 25.0  # slower: a dragged bight hits the strands it crosses side-on
@@ -104,7 +111,7 @@ def scene(
         return _scene(plan, mode, undo)
     except KnotInputError:
         raise
-    except (KeyError, TypeError, ValueError, IndexError, StopIteration) as error:
+    except (KeyError, TypeError, ValueError, IndexError, StopIteration, ArithmeticError) as error:
         raise KnotInputError(
             f"the plan files are malformed ({type(error).__name__}: {error})"
         ) from None
@@ -112,19 +119,23 @@ def scene(
 
 def _scene(plan: Mapping[str, Any], mode: str, undo: Mapping[str, Any] | None) -> Scene:
     _check_schema(plan, "knotloom.plan/1")
-    try:
-        path = np.asarray(plan["string"]["points"], dtype=float)
-        diameter = float(plan["string"]["diameter"])
-        labels = tuple(entry[0] for entry in plan["string"]["code"])
-        phases = list(plan["phases"])
-        fixtures = list(plan["fixtures"])
-        knot = str(plan.get("knot") or "code")
-    except (KeyError, TypeError, ValueError) as error:
-        raise KnotInputError(f"plan.json lacks what a scene needs ({error})") from None
+    path = np.asarray(plan["string"]["points"], dtype=float)
+    diameter = float(plan["string"]["diameter"])
+    labels = tuple(entry[0] for entry in plan["string"]["code"])
+    phases = list(plan["phases"])
+    fixtures = list(plan["fixtures"])
+    knot = str(plan.get("knot") or "code")
     if path.ndim != 2 or path.shape[1] != 3 or len(path) < 2 or not np.isfinite(path).all():
         raise KnotInputError("plan.json: string.points must be a list of [x, y, z] points")
+    if not 0 < diameter < 100:
+        raise KnotInputError(f"plan.json: a string diameter of {diameter:g} mm cannot be simulated")
     length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
     count = math.ceil(length / (MAX_SEGMENT_DIAMETERS * diameter)) + 1
+    if count > MAX_VERTICES:
+        raise KnotInputError(
+            f"plan.json: a {length:.0f} mm string needs {count} vertices; "
+            f"the simulator takes at most {MAX_VERTICES}"
+        )
     spacing = length / (count - 1)
     if mode == "tie":
         start, moves, grasp = _tying(path, phases, spacing, count, diameter)
@@ -138,22 +149,19 @@ def _scene(plan: Mapping[str, Any], mode: str, undo: Mapping[str, Any] | None) -
         moves, grasp, pins = _untangling(start, list(undo.get("pulls", [])), path)
         target, shown = None, pins
     xml = mjcf(start, spacing, diameter, shown, grasp, knot)
-    return Scene(
+    built = Scene(
         mode, knot, xml, _points(start), spacing, diameter, tuple(moves), target, grasp, labels
     )
+    return _with_keyframe(built)
 
 
 def _with_direction(f: Mapping[str, Any], path: np.ndarray) -> dict[str, Any]:
     """A support with ``along``: the heading of the strand nearest it (radians)."""
     out = dict(f)
     if f.get("kind") == "support":
-        a, d = path[:-1, :2], np.diff(path[:, :2], axis=0)
-        rel = np.array([f["x"], f["y"]]) - a
-        t = np.clip(
-            np.einsum("ij,ij->i", rel, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1
-        )
-        i = int(np.argmin(np.linalg.norm(rel - t[:, None] * d, axis=1)))
-        out["along"] = math.atan2(d[i][1], d[i][0])
+        i, _ = _nearest(path[:, :2], np.array([f["x"], f["y"]], dtype=float))
+        d = path[i + 1] - path[i]
+        out["along"] = math.atan2(d[1], d[0])
     return out
 
 
@@ -462,6 +470,91 @@ def _hook(k: int, f: Mapping[str, Any], diameter_mm: float) -> list[str]:
 
 
 # ---------------------------------------------------------------------------
+# The start keyframe
+
+
+class Rope:
+    """Where the string's vertices live in a compiled model (mjModel/mjData)."""
+
+    def __init__(self, m: Any, mujoco: Any) -> None:
+        self.flex = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_FLEX, "rope")
+        self.adr = int(m.flex_vertadr[self.flex])
+        self.count = int(m.flex_vertnum[self.flex])
+        self.eadr = int(m.flex_elemdataadr[self.flex])
+        self.bodies = m.flex_vertbodyid[self.adr : self.adr + self.count]
+        self.qadr = np.array(
+            [m.jnt_qposadr[m.body_jntadr[b]] if m.body_jntnum[b] == 3 else -1 for b in self.bodies]
+        )
+
+    def points(self, d: Any) -> np.ndarray:
+        return np.array(d.flexvert_xpos[self.adr : self.adr + self.count])
+
+    def set_points(self, m: Any, d: Any, x: np.ndarray) -> None:
+        for i, b in enumerate(self.bodies):
+            a = self.qadr[i]
+            if a >= 0:
+                d.qpos[a : a + 3] = x[i] - m.body_pos[b]
+
+
+def _with_keyframe(scene: Scene, clearance_mm: float = 0.2) -> Scene:
+    """The scene with its start shape pushed clear of fixtures, table and itself
+    (the plan's string touches its rods exactly and its chords cut into them)
+    and written into the MJCF as the keyframe ``start``."""
+    m = mujoco.MjModel.from_xml_string(scene.xml)
+    d = mujoco.MjData(m)
+    rope = Rope(m, mujoco)
+    x = np.asarray(scene.start) * MM
+    rest = scene.spacing_mm * MM
+    for _ in range(60):
+        rope.set_points(m, d, x)
+        mujoco.mj_forward(m, d)
+        push = np.zeros_like(x)
+        hits = np.zeros(len(x))
+        for c in d.contact[: d.ncon] if d.ncon else []:
+            depth = clearance_mm * MM - c.dist
+            if depth <= 0:
+                continue
+            for side, sign in ((0, -1.0), (1, 1.0)):  # the normal points from side 0 to side 1
+                if c.flex[side] == rope.flex and c.elem[side] >= 0:
+                    share = 0.5 if c.flex[0] == c.flex[1] else 1.0
+                    e = rope.eadr + 2 * c.elem[side]
+                    for v in m.flex_elem[e : e + 2]:
+                        push[v] += sign * share * depth * c.frame[:3]
+                        hits[v] += 1
+        if not hits.any():
+            break
+        push[0] = 0  # S1 is pinned
+        x = _keep_lengths(x + push / np.maximum(hits, 1)[:, None], rest)
+    rope.set_points(m, d, x)
+    for hand, vertex in scene.grasp_vertex:
+        d.mocap_pos[m.body(hand).mocapid[0]] = x[vertex]
+    mujoco.mj_forward(m, d)
+    qpos = " ".join(f"{q:.8g}" for q in d.qpos)
+    mpos = " ".join(f"{q:.8g}" for q in d.mocap_pos.ravel())
+    key = f'  <keyframe><key name="start" qpos="{qpos}" mpos="{mpos}"/></keyframe>\n</mujoco>'
+    xml = scene.xml.replace("</mujoco>", key)
+    start = tuple((float(a), float(b), float(c)) for a, b, c in x / MM)
+    return dataclasses.replace(scene, xml=xml, start=start)
+
+
+def _keep_lengths(x: np.ndarray, rest: float, sweeps: int = 30) -> np.ndarray:
+    """Project every edge back to its rest length, S1 fixed."""
+    x = x.copy()
+    w = np.ones(len(x))
+    w[0] = 0
+    for _ in range(sweeps):
+        for i in range(len(x) - 1):
+            d = x[i + 1] - x[i]
+            length = float(np.linalg.norm(d))
+            if length < 1e-12:
+                continue
+            c = (length - rest) / length / (w[i] + w[i + 1])
+            x[i] += w[i] * c * d
+            x[i + 1] -= w[i + 1] * c * d
+    return x
+
+
+# ---------------------------------------------------------------------------
 # Polylines
 
 
@@ -508,16 +601,21 @@ def _arc(path: np.ndarray) -> np.ndarray:
     return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
 
 
+def _nearest(path: np.ndarray, point: np.ndarray) -> tuple[int, float]:
+    """The segment of ``path`` nearest ``point`` and the fraction along it."""
+    a, d = path[:-1], np.diff(path, axis=0)
+    rel = point - a
+    t = np.clip(
+        np.einsum("ij,ij->i", rel, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1
+    )
+    i = int(np.argmin(np.linalg.norm(rel - t[:, None] * d, axis=1)))
+    return i, float(t[i])
+
+
 def _arc_at(path: np.ndarray, run: np.ndarray, point: np.ndarray) -> float:
     """The arc length of the point of ``path`` nearest ``point``."""
-    a, b = path[:-1], path[1:]
-    d = b - a
-    t = np.clip(
-        np.einsum("ij,ij->i", point - a, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1
-    )
-    gap = np.linalg.norm(a + t[:, None] * d - point, axis=1)
-    i = int(np.argmin(gap))
-    return float(run[i] + t[i] * np.linalg.norm(d[i]))
+    i, t = _nearest(path, point)
+    return float(run[i] + t * (run[i + 1] - run[i]))
 
 
 def _at_arc(path: np.ndarray, run: np.ndarray, s: float) -> np.ndarray:

@@ -21,7 +21,7 @@ from typing import Any
 
 import numpy as np
 
-from knotloom.scene import DAMPING, MM, Point, Scene
+from knotloom.scene import DAMPING, MM, Point, Rope, Scene
 
 FrameSink = Callable[[float, np.ndarray], None]
 STALL_STRETCH = 1.10  # the edge stretch at which a pulling hand stops, as at a force limit
@@ -125,30 +125,7 @@ class Simulation:
         }
 
 
-class _Rope:
-    """Addresses of the flex rod's vertices in mjModel/mjData."""
-
-    def __init__(self, m: Any, mujoco: Any) -> None:
-        self.flex = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_FLEX, "rope")
-        self.adr = int(m.flex_vertadr[self.flex])
-        self.count = int(m.flex_vertnum[self.flex])
-        self.eadr = int(m.flex_elemdataadr[self.flex])
-        self.bodies = m.flex_vertbodyid[self.adr : self.adr + self.count]
-        self.qadr = np.array(
-            [m.jnt_qposadr[m.body_jntadr[b]] if m.body_jntnum[b] == 3 else -1 for b in self.bodies]
-        )
-
-    def points(self, d: Any) -> np.ndarray:
-        return np.array(d.flexvert_xpos[self.adr : self.adr + self.count])
-
-    def set_points(self, m: Any, d: Any, x: np.ndarray) -> None:
-        for i, b in enumerate(self.bodies):
-            a = self.qadr[i]
-            if a >= 0:
-                d.qpos[a : a + 3] = x[i] - m.body_pos[b]
-
-
-def load(scene: Scene) -> tuple[Any, Any, _Rope]:
+def load(scene: Scene) -> tuple[Any, Any, Rope]:
     """The compiled model at the start keyframe, with the vertex damping set."""
     import mujoco
 
@@ -160,67 +137,7 @@ def load(scene: Scene) -> tuple[Any, Any, _Rope]:
     slide = np.flatnonzero(m.jnt_type == mujoco.mjtJoint.mjJNT_SLIDE)
     m.dof_damping[m.jnt_dofadr[slide]] = DAMPING
     mujoco.mj_forward(m, d)
-    return m, d, _Rope(m, mujoco)
-
-
-def with_keyframe(scene: Scene, clearance_mm: float = 0.2) -> Scene:
-    """The scene with its start shape pushed clear of fixtures, table and itself
-    (the plan's string touches its rods exactly and its chords cut into them)
-    and written into the MJCF as the keyframe ``start``."""
-    import mujoco
-
-    m = mujoco.MjModel.from_xml_string(scene.xml)
-    d = mujoco.MjData(m)
-    rope = _Rope(m, mujoco)
-    x = np.asarray(scene.start) * MM
-    rest = scene.spacing_mm * MM
-    for _ in range(60):
-        rope.set_points(m, d, x)
-        mujoco.mj_forward(m, d)
-        push = np.zeros_like(x)
-        hits = np.zeros(len(x))
-        for c in d.contact[: d.ncon] if d.ncon else []:
-            depth = clearance_mm * MM - c.dist
-            if depth <= 0:
-                continue
-            for side, sign in ((0, -1.0), (1, 1.0)):  # the normal points from side 0 to side 1
-                if c.flex[side] == rope.flex and c.elem[side] >= 0:
-                    share = 0.5 if c.flex[0] == c.flex[1] else 1.0
-                    e = rope.eadr + 2 * c.elem[side]
-                    for v in m.flex_elem[e : e + 2]:
-                        push[v] += sign * share * depth * c.frame[:3]
-                        hits[v] += 1
-        if not hits.any():
-            break
-        push[0] = 0  # S1 is pinned
-        x = _keep_lengths(x + push / np.maximum(hits, 1)[:, None], rest)
-    rope.set_points(m, d, x)
-    for hand, vertex in scene.grasp_vertex:
-        d.mocap_pos[m.body(hand).mocapid[0]] = x[vertex]
-    mujoco.mj_forward(m, d)
-    qpos = " ".join(f"{q:.8g}" for q in d.qpos)
-    mpos = " ".join(f"{q:.8g}" for q in d.mocap_pos.ravel())
-    key = f'  <keyframe><key name="start" qpos="{qpos}" mpos="{mpos}"/></keyframe>\n</mujoco>'
-    xml = scene.xml.replace("</mujoco>", key)
-    start = tuple((float(a), float(b), float(c)) for a, b, c in x / MM)
-    return dataclasses.replace(scene, xml=xml, start=start)
-
-
-def _keep_lengths(x: np.ndarray, rest: float, sweeps: int = 30) -> np.ndarray:
-    """Project every edge back to its rest length, S1 fixed."""
-    x = x.copy()
-    w = np.ones(len(x))
-    w[0] = 0
-    for _ in range(sweeps):
-        for i in range(len(x) - 1):
-            d = x[i + 1] - x[i]
-            length = float(np.linalg.norm(d))
-            if length < 1e-12:
-                continue
-            c = (length - rest) / length / (w[i] + w[i + 1])
-            x[i] += w[i] * c * d
-            x[i + 1] -= w[i + 1] * c * d
-    return x
+    return m, d, Rope(m, mujoco)
 
 
 def simulate(
@@ -606,10 +523,7 @@ def sim_rows(knots: Sequence[Any]) -> list[SimRow]:
             p = plan(read_knot(knot.name))
             plan_json = p.to_json()
             undo_json = untangle(p.fixtures.array, diameter=p.layout.diameter).to_json()
-            runs = [
-                simulate(with_keyframe(scene(plan_json, mode, undo_json)))
-                for mode in ("tie", "untangle")
-            ]
+            runs = [simulate(scene(plan_json, mode, undo_json)) for mode in ("tie", "untangle")]
         except Exception as error:  # one knot's failure is a row, not the end of the batch
             rows.append(SimRow(knot.name, False, f"{type(error).__name__}: {error}", 0.0,
                                False, "", 0.0, 0.0, 0.0))  # fmt: skip
