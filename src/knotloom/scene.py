@@ -138,7 +138,7 @@ def _scene(plan: Mapping[str, Any], mode: str, undo: Mapping[str, Any] | None) -
         )
     spacing = length / (count - 1)
     if mode == "tie":
-        start, moves, grasp = _tying(path, phases, spacing, count, diameter)
+        start, moves, grasp = _tying(path, phases, fixtures, spacing, count, diameter)
         target: tuple[Point, ...] | None = _points(path)
         shown = [_with_direction(f, path) for f in fixtures]
     else:
@@ -175,7 +175,12 @@ def _check_schema(obj: Mapping[str, Any], schema: str) -> None:
 
 
 def _tying(
-    path: np.ndarray, phases: list[dict[str, Any]], spacing: float, count: int, diameter: float
+    path: np.ndarray,
+    phases: list[dict[str, Any]],
+    fixtures: list[dict[str, Any]],
+    spacing: float,
+    count: int,
+    diameter: float,
 ) -> tuple[np.ndarray, list[Move], tuple[tuple[str, int], ...]]:
     """The start shape and the tip's moves. The string trails its tip as a
     shuttle's thread does, so the tip drives everything after the first pass's
@@ -196,12 +201,9 @@ def _tying(
     u /= np.linalg.norm(u)
     laid = chord_resample(np.vstack([path[run < s_mouth], mouth]), spacing)
     # the rest of the string, a little longer than its chords need, stands as a bight
-    # it leans away from the knot, and never forward over the shed
-    away = laid[-1][:2] - path[:, :2].mean(axis=0)
-    away = away - max(float(away @ u[:2]), 0.0) * u[:2]
-    if np.linalg.norm(away) < 1e-6:
-        away = -u[:2]
-    bight = _bight(laid[-1], u, 1.1 * spacing * (count - len(laid)), diameter, away)
+    tail = 1.1 * spacing * (count - len(laid))
+    away = _fall_direction(laid[-1][:2], u[:2], tail / 2, fixtures)
+    bight = _bight(laid[-1], u, tail, diameter, away)
     start = np.vstack([laid[:-1], chord_resample(bight, spacing, count - len(laid) + 1)])
     tip = frozenset({"tip"})
     moves = [
@@ -245,6 +247,28 @@ def _drive(kind: str, way: Sequence[np.ndarray], start: np.ndarray, note: str) -
         frozenset({"tip"}),
         note=note,
     )
+
+
+def _fall_direction(
+    mouth: np.ndarray, u: np.ndarray, reach: float, fixtures: list[dict[str, Any]]
+) -> np.ndarray:
+    """The way the bight leans, so that when it sinks it lies clear of the rods and
+    supports (slack draped across a rod catches on it when drawn in), never over
+    the shed: of 24 headings, the one whose strip of length ``reach`` from the
+    mouth keeps farthest from every fixture, the most backward among equals."""
+    posts = np.array([[f["x"], f["y"], f["radius"]] for f in fixtures], dtype=float).reshape(-1, 3)
+    best: tuple[float, float, np.ndarray] | None = None
+    for angle in np.linspace(0, 2 * math.pi, 24, endpoint=False):
+        way = np.array([math.cos(angle), math.sin(angle)])
+        if way @ u > 0.2:
+            continue
+        strip = mouth + np.linspace(10.0, max(reach, 20.0), 24)[:, None] * way
+        gap = np.linalg.norm(strip[:, None, :] - posts[None, :, :2], axis=2) - posts[None, :, 2]
+        score = (round(float(gap.min(initial=1e9)), 0), -float(way @ u))
+        if best is None or score > best[:2]:
+            best = (*score, way)
+    assert best is not None
+    return best[2]
 
 
 def _bight(

@@ -24,7 +24,7 @@ import numpy as np
 from knotloom.scene import DAMPING, MM, Point, Rope, Scene
 
 FrameSink = Callable[[float, np.ndarray], None]
-STALL_STRETCH = 1.10  # the edge stretch at which a pulling hand stops, as at a force limit
+STALL_STRETCH = 1.10  # the edge stretch at which a hand holding the string stops (a force limit)
 
 
 class RenderError(RuntimeError):
@@ -222,7 +222,7 @@ def simulate(
                     now = float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / rest)
                     stretch = max(stretch, now)
                     # an arm pulls up to a force limit: a taut string stops the hand
-                    if move.kind == "pull" and now > STALL_STRETCH and not stalled:
+                    if move.paths and move.grips and now > STALL_STRETCH and not stalled:
                         stalled = True
                         stalls.append(f"{move.note} stopped at t = {d.time:.2f} s: string taut")
                 if depth > worst.depth_mm:
