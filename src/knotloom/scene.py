@@ -54,6 +54,7 @@ DENSITY = 1100.0  # kg/m3, nylon
 FRICTION = 0.6
 PIN_RADIUS_MM = 3.0
 PIN_LENGTH_MM = 60.0
+PARK_MM = 40.0  # how far above the knot the pins wait and are lifted back to
 
 
 @dataclass(frozen=True)
@@ -333,7 +334,9 @@ def _untangling(
             raise KnotInputError(f"untangle.json: pull {n} lacks {error}") from None
         names = [f"pin{len(pins) + k + 1}" for k in range(len(rod))]
         for name, p in zip(names, rod, strict=True):
-            pins.append({"kind": "pin", "name": name, "x": p[0], "y": p[1], "parked": top + 40.0})
+            pins.append(
+                {"kind": "pin", "name": name, "x": p[0], "y": p[1], "parked": top + PARK_MM}
+            )
         hand = f"hand{n}"
         vertex = int(np.argmin(np.linalg.norm(start - at, axis=1)))
         grasp.append((hand, vertex))
@@ -357,7 +360,7 @@ def _untangling(
                 "lift",
                 0.8,
                 tuple(
-                    (name, ((float(p[0]), float(p[1]), top + 40.0),))
+                    (name, ((float(p[0]), float(p[1]), top + PARK_MM),))
                     for name, p in zip(names, rod, strict=True)
                 ),
                 frozenset({hand}),
@@ -380,8 +383,8 @@ def mjcf(
     grasp: Sequence[tuple[str, int]],
     title: str,
 ) -> str:
-    """The MJCF text: metres, the string straight in its rest shape along +x from
-    S1, the start shape as the keyframe ``start``."""
+    """The MJCF text, in metres: the string straight in its rest shape along +x
+    from S1 (the start shape goes in afterwards, as the keyframe ``start``)."""
     n = len(start)
     r = diameter_mm / 2 * MM
     length = spacing_mm * (n - 1) * MM
