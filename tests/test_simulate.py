@@ -15,7 +15,7 @@ from hypothesis import strategies as st
 from knotloom.cli import main
 from knotloom.notation import read_knot
 from knotloom.plan import plan
-from knotloom.scene import scene
+from knotloom.scene import TIMESTEP_S, scene
 from knotloom.simulate import segment_distances, simulate, vertical_gaps
 from knotloom.untangle import untangle
 
@@ -72,7 +72,7 @@ def test_ctrl_c_stops_cleanly_with_what_was_reached(
     monkeypatch.setattr(mujoco, "mj_step", interrupted)
     r = simulate(s)
     assert r.interrupted and not r.success and "interrupted" in (r.failure or "")
-    assert r.sim_time_s == pytest.approx(100 * 0.004, abs=1e-6)
+    assert r.sim_time_s == pytest.approx(100 * TIMESTEP_S, abs=1e-6)
     assert len(r.final_points) == s.vertices
 
 
