@@ -129,3 +129,16 @@ def test_segment_distances_and_vertical_gaps() -> None:
     curve = np.array([[0.0, 0, 0], [10, 0, 0], [10, 10, 0], [5, 10, 0], [5, -5, 6]])
     ((x, y, _, _, gap),) = vertical_gaps(curve)
     assert (x, y) == (5.0, 0.0) and gap == pytest.approx(-4.0)
+
+
+@pytest.mark.parametrize("name", ["double-coin", "7_1", "4_1"])
+def test_the_issues_knots_tie_and_untangle(name: str) -> None:
+    plan_json, undo_json = _files(name)
+    for mode, wanted in (("tie", None), ("untangle", "0_1")):
+        r = simulate(scene(plan_json, mode, undo_json))
+        assert r.success, f"{name} {mode}: {r.failure}"
+        assert r.max_overlap_mm < 2.0
+        if wanted:
+            assert r.final_knot == wanted
+        else:
+            assert r.verification.knot_match and not r.verification.mirror
