@@ -14,6 +14,7 @@ import json
 from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -27,6 +28,12 @@ from knotloom.files import atomic_path
 from knotloom.fixtures import Fixtures
 from knotloom.motion import MotionPlan
 from knotloom.untangle import Untangle
+
+if TYPE_CHECKING:
+    from PIL import Image
+
+    from knotloom.scene import Scene
+    from knotloom.simulate import Simulation
 
 STRING, WEFT, ROD, SUPPORT, CELL = "#1b2a41", "#e4572e", "#8d99ae", "#2a9d8f", "#5c7c8a"
 A4_MM = (210.0, 297.0)
@@ -403,7 +410,7 @@ class FrameWriter:
         self.directory = directory
         directory.parent.mkdir(parents=True, exist_ok=True)
         self._tmp = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
-        self._gif: list[object] = []
+        self._gif: list[Image.Image] = []
         self.count = 0
 
     def __call__(self, time_s: float, rgb: np.ndarray) -> None:
@@ -425,7 +432,7 @@ class FrameWriter:
         if self._gif:
             with atomic_path(gif) as tmp:
                 first, *rest = self._gif
-                first.save(  # type: ignore[attr-defined]
+                first.save(
                     tmp, format="GIF", save_all=True, append_images=rest,
                     duration=round(1000 / fps), loop=0,
                 )  # fmt: skip
@@ -434,12 +441,12 @@ class FrameWriter:
         self._tmp.rename(self.directory)
 
 
-def write_centreline(path: Path, result: object, scene: object) -> None:
+def write_centreline(path: Path, result: Simulation, scene: Scene) -> None:
     """The final simulated centreline in 3D over the planned string (tying) or
     the start (untangling), with the verdict in the title."""
-    final = np.asarray(result.final_points)  # type: ignore[attr-defined]
-    target = scene.target  # type: ignore[attr-defined]
-    ref = np.asarray(target if target is not None else scene.start)  # type: ignore[attr-defined]
+    final = np.asarray(result.final_points)
+    target = scene.target
+    ref = np.asarray(target if target is not None else scene.start)
     fig = plt.figure(figsize=(6.4, 5.2))
     ax = fig.add_subplot(projection="3d")
     ax.plot(*ref.T, color=ROD, lw=1.2, ls="--", label="planned" if target is not None else "start")
@@ -450,11 +457,8 @@ def write_centreline(path: Path, result: object, scene: object) -> None:
     ax.set_ylabel("y (mm)")
     ax.set_zlabel("z (mm)")
     ax.set_box_aspect((np.ptp(ref[:, 0]), np.ptp(ref[:, 1]), max(np.ptp(final[:, 2]), 20) * 2))
-    verdict = "success" if result.success else "failed"  # type: ignore[attr-defined]
-    ax.set_title(
-        f"{result.knot} {result.mode}: {verdict}, ends as {result.final_knot}",  # type: ignore[attr-defined]
-        fontsize=9,
-    )
+    verdict = "success" if result.success else "failed"
+    ax.set_title(f"{result.knot} {result.mode}: {verdict}, ends as {result.final_knot}", fontsize=9)
     ax.legend(loc="upper left", fontsize=8)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")

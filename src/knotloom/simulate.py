@@ -170,6 +170,7 @@ def simulate(
     }
     vertex_of = dict(scene.grasp_vertex)
     planned = _planned_crossings(scene)
+    pairs = np.triu_indices(scene.vertices - 1, k=2)  # segments sharing no vertex
     worst = Overlap(0.0, 0.0, (0.0, 0.0, 0.0), "start", None)
     stretch = 1.0
     stalls: list[str] = []
@@ -216,7 +217,7 @@ def simulate(
                 depth, where = _self_contact(d, rope.flex)
                 if k % 10 == 0:
                     x = rope.points(d) / MM
-                    g_depth, g_where = _geometric_overlap(x, r)
+                    g_depth, g_where = _geometric_overlap(x, r, pairs)
                     if g_depth > depth:
                         depth, where = g_depth, g_where * MM
                     now = float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / rest)
@@ -313,9 +314,12 @@ def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.nda
     return np.linalg.norm(p0 + d1 * s[:, None] - q0 - d2 * t[:, None], axis=1)
 
 
-def _geometric_overlap(x: np.ndarray, radius: float) -> tuple[float, np.ndarray]:
-    """The deepest overlap between segments that share no vertex, and where."""
-    i, j = np.triu_indices(len(x) - 1, k=2)
+def _geometric_overlap(
+    x: np.ndarray, radius: float, pairs: tuple[np.ndarray, np.ndarray]
+) -> tuple[float, np.ndarray]:
+    """The deepest overlap between the segment pairs ``pairs`` (those that share
+    no vertex), and where."""
+    i, j = pairs
     dist = segment_distances(x[i], x[i + 1], x[j], x[j + 1])
     k = int(np.argmin(dist))
     return float(2 * radius - dist[k]), (x[i[k]] + x[i[k] + 1] + x[j[k]] + x[j[k] + 1]) / 4
