@@ -16,9 +16,10 @@ import platform
 import time
 from itertools import groupby, pairwise
 
-from knotloom import census, table
-from knotloom.code import Code
-from knotloom.weave import ENDS, remove_naively
+from knotloom import census
+from knotloom.knots import table
+from knotloom.knots.code import Code
+from knotloom.knots.weave import ENDS, remove_naively
 
 
 def _measures(signs: list[bool]) -> tuple[int, int, int]:

@@ -32,12 +32,13 @@ import spherogram
 from spherogram.links.orthogonal import OrthogonalLinkDiagram
 from tqdm import tqdm
 
-from knotloom import table
-from knotloom.diagram import realise
-from knotloom.layout import lay_out, toward_tip
-from knotloom.notation import read_knot
-from knotloom.orthogonal import draw
-from knotloom.plan import plan
+from knotloom.knots import table
+from knotloom.knots.diagram import realise
+from knotloom.knots.notation import read_knot
+from knotloom.layout.methods import lay_out
+from knotloom.layout.orthogonal import draw
+from knotloom.layout.sequences import toward_tip
+from knotloom.planning.pipeline import plan
 
 
 def spherogram_bends(pd: str) -> int:

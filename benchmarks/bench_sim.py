@@ -20,11 +20,11 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco
 
-from knotloom.notation import read_knot
-from knotloom.plan import plan
-from knotloom.scene import scene
-from knotloom.simulate import load, simulate
-from knotloom.untangle import untangle
+from knotloom.knots.notation import read_knot
+from knotloom.planning.pipeline import plan
+from knotloom.planning.untangle import untangle
+from knotloom.sim.run import load, simulate
+from knotloom.sim.scene import scene
 
 
 def bare_steps(run: object, seconds: float) -> float:

@@ -9,7 +9,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")  # before any test module imports mujo
 
 import pytest
 
-from knotloom import table
+from knotloom.knots import table
 
 
 def table_sample(size: int, seed: int = 2026) -> list[table.TableKnot]:

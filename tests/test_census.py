@@ -2,9 +2,10 @@ from __future__ import annotations
 
 import pytest
 
-from knotloom import census, table
-from knotloom.notation import read_knot
-from knotloom.weave import best_weave, weave
+from knotloom import census
+from knotloom.knots import table
+from knotloom.knots.notation import read_knot
+from knotloom.knots.weave import best_weave, weave
 
 
 def _expected(knot: table.TableKnot) -> census.CensusRow:

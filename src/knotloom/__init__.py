@@ -1,0 +1,102 @@
+"""knotloom: plan how a robot, or a person, ties and untangles knots in a string.
+
+The public API, by stage (each a function over frozen dataclasses):
+
+- knots: :func:`read_knot` -> :class:`Code`; :func:`weave`, :func:`best_weave`
+  -> :class:`Weave`; :func:`realise` -> :class:`Diagram`; :func:`identify`;
+- layout: :func:`lay_out` -> :class:`Layout`;
+- planning: :func:`plan` -> :class:`Plan`; :func:`untangle` -> :class:`Untangle`;
+- verification: :func:`read_curve`, :func:`verify_curve` -> :class:`Verification`;
+- errors: :class:`KnotloomError` and the errors derived from it.
+
+Names are loaded on first use, so ``import knotloom`` stays light (it imports
+no mujoco, matplotlib or plotly, and the planner only when it is asked for).
+
+>>> import knotloom
+>>> knotloom.weave(knotloom.read_knot("trefoil")).regrasps
+1
+"""
+
+from __future__ import annotations
+
+import importlib
+from importlib.metadata import version
+from typing import TYPE_CHECKING, Any
+
+from knotloom.errors import (
+    KnotInputError,
+    KnotloomError,
+    RenderError,
+    ShapeInfeasible,
+    StraightnessInfeasible,
+    StrandsTouch,
+)
+
+if TYPE_CHECKING:
+    from knotloom.knots import Code, Diagram, Weave, best_weave, identify, read_knot, realise, weave
+    from knotloom.layout import Layout, lay_out
+    from knotloom.planning import Plan, Untangle, plan, untangle
+    from knotloom.verify import Verification, read_curve, verify_curve
+
+__version__ = version("knotloom")
+
+_HOME = {
+    "Code": "knotloom.knots",
+    "Diagram": "knotloom.knots",
+    "Weave": "knotloom.knots",
+    "best_weave": "knotloom.knots",
+    "identify": "knotloom.knots",
+    "read_knot": "knotloom.knots",
+    "realise": "knotloom.knots",
+    "weave": "knotloom.knots",
+    "Layout": "knotloom.layout",
+    "lay_out": "knotloom.layout",
+    "Plan": "knotloom.planning",
+    "Untangle": "knotloom.planning",
+    "plan": "knotloom.planning",
+    "untangle": "knotloom.planning",
+    "Verification": "knotloom.verify",
+    "read_curve": "knotloom.verify",
+    "verify_curve": "knotloom.verify",
+}
+
+__all__ = [
+    "Code",
+    "Diagram",
+    "KnotInputError",
+    "KnotloomError",
+    "Layout",
+    "Plan",
+    "RenderError",
+    "ShapeInfeasible",
+    "StraightnessInfeasible",
+    "StrandsTouch",
+    "Untangle",
+    "Verification",
+    "Weave",
+    "__version__",
+    "best_weave",
+    "identify",
+    "lay_out",
+    "plan",
+    "read_curve",
+    "read_knot",
+    "realise",
+    "untangle",
+    "verify_curve",
+    "weave",
+]
+
+
+def __getattr__(name: str) -> Any:
+    # PEP 562: import a stage's subpackage only when one of its names is used
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'knotloom' has no attribute {name!r}")
+    value = getattr(importlib.import_module(home), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(__all__)

@@ -5,7 +5,7 @@ the right end, the passage at position p (of the code as given) is where its
 crossing is removed exactly when it comes after its partner in the cut code,
 that is ``(p - r) mod n > (partner(p) - r) mod n``; reading those passages from
 the end gives the removal order, so one pass over the code per cut, as in
-:func:`knotloom.weave.removal_order`, done as array operations.
+:func:`knotloom.knots.weave.removal_order`, done as array operations.
 
 >>> rows = census(max_crossings=4)
 >>> [(r.name, r.m_right, r.m_left, r.m_best, r.best_cut, r.best_end) for r in rows]
@@ -20,12 +20,15 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import TypeVar
+from typing import Any, TypeVar
 
 import numpy as np
 
-from knotloom import table
-from knotloom.weave import ENDS
+from knotloom.knots import table
+from knotloom.knots.notation import read_knot
+from knotloom.knots.weave import ENDS
+from knotloom.planning.pipeline import plan
+from knotloom.planning.untangle import untangle
 
 COLUMNS = (
     "name",
@@ -45,7 +48,7 @@ class CensusRow:
 
     ``m_right`` and ``m_left`` are m for the code as the table gives it;
     ``m_best`` is the fewest over all cuts and ends (ties broken as in
-    :func:`knotloom.weave.best_weave`), found at ``best_cut`` from ``best_end``;
+    :func:`knotloom.knots.weave.best_weave`), found at ``best_cut`` from ``best_end``;
     ``naive_regrasps`` is paper §3.3's count for that same cut and end.
     """
 
@@ -183,9 +186,6 @@ PLAN_COLUMNS = tuple(f.name for f in dataclasses.fields(PlanRow) if f.name != "n
 
 def plan_rows(knots: Sequence[table.TableKnot]) -> list[PlanRow]:
     """Plan and verify each knot; a failure is recorded in its row, not raised."""
-    from knotloom.notation import read_knot
-    from knotloom.plan import plan
-
     rows = []
     for knot in knots:
         start = time.perf_counter()
@@ -330,3 +330,56 @@ def summary(rows: Sequence[CensusRow]) -> list[dict[str, object]]:
             }
         )
     return out
+
+
+
+@dataclass(frozen=True)
+class SimRow:
+    """One knot of a simulation batch: both runs' verdicts, failures and figures."""
+
+    name: str
+    tie_success: bool
+    tie_failure: str
+    tie_overlap_mm: float
+    untangle_success: bool
+    untangle_failure: str
+    untangle_overlap_mm: float
+    sim_seconds: float
+    wall_seconds: float
+
+
+SIM_COLUMNS = tuple(f.name for f in dataclasses.fields(SimRow))
+
+
+def sim_rows(knots: Sequence[Any]) -> list[SimRow]:
+    """Plan each table knot, then tie it and untangle it in simulation, from the
+    plan's own JSON objects (the files a robot would read)."""
+    from knotloom.sim.run import simulate  # MuJoCo: only the simulation batch needs it
+    from knotloom.sim.scene import scene
+
+    rows = []
+    for knot in knots:
+        try:
+            p = plan(read_knot(knot.name))
+            plan_json = p.to_json()
+            undo_json = untangle(p.fixtures.array, diameter=p.layout.diameter).to_json()
+            runs = [simulate(scene(plan_json, mode, undo_json)) for mode in ("tie", "untangle")]
+        except Exception as error:  # one knot's failure is a row, not the end of the batch
+            rows.append(SimRow(knot.name, False, f"{type(error).__name__}: {error}", 0.0,
+                               False, "", 0.0, 0.0, 0.0))  # fmt: skip
+            continue
+        tie, undo = runs
+        rows.append(
+            SimRow(
+                knot.name,
+                tie.success,
+                tie.failure or "",
+                round(tie.max_overlap_mm, 3),
+                undo.success,
+                undo.failure or "",
+                round(undo.max_overlap_mm, 3),
+                round(tie.sim_time_s + undo.sim_time_s, 3),
+                round(tie.wall_time_s + undo.wall_time_s, 3),
+            )
+        )
+    return rows

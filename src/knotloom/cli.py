@@ -16,12 +16,13 @@ from typing import TYPE_CHECKING, NoReturn
 
 from knotloom.errors import KnotInputError
 from knotloom.files import json_text
-from knotloom.weave import Weave
+from knotloom.knots.weave import Weave
 
 if TYPE_CHECKING:
-    from knotloom.plan import Plan
-    from knotloom.simulate import SimRow, Simulation
-    from knotloom.untangle import Untangle
+    from knotloom.census import SimRow
+    from knotloom.planning.pipeline import Plan
+    from knotloom.planning.untangle import Untangle
+    from knotloom.sim.run import Simulation
 
 
 class _Parser(argparse.ArgumentParser):
@@ -121,7 +122,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
 
 def _plan_options(p: argparse.ArgumentParser) -> None:
-    from knotloom.layout import DIAMETER_MM, PITCH_MM
+    from knotloom.layout.types import DIAMETER_MM, PITCH_MM
 
     p.add_argument(
         "--method",
@@ -182,10 +183,10 @@ def _writable_dir(out: Path) -> None:
 
 def _plan(args: argparse.Namespace) -> int:
     from knotloom.files import atomic_path
-    from knotloom.notation import read_knot
-    from knotloom.plan import plan
-    from knotloom.svg import layout_svg
-    from knotloom.untangle import untangle
+    from knotloom.knots.notation import read_knot
+    from knotloom.pictures.svg import layout_svg
+    from knotloom.planning.pipeline import plan
+    from knotloom.planning.untangle import untangle
 
     code = read_knot(args.knot)
     if args.pitch < 3 * args.diameter * (1 - 1e-9):
@@ -283,10 +284,10 @@ def _plan_text(result: Plan, out: Path) -> str:
 def _untangle(args: argparse.Namespace) -> int:
     from knotloom import pictures
     from knotloom.files import atomic_path
-    from knotloom.notation import read_knot
-    from knotloom.plan import plan
-    from knotloom.untangle import untangle
-    from knotloom.verify import read_curve
+    from knotloom.knots.notation import read_knot
+    from knotloom.planning.pipeline import plan
+    from knotloom.planning.untangle import untangle
+    from knotloom.verify.curves import read_curve
 
     if (args.knot is None) == (args.curve is None):
         raise KnotInputError("give a knot or --from CURVE, not both and not neither")
@@ -314,9 +315,10 @@ def _untangle(args: argparse.Namespace) -> int:
 
 
 def _verify(args: argparse.Namespace) -> int:
-    from knotloom.notation import read_knot
-    from knotloom.plan import expected_pd
-    from knotloom.verify import read_curve, verify_curve
+    from knotloom.knots.notation import read_knot
+    from knotloom.planning.pipeline import expected_pd
+    from knotloom.verify.curves import read_curve
+    from knotloom.verify.verdict import verify_curve
 
     code = read_knot(args.knot)
     points = read_curve(args.curve)
@@ -337,9 +339,9 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _weave(args: argparse.Namespace) -> None:
-    from knotloom.diagram import realise
-    from knotloom.notation import read_knot
-    from knotloom.weave import best_weave, weave
+    from knotloom.knots.diagram import realise
+    from knotloom.knots.notation import read_knot
+    from knotloom.knots.weave import best_weave, weave
 
     code = read_knot(args.knot)
     realise(code, closed=not args.open)  # a virtual knot is refused here too
@@ -399,8 +401,9 @@ def _weave_text(w: Weave) -> str:
 def _census(args: argparse.Namespace) -> None:
     from tqdm import tqdm
 
-    from knotloom import census, table
+    from knotloom import census
     from knotloom.files import atomic_path
+    from knotloom.knots import table
 
     out: Path | None = args.out
     if out is not None and out.suffix not in (".csv", ".parquet"):
@@ -431,7 +434,7 @@ def _census(args: argparse.Namespace) -> None:
         tuples = [t + p.as_tuple() for t, p in zip(tuples, plans, strict=True)]
     sims: list[SimRow] = []
     if args.simulate:
-        from knotloom.simulate import SIM_COLUMNS, sim_rows
+        from knotloom.census import SIM_COLUMNS, sim_rows
 
         with tqdm(total=total, unit="knot", disable=quiet, file=sys.stderr, desc="simulate") as bar:
             sims = census.census(
@@ -480,8 +483,8 @@ def _simulate(args: argparse.Namespace) -> int:
         os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is first imported
     from knotloom import pictures
     from knotloom.files import atomic_path
-    from knotloom.scene import scene
-    from knotloom.simulate import RenderError, simulate
+    from knotloom.sim.run import RenderError, simulate
+    from knotloom.sim.scene import scene
 
     directory: Path = args.dir
     mode = "untangle" if args.untangle else "tie"

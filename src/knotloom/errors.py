@@ -1,5 +1,54 @@
-"""Errors knotloom raises for input a user can correct."""
+"""Every error knotloom raises derives from :class:`KnotloomError`.
+
+>>> from knotloom.knots.notation import read_knot
+>>> try:
+...     read_knot("1+ 2-")
+... except KnotloomError as error:
+...     print(type(error).__name__)
+KnotInputError
+"""
+
+from __future__ import annotations
+
+__all__ = [
+    "KnotInputError",
+    "KnotloomError",
+    "RenderError",
+    "ShapeInfeasible",
+    "StraightnessInfeasible",
+    "StrandsTouch",
+]
 
 
-class KnotInputError(ValueError):
-    """A knot name or code that cannot be read; its message is one line for the user."""
+class KnotloomError(Exception):
+    """The root of knotloom's errors: ``except KnotloomError`` catches them all."""
+
+
+class KnotInputError(KnotloomError, ValueError):
+    """A knot name, code, curve or plan file that cannot be used; its message is
+    one line for the user."""
+
+
+class ShapeInfeasible(KnotInputError):
+    """No heights give every crossing its clearance within the slope allowed."""
+
+
+class StrandsTouch(KnotInputError):
+    """Two strands of a curve touch (or nearly): over/under cannot be decided there."""
+
+    def __init__(self, point: tuple[float, float, float], gap_mm: float) -> None:
+        self.point = point
+        self.gap_mm = gap_mm
+        x, y, z = point
+        super().__init__(
+            f"strands touch near ({x:.3f}, {y:.3f}, {z:.3f}) mm (gap {gap_mm:.2e} mm): "
+            "over/under is undecided there"
+        )
+
+
+class StraightnessInfeasible(KnotloomError, ValueError):
+    """No orthogonal drawing keeps the asked-for pieces straight (within the bound)."""
+
+
+class RenderError(KnotloomError, RuntimeError):
+    """Offscreen rendering is not available on this machine."""

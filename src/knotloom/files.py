@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import tempfile
 from collections.abc import Iterator
@@ -41,8 +42,6 @@ def json_text(value: object, indent: int = 0) -> str:
       "m": 1
     }
     """
-    import json
-
     if isinstance(value, dict) and value:
         pad = "  " * (indent + 1)
         items = [f"{pad}{json.dumps(str(k))}: {json_text(v, indent + 1)}" for k, v in value.items()]

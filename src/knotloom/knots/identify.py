@@ -1,0 +1,88 @@
+"""Name a knot: the table knot whose knot Floer homology a PD code has.
+
+Knot Floer homology detects the unknot and the genus. A knot is named by
+narrowing the table to the knots with its genus, |tau| and determinant (the
+determinant is |Alexander(-1)|, the Euler characteristic of the homology at
+t = -1), then comparing the full ranks with those of each candidate and of its
+mirror image. Knot Floer homology is not a complete invariant, so two table
+knots can share it; the name then lists both.
+
+>>> identify([(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)])
+'3_1'
+>>> identify([(4, 1, 5, 2), (2, 5, 3, 6), (6, 3, 1, 4)])
+'3_1 (mirror)'
+>>> identify([])
+'0_1'
+"""
+
+from __future__ import annotations
+
+import ast
+from collections.abc import Mapping, Sequence
+from functools import cache
+
+from knotloom.knots import table
+from knotloom.knots.floer import knot_floer_homology, mirror_ranks
+
+UNKNOT = "0_1"
+
+
+def determinant(ranks: Mapping[tuple[int, int], int]) -> int:
+    """|Alexander(-1)| from the knot Floer ranks, graded (Alexander a, Maslov m).
+
+    >>> determinant({(-1, -2): 1, (0, -1): 1, (1, 0): 1})
+    3
+    """
+    return abs(sum((-1) ** (m % 2) * r * (-1) ** (a % 2) for (a, m), r in ranks.items()))
+
+
+def identify(pd: Sequence[Sequence[int]]) -> str:
+    """The table name of the knot of ``pd`` (``0_1`` for the unknot), with
+    ``(mirror)`` when it is the mirror image of the table's knot."""
+    hfk = knot_floer_homology(pd)
+    ranks = hfk["ranks"]
+    if ranks == {(0, 0): 1}:
+        return UNKNOT
+    genus, tau, det = hfk["seifert_genus"], hfk["tau"], determinant(ranks)
+    found = []
+    for knot in _candidates(genus, abs(tau), det):
+        theirs = _ranks(knot.name)
+        if theirs == ranks:
+            found.append(knot.name)
+        elif mirror_ranks(theirs) == ranks:
+            found.append(f"{knot.name} (mirror)")
+    if not found:
+        return f"unknown (genus {genus}, tau {tau}, determinant {det})"
+    return " or ".join(found)
+
+
+@cache
+def _ranks(name: str) -> dict[tuple[int, int], int]:
+    pd = ast.literal_eval(table.lookup(name).pd)
+    return dict(knot_floer_homology(pd)["ranks"])
+
+
+def _candidates(genus: int, tau: int, det: int) -> list[table.TableKnot]:
+    return [k for k in table.knots() if _invariants(k.name) == (genus, tau, det)]
+
+
+@cache
+def _invariants(name: str) -> tuple[int, int, int] | None:
+    row = _rows().get(name)
+    if row is None:
+        return None
+    try:
+        return (
+            int(row["three_genus"]),
+            abs(int(row["ozsvath_szabo_tau_invariant"])),
+            int(row["determinant"]),
+        )
+    except (TypeError, ValueError):
+        return None
+
+
+@cache
+def _rows() -> dict[str, dict[str, str]]:
+    import database_knotinfo
+
+    return {row["name"]: row for row in database_knotinfo.link_list()[2:]}

@@ -1,0 +1,278 @@
+"""WEAVE (paper §3.1, Algorithm 1): warp and weft crossings, weaving sequences, m.
+
+Remove crossings one at a time from the chosen end of the Gauss code: the
+entry at that end names the crossing, and removing it deletes both of its
+entries. The removal order lists (label, over at removal). A crossing is
+*weft* when its sign at removal differs from that of the next crossing
+removed, otherwise *warp*; the last crossing left is a kink (a type I
+Reidemeister loop) and is neither. Maximal runs of weft crossings, in removal
+order, are the *weaving sequences*; their number m is a sufficient number of
+re-grasps for a fixed-base arm to tie the knot.
+
+Removing from the right takes each label at its rightmost remaining entry, so
+the removal order is the labels sorted by the position of their last entry,
+descending: one pass from the end, linear in the code's length.
+
+>>> from knotloom.knots.notation import read_knot
+>>> w = weave(read_knot("1+ 2- 3+ 4- 5+ 6- 2+ 7- 4+ 8- 6+ 1- 7+ 3- 8+ 5-"))
+>>> w.weaving_sequences, w.warp, w.kink, w.regrasps, w.naive_regrasps
+(((5, 8, 3, 7, 1),), (6, 4), 2, 1, 6)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from itertools import pairwise
+from typing import Literal
+
+from knotloom import schema
+from knotloom.errors import KnotInputError
+from knotloom.knots.code import Code, Entry
+
+End = Literal["left", "right"]
+ENDS: tuple[End, End] = ("right", "left")
+
+
+@dataclass(frozen=True)
+class Weave:
+    """The result of WEAVE on one cut of a code, from one end.
+
+    ``code`` is the code as cut (``cut`` passages after the code as given);
+    labels are the code's normalised labels, in removal order where a list is
+    ordered.
+    """
+
+    code: Code
+    end: End
+    cut: int
+    removal_order: tuple[Entry, ...]
+    weft: tuple[int, ...]
+    warp: tuple[int, ...]
+    kink: int
+    weaving_sequences: tuple[tuple[int, ...], ...]
+    naive_regrasps: int
+    lemma2: bool
+    theorem1: bool
+    weft_self_crossings: tuple[tuple[int, ...], ...]
+    loops_through_loops: tuple[tuple[int, int], ...]
+
+    @property
+    def regrasps(self) -> int:
+        """m, the number of weaving sequences: a sufficient number of re-grasps."""
+        return len(self.weaving_sequences)
+
+    def to_json(self) -> dict[str, object]:
+        """The ``knotloom.weave/1`` object, with the user's own labels."""
+
+        def u(label: int) -> int | str:
+            text = self.code.user(label)
+            return int(text) if text.isdigit() else text
+
+        def labels(xs: tuple[int, ...]) -> list[int | str]:
+            return [u(x) for x in xs]
+
+        return {
+            "schema": schema.WEAVE,
+            "name": self.code.name,
+            "crossings": self.code.crossings,
+            "code": [[u(lab), "+" if over else "-"] for lab, over in self.code.entries()],
+            "end": self.end,
+            "cut": self.cut,
+            "removal_order": [[u(lab), "+" if over else "-"] for lab, over in self.removal_order],
+            "weft": labels(self.weft),
+            "warp": labels(self.warp),
+            "kink": u(self.kink),
+            "weaving_sequences": [labels(s) for s in self.weaving_sequences],
+            "regrasps": self.regrasps,
+            "naive_regrasps": self.naive_regrasps,
+            "lemma2": self.lemma2,
+            "theorem1": self.theorem1,
+            "weft_self_crossings": [labels(s) for s in self.weft_self_crossings],
+            "loops_through_loops": [labels(p) for p in self.loops_through_loops],
+        }
+
+
+def removal_order(code: Code, end: End = "right") -> list[tuple[int, bool, int]]:
+    """(label, over, position) of each crossing as WEAVE removes it from ``end``.
+
+    One pass from that end: a crossing is removed at the first of its two
+    entries met from there.
+
+    >>> from knotloom.knots.notation import read_knot
+    >>> [(lab, over) for lab, over, _ in removal_order(read_knot("1+ 2- 3+ 1- 2+ 3-"))]
+    [(3, False), (2, True), (1, False)]
+    """
+    n = len(code.labels)
+    positions = range(n - 1, -1, -1) if end == "right" else range(n)
+    seen = [False] * (code.crossings + 1)
+    order = []
+    for p in positions:
+        label = code.labels[p]
+        if not seen[label]:
+            seen[label] = True
+            order.append((label, code.over[p], p))
+    return order
+
+
+def weave(code: Code, end: End = "right", cut: int = 0) -> Weave:
+    """Run WEAVE on ``code`` cut ``cut`` passages later, removing from ``end``.
+
+    >>> from knotloom.knots.notation import read_knot
+    >>> weave(read_knot("1+ 2- 3+ 4- 2+ 1- 4+ 3-")).weaving_sequences
+    ((3, 4, 1),)
+    """
+    if end not in ENDS:
+        raise KnotInputError(f"end must be 'left' or 'right', not {end!r}")
+    cut_code = code.rotated(cut) if cut else code
+    order = removal_order(cut_code, end)
+    k = len(order)
+    is_weft = [order[i][1] != order[i + 1][1] for i in range(k - 1)]
+    sequences: list[list[int]] = []
+    for i, weft in enumerate(is_weft):
+        if weft and (i == 0 or not is_weft[i - 1]):
+            sequences.append([])
+        if weft:
+            sequences[-1].append(i)
+    weft_labels = tuple(order[i][0] for i in range(k - 1) if is_weft[i])
+    warp_labels = tuple(order[i][0] for i in range(k - 1) if not is_weft[i])
+    warp_runs = sum(1 for i in range(k - 1) if not is_weft[i] and (i == 0 or is_weft[i - 1]))
+    return Weave(
+        code=cut_code,
+        end=end,
+        cut=cut % len(code.labels),
+        removal_order=tuple((lab, over) for lab, over, _ in order),
+        weft=weft_labels,
+        warp=warp_labels,
+        kink=order[-1][0],
+        weaving_sequences=tuple(tuple(order[i][0] for i in s) for s in sequences),
+        naive_regrasps=len(weft_labels) + warp_runs,
+        lemma2=_lemma2(cut_code, warp_labels, end),
+        theorem1=all(_alternates(order, s) for s in sequences),
+        weft_self_crossings=tuple(_self_crossings(cut_code, order, s, end) for s in sequences),
+        loops_through_loops=loops_through_loops(cut_code),
+    )
+
+
+def _alternates(order: list[tuple[int, bool, int]], sequence: list[int]) -> bool:
+    """Theorem 1 for one weaving sequence: no label twice, signs alternating."""
+    labels = [order[i][0] for i in sequence]
+    signs = [order[i][1] for i in sequence]
+    return len(set(labels)) == len(labels) and all(a != b for a, b in pairwise(signs))
+
+
+def _self_crossings(
+    code: Code, order: list[tuple[int, bool, int]], sequence: list[int], end: End
+) -> tuple[int, ...]:
+    """Crossings of the sequence whose other passage lies in the stretch it pulls.
+
+    The weft pass of a sequence draws the string from the tip to the passage
+    of its last crossing. A crossing of the sequence whose two passages both
+    lie in that stretch is a crossing of the stretch with itself, which one
+    straight line cannot make; the layout has to bend there.
+    """
+    last = order[sequence[-1]][2]
+    other = _other_positions(code)
+    out = []
+    for i in sequence:
+        q = other[order[i][2]]
+        if (q > last) if end == "right" else (q < last):
+            out.append(order[i][0])
+    return tuple(out)
+
+
+def _other_positions(code: Code) -> list[int]:
+    first: dict[int, int] = {}
+    other = [0] * len(code.labels)
+    for p, label in enumerate(code.labels):
+        if label in first:
+            other[p], other[first[label]] = first[label], p
+        else:
+            first[label] = p
+    return other
+
+
+def _lemma2(code: Code, warp: tuple[int, ...], end: End) -> bool:
+    """Lemma 2: laying the string from the fixed end, each warp crossing's
+    under-passage comes before its over-passage, so no re-grasp is needed."""
+    return not set(warp) & set(laid_over_first(code, end))
+
+
+def laid_over_first(code: Code, end: End = "right") -> tuple[int, ...]:
+    """Crossings whose over-passage is laid before their under-passage.
+
+    The string is laid from the fixed end, the one opposite ``end``: the
+    crossings removed first from ``end`` are made last. Making such a crossing
+    means passing the tip under a strand already laid.
+
+    >>> from knotloom.knots.notation import read_knot
+    >>> laid_over_first(read_knot("1+ 2+ 1- 3- 2- 3+"))
+    (1, 2)
+    """
+    first: dict[int, bool] = {}
+    n = len(code.labels)
+    for p in range(n) if end == "right" else range(n - 1, -1, -1):
+        first.setdefault(code.labels[p], code.over[p])
+    return tuple(label for label, over in first.items() if over)
+
+
+def loops_through_loops(code: Code) -> tuple[tuple[int, int], ...]:
+    """Type II Reidemeister structures (paper §5) in a cut code.
+
+    Adjacent passages of two crossings i, j with the same sign whose neighbours
+    on both sides have the other sign: a loop pulled through a loop.
+
+    >>> from knotloom.knots.notation import read_knot
+    >>> loops_through_loops(read_knot("1+ 2- 3- 4+ 1- 2+ 3+ 4-"))
+    ((2, 3), (2, 3))
+    """
+    lab, over = code.labels, code.over
+    return tuple(
+        (lab[p], lab[p + 1])
+        for p in range(1, len(lab) - 2)
+        if lab[p] != lab[p + 1]
+        and over[p] == over[p + 1]
+        and over[p - 1] != over[p]
+        and over[p + 2] != over[p]
+    )
+
+
+def best_weave(code: Code, open_string: bool = False) -> Weave:
+    """The cut and end with the fewest weaving sequences.
+
+    A closed knot may be cut at any of its 2k passages and pulled from either
+    end. Ties go to the longest first weaving sequence, then the smallest
+    cut, then the right end. An open string (``open_string=True``) keeps its
+    cut; only the end is chosen. Mirroring flips every sign and so never
+    changes m: it is not searched.
+
+    >>> from knotloom.knots.notation import read_knot
+    >>> w = best_weave(read_knot("8_19"))
+    >>> w.regrasps, w.cut, w.end, weave(read_knot("8_19")).regrasps
+    (1, 3, 'right', 3)
+    """
+    cuts = [0] if open_string else range(len(code.labels))
+    candidates = (weave(code, end, cut) for cut in cuts for end in ENDS)
+    return min(candidates, key=_rank)
+
+
+def _rank(w: Weave) -> tuple[int, int, int, int]:
+    first = len(w.weaving_sequences[0]) if w.weaving_sequences else 0
+    return (w.regrasps, -first, w.cut, ENDS.index(w.end))
+
+
+def remove_naively(code: Code, end: End = "right") -> list[Entry]:
+    """Reference WEAVE that rebuilds the list after every removal: O(k^2).
+
+    Kept to check :func:`removal_order` and to measure it against.
+
+    >>> from knotloom.knots.notation import read_knot
+    >>> remove_naively(read_knot("1+ 2- 3+ 1- 2+ 3-"))
+    [(3, False), (2, True), (1, False)]
+    """
+    remaining = code.entries()
+    order = []
+    while remaining:
+        label, over = remaining[-1] if end == "right" else remaining[0]
+        order.append((label, over))
+        remaining = [e for e in remaining if e[0] != label]
+    return order

@@ -1,0 +1,32 @@
+"""Layout: the string on the table, each weaving sequence on one straight line.
+
+:func:`lay_out` is the front door; the methods behind it are
+:mod:`~knotloom.layout.straight` (topology-shape-metrics with straight weft
+lines, :mod:`~knotloom.layout.orthogonal`) and :mod:`~knotloom.layout.align`
+(the paper's ALIGN). :func:`drawing_realises` checks any of them.
+"""
+
+from knotloom.layout.align import align_layout
+from knotloom.layout.methods import lay_out
+from knotloom.layout.orthogonal import OrthogonalDrawing, draw
+from knotloom.layout.realises import drawing_realises
+from knotloom.layout.sequences import straight_pieces, toward_tip
+from knotloom.layout.straight import straight_layout
+from knotloom.layout.types import DIAMETER_MM, PITCH_MM, ROD_DIAMETER_MM, Layout, Method, WeftLine
+
+__all__ = [
+    "DIAMETER_MM",
+    "PITCH_MM",
+    "ROD_DIAMETER_MM",
+    "Layout",
+    "Method",
+    "OrthogonalDrawing",
+    "WeftLine",
+    "align_layout",
+    "draw",
+    "drawing_realises",
+    "lay_out",
+    "straight_layout",
+    "straight_pieces",
+    "toward_tip",
+]

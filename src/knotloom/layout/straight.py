@@ -1,0 +1,99 @@
+"""The default layout method: weft lines straight in an orthogonal drawing.
+
+The diagram is drawn orthogonally (:mod:`knotloom.layout.orthogonal`) with
+the c-paths between consecutive crossings of every weaving sequence forbidden
+to bend, so each sequence lies on one straight line; the first sequence's line
+runs on to the tip. When the constraints cannot all hold, the first weaving
+sequence (made last in tying, first in untying) is kept straight and the
+others are said not to be; if even that is impossible (its pull would cross
+itself), the longest straight run from the tip is kept.
+
+>>> from knotloom.knots import read_knot, realise, weave
+>>> w = weave(read_knot("double-coin"))
+>>> lay = straight_layout(w, realise(w.code), pitch=30.0, diameter=4.0)
+>>> lay.weft_lines[0].crossings, lay.straight
+((5, 8, 3, 7, 1), (True,))
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from knotloom.errors import StraightnessInfeasible
+from knotloom.knots.diagram import Diagram
+from knotloom.knots.weave import Weave
+from knotloom.layout.orthogonal import draw
+from knotloom.layout.sequences import line_start, removal_positions, straight_pieces
+from knotloom.layout.types import Layout, WeftLine
+
+__all__ = ["straight_layout"]
+
+
+def straight_layout(
+    w: Weave, diagram: Diagram, pitch: float, diameter: float, priority: int = 0
+) -> Layout:
+    """The orthogonal layout of ``w`` (its string listed toward the tip) on
+    ``diagram`` with its weaving sequences straight; when they cannot all be,
+    sequence ``priority`` (the first by default) is the one kept straight."""
+    limit = 3 * w.code.crossings - 2 if w.code.crossings >= 3 else None
+    drawing, straight, lines = _straightest(w, diagram, limit, priority)
+    origin = np.array(drawing.points).min(axis=0) - 1
+    points = tuple(
+        (float((x - origin[0]) * pitch), float((y - origin[1]) * pitch)) for x, y in drawing.points
+    )
+    weft = tuple(
+        WeftLine(
+            i,
+            crossings,
+            line_start(w, drawing.passage_index, crossings),
+            len(points) - 1
+            if i == 0
+            else drawing.passage_index[removal_positions(w)[crossings[0]]],
+            complete,
+        )
+        for i, crossings, complete in lines
+    )
+    return Layout(
+        "orthogonal", w, diagram, points, drawing.passage_index, weft, straight, pitch, diameter
+    )
+
+
+def _straightest(w: Weave, diagram: Diagram, limit: int | None = None, priority: int = 0):  # type: ignore[no-untyped-def]
+    """The drawing with the most weaving sequences straight, and which they are.
+
+    A drawing of more than ``limit`` segments (the paper's 3k - 2) counts as
+    infeasible, so straightness never costs the bound.
+    """
+
+    def within(pieces: set[int]):  # type: ignore[no-untyped-def]
+        drawing = draw(diagram, pieces)
+        if limit is not None and drawing.bends + 1 > limit:
+            raise StraightnessInfeasible(f"more than {limit} segments")
+        return drawing
+
+    sequences = w.weaving_sequences
+    if not sequences:
+        return draw(diagram), (), ()
+    everything = set().union(*(straight_pieces(w, i) for i in range(len(sequences))))
+    try:
+        drawing = within(everything)
+        return (
+            drawing,
+            (True,) * len(sequences),
+            tuple((i, s, True) for i, s in enumerate(sequences)),
+        )
+    except StraightnessInfeasible:
+        pass
+    first = sequences[0]
+    for upto in range(len(first), 0, -1):
+        try:
+            drawing = within(straight_pieces(w, 0, upto))
+        except StraightnessInfeasible:
+            continue
+        complete = upto == len(first)
+        return (
+            drawing,
+            (complete,) + (False,) * (len(sequences) - 1),
+            ((0, first[:upto], complete),),
+        )
+    return draw(diagram), (False,) * len(sequences), ()

@@ -1,0 +1,104 @@
+"""The values every layout method returns: :class:`Layout` and its :class:`WeftLine` s."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from knotloom.geometry import min_clearance
+from knotloom.knots.diagram import Diagram
+from knotloom.knots.weave import Weave
+
+__all__ = ["DIAMETER_MM", "PITCH_MM", "ROD_DIAMETER_MM", "Layout", "Method", "WeftLine"]
+
+Method = Literal["orthogonal", "align"]
+"""The layout methods :func:`~knotloom.layout.methods.lay_out` offers."""
+
+DIAMETER_MM = 4.0
+ROD_DIAMETER_MM = 10.0
+# room for a rod between two strands, with a string's width to spare on each side
+PITCH_MM = ROD_DIAMETER_MM + 4 * DIAMETER_MM + 4.0
+
+
+@dataclass(frozen=True)
+class WeftLine:
+    """A weaving sequence laid straight: the polyline from ``first`` to ``last``
+    (indices into the layout's points) is one segment; ``crossings`` are the
+    sequence's crossings on it, in removal order."""
+
+    sequence: int
+    crossings: tuple[int, ...]
+    first: int
+    last: int
+    complete: bool
+
+
+@dataclass(frozen=True)
+class Layout:
+    """A 2D polyline of the string in millimetres, from S1 to the tip.
+
+    ``points`` holds every vertex (ends, bends, passages); ``passage_index[p]``
+    is where passage p of ``weave.code`` lies.
+    """
+
+    method: Method
+    weave: Weave
+    diagram: Diagram
+    points: tuple[tuple[float, float], ...]
+    passage_index: tuple[int, ...]
+    weft_lines: tuple[WeftLine, ...]
+    straight: tuple[bool, ...]
+    pitch: float
+    diameter: float
+
+    @property
+    def array(self) -> np.ndarray:
+        return np.asarray(self.points, dtype=float)
+
+    @property
+    def segments(self) -> int:
+        """Maximal straight pieces of the whole string."""
+        return self.bends + 1
+
+    @property
+    def bends(self) -> int:
+        d = np.diff(self.array, axis=0)
+        cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+        scale = np.linalg.norm(d[:-1], axis=1) * np.linalg.norm(d[1:], axis=1)
+        return int(np.sum(np.abs(cross) > 1e-9 * scale))
+
+    @property
+    def grid(self) -> tuple[int, int]:
+        """Width and height in pitches."""
+        span = self.array.max(axis=0) - self.array.min(axis=0)
+        return round(span[0] / self.pitch), round(span[1] / self.pitch)
+
+    @property
+    def length_mm(self) -> float:
+        return float(np.linalg.norm(np.diff(self.array, axis=0), axis=1).sum())
+
+    @property
+    def min_clearance_mm(self) -> float:
+        """The least distance between two pieces of string that neither meet at a
+        vertex nor cross at a crossing."""
+        return min_clearance(self.array, {self.points[i] for i in self.passage_index})
+
+    @property
+    def bound(self) -> int:
+        """The paper's 3k - 2 segments."""
+        return 3 * self.weave.code.crossings - 2
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "method": self.method,
+            "segments": self.segments,
+            "bends": self.bends,
+            "bound_3k_minus_2": self.bound,
+            "grid": list(self.grid),
+            "pitch_mm": self.pitch,
+            "length_mm": round(self.length_mm, 3),
+            "min_clearance_mm": round(self.min_clearance_mm, 3),
+            "straight": list(self.straight),
+        }

@@ -1,0 +1,1 @@
+"""What a plan directory holds and how it is written."""

@@ -1,0 +1,118 @@
+"""The self-contained interactive report: a 3D view (plotly) beside the steps."""
+
+from __future__ import annotations
+
+import json
+from typing import TYPE_CHECKING
+
+import matplotlib
+
+matplotlib.use("Agg")
+import numpy as np
+
+from knotloom.planning.fixtures import Fixtures
+from knotloom.planning.motion import MotionPlan
+
+if TYPE_CHECKING:
+
+    pass
+from knotloom.pictures.figures import ROD, STRING, SUPPORT, WEFT
+
+
+def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: dict[str, object]) -> str:
+    """A self-contained interactive page (plotly, offline): the 3D string, the
+    rods and supports, and the weft pass animated."""
+    import plotly.graph_objects as go
+
+    pts = fix.array
+    traces = [
+        go.Scatter3d(
+            x=pts[:, 0],
+            y=pts[:, 1],
+            z=pts[:, 2],
+            mode="lines",
+            name="string",
+            line={"color": STRING, "width": 8},
+        )
+    ]
+    for kind, color in (("rod", ROD), ("support", SUPPORT)):
+        xs: list[float | None] = []
+        ys: list[float | None] = []
+        zs: list[float | None] = []
+        for f in fix.items:
+            if f.kind == kind:
+                xs += [f.x, f.x, None]
+                ys += [f.y, f.y, None]
+                zs += [0.0, f.height, None]
+        traces.append(
+            go.Scatter3d(
+                x=xs,
+                y=ys,
+                z=zs,
+                mode="lines",
+                name=f"{kind}s",
+                line={"color": color, "width": 10 if kind == "rod" else 6},
+            )
+        )
+    weaves = [p for p in moves.phases if p.kind == "weave"]
+    frames = []
+    if weaves:
+        a, b = np.asarray(weaves[-1].waypoints[0]), np.asarray(weaves[-1].waypoints[-1])
+        traces.append(
+            go.Scatter3d(
+                x=[a[0]],
+                y=[a[1]],
+                z=[a[2]],
+                mode="markers",
+                name="tip",
+                marker={"color": WEFT, "size": 7},
+            )
+        )
+        for k, t in enumerate(np.linspace(0, 1, 30)):
+            p = a + t * (b - a)
+            frames.append(
+                go.Frame(
+                    name=str(k),
+                    data=[go.Scatter3d(x=[p[0]], y=[p[1]], z=[p[2]])],
+                    traces=[len(traces) - 1],
+                )
+            )
+    fig = go.Figure(data=traces, frames=frames)
+    fig.update_layout(
+        title=title,
+        scene={
+            "aspectmode": "data",
+            "xaxis_title": "x (mm)",
+            "yaxis_title": "y (mm)",
+            "zaxis_title": "z (mm)",
+        },
+        updatemenus=[
+            {
+                "type": "buttons",
+                "buttons": [
+                    {
+                        "label": "play the weft pass",
+                        "method": "animate",
+                        "args": [None, {"frame": {"duration": 80}, "fromcurrent": True}],
+                    }
+                ],
+            }
+        ],
+        margin={"l": 0, "r": 0, "t": 40, "b": 0},
+    )
+    body = fig.to_html(include_plotlyjs=True, full_html=False, div_id="view3d")
+    facts = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in summary.items())
+    steps = "".join(
+        f"<li>{p.kind.replace('_', ' ')}"
+        f"{' of sequence ' + str(p.sequence) if p.sequence else ''}"
+        f"{': ' + p.note if p.note else ''}</li>"
+        for p in moves.phases
+    )
+    return (
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{title}</title>"
+        "<style>body{font-family:sans-serif;margin:1em 2em}th{text-align:left;"
+        "padding-right:1em}</style></head><body>"
+        f"<h1>{title}</h1><table>{facts}</table>{body}<h2>Steps</h2><ol>{steps}</ol>"
+        f"<script>window.knotloom = {json.dumps({'phases': len(moves.phases)})};</script>"
+        "</body></html>"
+    )

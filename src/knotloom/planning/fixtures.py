@@ -1,0 +1,207 @@
+"""Fixtures: rods inside the turns of the string, supports under raised strands.
+
+A string under tension takes the shortest path in its homotopy class. With a
+vertical rod on the inside of every turn, that path is made of straight
+tangent lines and arcs around the rods: the centreline wraps each rod at one
+rod radius plus one string radius from its axis. A *support* (the paper's
+upside-down L: a hook on a rod) holds a strand up wherever a weft line must
+pass under it, at the height the shape gives, set back along the strand so
+that the weft passes clear of it.
+
+>>> from knotloom.knots.notation import read_knot
+>>> from knotloom.planning.pipeline import plan
+>>> f = fixtures(plan(read_knot("double-coin")).shape)
+>>> f.rods, f.supports
+(11, 3)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from knotloom.errors import KnotInputError
+from knotloom.geometry import min_clearance
+from knotloom.layout.types import ROD_DIAMETER_MM
+from knotloom.planning.shape import Shape
+
+FixtureKind = Literal["rod", "support"]
+"""A rod inside a turn, or a support holding a raised strand."""
+
+ARC_STEPS = 8  # points per quarter turn of an arc
+ROD_HEADROOM = 3.0  # a rod's top stands this many string diameters above the string
+
+
+@dataclass(frozen=True)
+class Fixture:
+    """A rod or a support standing on the table: centre (x, y), radius, and the
+    height of its top (a rod) or of its hook (a support). ``collar``: the
+    height of the ledge a rod carries for a string wrapped above the table to
+    rest on (0 when it wraps on the table): a smooth rod alone lets a raised
+    wrap slide down it."""
+
+    kind: FixtureKind
+    x: float
+    y: float
+    radius: float
+    height: float
+    vertex: int  # the layout vertex it serves
+    collar: float = 0.0
+
+    def to_json(self) -> dict[str, object]:
+        out: dict[str, object] = {
+            "kind": self.kind,
+            "x": round(self.x, 3),
+            "y": round(self.y, 3),
+            "radius": self.radius,
+            "height": round(self.height, 3),
+        }
+        if self.kind == "rod":
+            out["collar"] = round(self.collar, 3)
+        return out
+
+
+@dataclass(frozen=True)
+class Fixtures:
+    """The fixtures of a shape and the string wrapped round them.
+
+    ``path`` is the wrapped centreline from S1 to the tip; ``path_index[i]`` is
+    where layout vertex i lies on it (the middle of its arc for a turn).
+    """
+
+    shape: Shape
+    items: tuple[Fixture, ...]
+    path: tuple[tuple[float, float, float], ...]
+    path_index: tuple[int, ...]
+
+    @property
+    def rods(self) -> int:
+        return sum(1 for f in self.items if f.kind == "rod")
+
+    @property
+    def supports(self) -> int:
+        return sum(1 for f in self.items if f.kind == "support")
+
+    @property
+    def array(self) -> np.ndarray:
+        return np.asarray(self.path, dtype=float)
+
+    @property
+    def table_area(self) -> tuple[float, float]:
+        """Width and depth (mm) of the table the string and fixtures cover."""
+        pts = self.array[:, :2]
+        lo, hi = pts.min(axis=0), pts.max(axis=0)
+        for f in self.items:
+            lo = np.minimum(lo, (f.x - f.radius, f.y - f.radius))
+            hi = np.maximum(hi, (f.x + f.radius, f.y + f.radius))
+        return float(hi[0] - lo[0]), float(hi[1] - lo[1])
+
+    @property
+    def weft_straight(self) -> bool:
+        """Every weft line straight in 3D is still one straight segment of the
+        wrapped path."""
+        pts = self.array
+        lines = self.shape.layout.weft_lines
+        for line in (lines[k] for k in self.shape.straight_lines):
+            span = pts[self.path_index[line.first] : self.path_index[line.last] + 1]
+            d = span - span[0]
+            if np.linalg.norm(np.cross(d, d[-1]), axis=1).max() > 1e-6 * np.linalg.norm(d[-1]) ** 2:
+                return False
+        return True
+
+    @property
+    def min_clearance_mm(self) -> float:
+        """Least distance between pieces of the wrapped path that do not cross."""
+        crossings = {tuple(self.path[i][:2]) for i in self.passage_points()}
+        return min_clearance(self.array[:, :2], crossings, along_mm=self.shape.layout.pitch)
+
+    def passage_points(self) -> list[int]:
+        """Path index of each passage of the layout's code."""
+        return [self.path_index[i] for i in self.shape.layout.passage_index]
+
+
+def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
+    """Rods in every turn, supports under raised strands, and the wrapped path."""
+    lay = shape.layout
+    pts = shape.array
+    rod_r = rod_diameter / 2
+    wrap = rod_r + lay.diameter / 2
+    crossing_vertices = set(lay.passage_index)
+    items: list[Fixture] = []
+    path: list[np.ndarray] = [pts[0]]
+    index = [0]
+    for i in range(1, len(pts) - 1):
+        arc = None if i in crossing_vertices else _arc(pts[i - 1], pts[i], pts[i + 1], wrap)
+        if arc is None:
+            index.append(len(path))
+            path.append(pts[i])
+            continue
+        centre, points = arc
+        index.append(len(path) + len(points) // 2)
+        path.extend(points)
+        # tall enough that a string pulled taut and sloping cannot ride over the top
+        # (one diameter let the simulated warp slip off its rods)
+        top = float(max(p[2] for p in points)) + ROD_HEADROOM * lay.diameter
+        collar = float(min(p[2] for p in points)) - lay.diameter / 2
+        items.append(
+            Fixture("rod", float(centre[0]), float(centre[1]), rod_r, top, i, max(collar, 0.0))
+        )
+    index.append(len(path))
+    path.append(pts[-1])
+    items += _supports(shape, rod_r)
+    return Fixtures(
+        shape, tuple(items), tuple(tuple(float(v) for v in p) for p in path), tuple(index)
+    )
+
+
+def _arc(a: np.ndarray, b: np.ndarray, c: np.ndarray, radius: float):  # type: ignore[no-untyped-def]
+    """The rod centre and the arc of the string round it at the turn a-b-c."""
+    d1 = (b - a)[:2] / np.linalg.norm((b - a)[:2])
+    d2 = (c - b)[:2] / np.linalg.norm((c - b)[:2])
+    turn = float(np.arctan2(d1[0] * d2[1] - d1[1] * d2[0], d1 @ d2))
+    if abs(turn) < 1e-9:
+        return None
+    reach = radius * np.tan(abs(turn) / 2)  # from the turn to each tangent point
+    if reach >= 0.5 * min(np.linalg.norm((b - a)[:2]), np.linalg.norm((c - b)[:2])):
+        raise KnotInputError(f"a turn is too sharp or too short for a rod of radius {radius:g} mm")
+    inward = np.array([-d1[1], d1[0]]) * np.sign(turn)  # the inside of the turn
+    start = b[:2] - reach * d1
+    centre = start + radius * inward
+    steps = max(2, int(np.ceil(ARC_STEPS * abs(turn) / (np.pi / 2))))
+    z0 = b[2] + (a[2] - b[2]) * reach / np.linalg.norm((b - a)[:2])
+    z1 = b[2] + (c[2] - b[2]) * reach / np.linalg.norm((c - b)[:2])
+    phi0 = np.arctan2(*(start - centre)[::-1])
+    points = []
+    for s in np.linspace(0, 1, steps + 1):
+        phi = phi0 + s * turn
+        xy = centre + radius * np.array([np.cos(phi), np.sin(phi)])
+        points.append(np.array([xy[0], xy[1], z0 + s * (z1 - z0)]))
+    return centre, points
+
+
+def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
+    """A hook under the over-strand wherever a weft line passes under it."""
+    lay = shape.layout
+    pts = shape.array
+    code, index = lay.weave.code, lay.passage_index
+    on_line = set()
+    for line in lay.weft_lines:
+        on_line |= set(range(line.first, line.last + 1))
+    over_vertex = {label: index[p] for p, (label, over) in enumerate(code.entries()) if over}
+    out = []
+    for p, (label, over) in enumerate(code.entries()):
+        if over or index[p] not in on_line:
+            continue
+        v = over_vertex[label]
+        # set back along the raised strand by half a pitch, toward its lower side
+        ends = [pts[v - 1], pts[v + 1]]
+        low = min(ends, key=lambda e: e[2])
+        step = (low - pts[v])[:2]
+        step *= min(lay.pitch / 2, np.linalg.norm(step) / 2) / np.linalg.norm(step)
+        x, y = pts[v][:2] + step
+        t = np.linalg.norm(step) / np.linalg.norm((low - pts[v])[:2])
+        z = pts[v][2] + t * (low[2] - pts[v][2])
+        out.append(Fixture("support", float(x), float(y), rod_r, float(z - lay.diameter / 2), v))
+    return out

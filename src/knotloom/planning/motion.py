@@ -1,0 +1,331 @@
+"""The tying motion plan: lay the warp, re-grasp, one straight weft pass per
+weaving sequence (paper §3.3-3.4), in millimetres, for an arm with no vision.
+
+Tying runs WEAVE backwards: the string is laid from the fixed end S1, and the
+weaving sequence removed last is made first. Each weaving sequence is made by
+one straight pass of the tip along its weft line, after one re-grasp (Lemma 3
+says one is needed). Laying the warp needs no re-grasp when every warp
+crossing is laid under first (Lemma 2); where a laid strand would have to be
+passed under, the plan adds a re-grasp there and says so. Every gripper path
+is checked against the rods, the supports and the strands already laid.
+
+>>> from knotloom.knots.notation import read_knot
+>>> from knotloom.planning.pipeline import plan
+>>> from knotloom.planning.fixtures import fixtures
+>>> m = motion(fixtures(plan(read_knot("double-coin")).shape))
+>>> [p.kind for p in m.phases], m.regrasps, m.clear
+(['lay_warp', 'kink', 'lay_warp', 'regrasp', 'weave'], 1, True)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+from dataclasses import dataclass
+from typing import Literal
+
+import numpy as np
+
+from knotloom.geometry import point_segment_distances
+from knotloom.knots.weave import laid_over_first
+from knotloom.planning.fixtures import Fixtures
+
+PhaseKind = Literal["lay_warp", "kink", "regrasp", "weave"]
+"""What a phase of the motion plan does."""
+
+SAFE_MM = 30.0  # how far above everything the arm travels between grasps
+
+
+@dataclass(frozen=True)
+class Phase:
+    """One step of the motion: the gripper's waypoints and what the step needs."""
+
+    kind: PhaseKind
+    waypoints: tuple[tuple[float, float, float], ...]
+    crossings: tuple[int, ...] = ()  # crossings made in this step
+    rods: tuple[int, ...] = ()  # fixtures the string goes round, in order
+    sequence: int | None = None  # the weaving sequence (1 the first removed)
+    straight: bool = True
+    note: str = ""
+    span: tuple[int, int] = (0, 0)  # the stretch of the wrapped path it lays or pulls
+
+    def to_json(self, user) -> dict[str, object]:  # type: ignore[no-untyped-def]
+        out: dict[str, object] = {
+            "kind": self.kind,
+            "waypoints": [[round(v, 3) for v in p] for p in self.waypoints],
+        }
+        if self.crossings:
+            out["crossings"] = [user(c) for c in self.crossings]
+        if self.kind in ("lay_warp", "kink"):
+            out["rods"] = list(self.rods)
+            out["heights"] = [
+                round(p[2], 3) for p in self.waypoints[:: max(1, len(self.waypoints) // 8)]
+            ]
+        if self.kind == "weave":
+            start, end = np.array(self.waypoints[0]), np.array(self.waypoints[-1])
+            d = end - start
+            out |= {
+                "sequence": self.sequence,
+                "start": [round(v, 3) for v in start],
+                "end": [round(v, 3) for v in end],
+                "direction": [round(v, 6) for v in d / np.linalg.norm(d)],
+                "height": round(float(start[2]), 3),
+                "straight": self.straight,
+            }
+        if self.note:
+            out["note"] = self.note
+        return out
+
+
+@dataclass(frozen=True)
+class MotionPlan:
+    """The phases in order, and the re-grasp counts to compare."""
+
+    phases: tuple[Phase, ...]
+    naive_regrasps: int
+    one_by_one_regrasps: int
+    collisions: tuple[str, ...]
+
+    @property
+    def regrasps(self) -> int:
+        return sum(1 for p in self.phases if p.kind == "regrasp")
+
+    @property
+    def clear(self) -> bool:
+        """True when no gripper path passes through a rod, a support or a laid strand."""
+        return not self.collisions
+
+
+def one_by_one_regrasps(fix: Fixtures) -> int:
+    """Re-grasps of a plan that lays the string from S1 and arranges crossings one
+    by one: one each time the tip must pass under a strand already laid."""
+    return len(laid_over_first(fix.shape.layout.weave.code))
+
+
+def motion(fix: Fixtures) -> MotionPlan:
+    """The tying phases for the wrapped string of ``fix``."""
+    lay = fix.shape.layout
+    w = lay.weave
+    path = fix.array
+    at = fix.passage_points()  # path index of each passage
+    last = {label: p for p, label in enumerate(w.code.labels)}
+    top = max([float(path[:, 2].max())] + [f.height for f in fix.items]) + SAFE_MM
+    lines = {line.sequence: line for line in lay.weft_lines}
+    phases: list[Phase] = []
+    cursor = 0
+    for i in reversed(range(len(w.weaving_sequences))):
+        seq = w.weaving_sequences[i]
+        start = at[last[seq[-1]]]
+        stop = len(path) - 1 if i == 0 else at[last[seq[0]]]
+        phases += _lay(fix, cursor, start, at)
+        line = lines.get(i)
+        # straight in 3D: one segment for the hand; otherwise it follows the string
+        straight = (
+            line is not None
+            and line.complete
+            and lay.weft_lines.index(line) in (fix.shape.straight_lines)
+        )
+        if line is not None:
+            start = fix.path_index[line.first]
+            stop = fix.path_index[line.last]
+        # the tip is passed under the line's first crossing and grasped again in the open,
+        # half a pitch on, where no strand lies above it (Lemma 3's re-grasp)
+        grasp, after = _clear_point(fix, start, len(path) - 1)
+        if after > stop:  # a line of one crossing: the pass draws the tip a pitch on
+            stop = _along(path, start, len(path) - 1, lay.pitch)[1]
+            straight = False
+        phases.append(
+            Phase(
+                "regrasp",
+                _over_the_top(_clear_point(fix, start, 0)[0], grasp, top),
+                sequence=i + 1,
+                note="pass the tip under the line's first crossing, travel above everything, "
+                "grasp it again half a pitch on",
+                span=(start, start),
+            )
+        )
+        waypoints = (
+            (tuple(grasp), tuple(path[stop]))
+            if straight
+            else (tuple(grasp), *(tuple(p) for p in path[after : stop + 1]))
+        )
+        phases.append(
+            Phase(
+                "weave",
+                waypoints,
+                crossings=seq,
+                sequence=i + 1,
+                straight=straight,
+                span=(start, stop),
+            )
+        )
+        cursor = stop
+    phases += _lay(fix, cursor, len(path) - 1, at)
+    phases = _mark_kink(phases, fix, at)
+    return MotionPlan(
+        tuple(p for p in phases if len(p.waypoints) > 1 or p.kind != "lay_warp"),
+        w.naive_regrasps,
+        one_by_one_regrasps(fix),
+        tuple(_collisions(fix, phases)),
+    )
+
+
+def _lay(fix: Fixtures, begin: int, end: int, at: list[int]) -> list[Phase]:
+    """Lay the string from path index ``begin`` to ``end``; a re-grasp wherever the
+    tip would have to pass under a strand already laid."""
+    if end <= begin:
+        return []
+    code = fix.shape.layout.weave.code
+    path = fix.array
+    over_first = set(laid_over_first(code))
+    under_after = sorted(
+        at[p]
+        for p, (label, over) in enumerate(code.entries())
+        if not over and label in over_first and begin < at[p] < end
+    )
+    phases = []
+    cuts = [begin, *under_after, end]
+    for a, b in itertools.pairwise(cuts):
+        if b > a:
+            phases.append(_lay_phase(fix, a, b, at))
+        if b in under_after:
+            label = code.labels[at.index(b)]
+            phases.append(
+                Phase(
+                    "regrasp",
+                    (tuple(path[b]),),
+                    crossings=(label,),
+                    note=f"pass the tip under the laid strand at crossing {label}",
+                    span=(b, b),
+                )
+            )
+    return phases
+
+
+def _lay_phase(fix: Fixtures, a: int, b: int, at: list[int]) -> Phase:
+    code = fix.shape.layout.weave.code
+    rods = tuple(
+        k for k, f in enumerate(fix.items) if f.kind == "rod" and a <= fix.path_index[f.vertex] <= b
+    )
+    made = tuple(
+        code.labels[p]
+        for p in range(len(code.labels))
+        if a < at[p] < b and code.labels.index(code.labels[p]) != p
+    )
+    return Phase(
+        "lay_warp",
+        tuple(tuple(p) for p in fix.array[a : b + 1]),
+        crossings=made,
+        rods=rods,
+        span=(a, b),
+    )
+
+
+def _mark_kink(phases: list[Phase], fix: Fixtures, at: list[int]) -> list[Phase]:
+    """Split out the laying of the kink, the loop the last removed crossing closes."""
+    code = fix.shape.layout.weave.code
+    kink = fix.shape.layout.weave.kink
+    first, second = (at[p] for p, label in enumerate(code.labels) if label == kink)
+    out = []
+    for ph in phases:
+        begin, end = ph.span
+        if ph.kind == "lay_warp" and begin <= first and second <= end:
+            for a, b, kind in (
+                (begin, first, "lay_warp"),
+                (first, second, "kink"),
+                (second, end, "lay_warp"),
+            ):
+                if b > a:
+                    piece = _lay_phase(fix, a, b, at)
+                    made = (kink,) if kind == "kink" else piece.crossings
+                    out.append(dataclasses.replace(piece, kind=kind, crossings=made))
+        else:
+            out.append(ph)
+    return out
+
+
+def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
+    """Where a gripper path would pass through a rod, a support or a laid strand."""
+    lay = fix.shape.layout
+    r = lay.diameter / 2
+    found = []
+    for n, ph in enumerate(phases, 1):
+        pts = np.asarray(ph.waypoints, dtype=float)
+        if len(pts) < 2:
+            continue
+        dense = _densify(pts, step=r)
+        a, b = ph.span
+        for f in fix.items:
+            if a <= fix.path_index[f.vertex] <= b:
+                continue  # this stretch wraps the rod or rests on the hook: the point of it
+            near = np.linalg.norm(dense[:, :2] - [f.x, f.y], axis=1) < f.radius + r - 1e-6
+            # a string resting on a flat hook, sloping, dips below its top toward the edge
+            dip = fix.shape.max_slope * (f.radius + r) if f.kind == "support" else 1e-6
+            if np.any(near & (dense[:, 2] < f.height + r - dip)):
+                found.append(
+                    f"phase {n} ({ph.kind}) passes through the {f.kind} at ({f.x:.0f}, {f.y:.0f})"
+                )
+        if ph.kind == "regrasp":  # the hand lets go of the string where it starts
+            dense = dense[np.linalg.norm(dense - pts[0], axis=1) > lay.diameter]
+        gap = _gap_to_laid(fix, dense, a)
+        if gap < lay.diameter - 1e-6:
+            found.append(f"phase {n} ({ph.kind}) comes within {gap:.1f} mm of a laid strand")
+    return found
+
+
+def _gap_to_laid(fix: Fixtures, dense: np.ndarray, laid_up_to: int) -> float:
+    """Least 3D distance from the samples to the string already laid, leaving out
+    the last pitch of it, which the gripper is still drawing out."""
+    path = fix.array
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    keep = run[: laid_up_to + 1] < run[laid_up_to] - fix.shape.layout.pitch
+    end = int(np.count_nonzero(keep))
+    if end < 2:
+        return float("inf")
+    a, b = path[: end - 1], path[1:end]
+    if not len(dense):
+        return float("inf")
+    return min(
+        float(point_segment_distances(chunk[:, None, :], a[None], b[None]).min())
+        for chunk in np.array_split(dense, max(1, len(dense) // 64))
+    )
+
+
+def _clear_point(fix: Fixtures, start: int, toward: int) -> tuple[np.ndarray, int]:
+    """A point on the string near ``start`` (half a pitch toward index ``toward``,
+    or a quarter or three quarters where that one stands over a fixture) that the
+    hand can reach from straight above."""
+    pitch = fix.shape.layout.pitch
+    r = fix.shape.layout.diameter / 2
+    for share in (0.5, 0.25, 0.75):
+        point, after = _along(fix.array, start, toward, share * pitch)
+        if all(np.hypot(point[0] - f.x, point[1] - f.y) >= f.radius + 2 * r for f in fix.items):
+            return point, after
+    return _along(fix.array, start, toward, pitch / 2)
+
+
+def _along(path: np.ndarray, start: int, stop: int, distance: float) -> tuple[np.ndarray, int]:
+    """The point ``distance`` along the path from index ``start`` toward index
+    ``stop`` (either way, not beyond it), and the index of the next path point."""
+    way = 1 if stop >= start else -1
+    run = 0.0
+    for i in range(start, stop, way):
+        step = float(np.linalg.norm(path[i + way] - path[i]))
+        if run + step >= distance:
+            return path[i] + (distance - run) / step * (path[i + way] - path[i]), i + way
+        run += step
+    return path[stop], stop
+
+
+def _densify(pts: np.ndarray, step: float) -> np.ndarray:
+    """The polyline sampled at most ``step`` apart, so that no obstacle slips between."""
+    out = [pts[:1]]
+    for a, b in itertools.pairwise(pts):
+        n = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
+        out.append(a + np.linspace(0, 1, n + 1)[1:, None] * (b - a))
+    return np.vstack(out)
+
+
+def _over_the_top(release: np.ndarray, grasp: np.ndarray, top: float) -> tuple:
+    """Up from where the hand lets go, across above everything, down to the grasp."""
+    return (tuple(release), (release[0], release[1], top), (grasp[0], grasp[1], top), tuple(grasp))

@@ -1,0 +1,282 @@
+"""The planning pipeline: code -> weave -> diagram -> layout -> shape -> verification.
+
+:func:`plan` picks the cut and end, lays the string out with its weaving
+sequences straight, lifts it into 3D and verifies the 3D curve independently
+(:mod:`knotloom.verify`): the curve's own crossings give a PD code whose knot
+Floer homology is compared with the input knot's.
+
+>>> from knotloom.knots.notation import read_knot
+>>> p = plan(read_knot("double-coin"))
+>>> p.weave.weaving_sequences, p.layout.straight, p.verification.knot_match
+(((5, 8, 3, 7, 1),), (True,), True)
+"""
+
+from __future__ import annotations
+
+import ast
+import dataclasses
+from dataclasses import dataclass
+from functools import partial
+
+import numpy as np
+
+from knotloom import schema
+from knotloom.knots import table
+from knotloom.knots.code import Code
+from knotloom.knots.diagram import realise
+from knotloom.knots.weave import ENDS, End, Weave, laid_over_first, weave
+from knotloom.layout.methods import lay_out
+from knotloom.layout.types import DIAMETER_MM, PITCH_MM, Layout, Method
+from knotloom.planning.fixtures import Fixtures, fixtures
+from knotloom.planning.motion import MotionPlan, motion
+from knotloom.planning.shape import MAX_SLOPE, Shape, heights
+from knotloom.verify.verdict import Verification, verify_curve
+
+
+@dataclass(frozen=True)
+class Configuration:
+    """The string as one weaving sequence's pass needs it, when the main layout
+    cannot keep that sequence straight (paper §4: each grasp its own geometry)."""
+
+    sequence: int
+    fixtures: Fixtures
+    verification: Verification
+
+    def to_json(self) -> dict[str, object]:
+        lay = self.fixtures.shape.layout
+        line = next(x for x in lay.weft_lines if x.sequence == self.sequence - 1)
+        pts = self.fixtures.array
+        return {
+            "sequence": self.sequence,
+            "points": _points(pts),
+            "fixtures": [f.to_json() for f in self.fixtures.items],
+            "weft_line": {
+                "start": _points(pts[[self.fixtures.path_index[line.first]]])[0],
+                "end": _points(pts[[self.fixtures.path_index[line.last]]])[0],
+            },
+            "verification": self.verification.to_json(),
+        }
+
+
+@dataclass(frozen=True)
+class Plan:
+    """Everything planned for one knot.
+
+    ``weave`` is WEAVE at the chosen cut and end; ``layout.weave`` is the same
+    with the string listed from S1 to the tip. ``verification`` checks the
+    string wrapped round its fixtures, ``layout_verification`` the polyline.
+    """
+
+    knot: Code
+    weave: Weave
+    layout: Layout
+    shape: Shape
+    fixtures: Fixtures
+    motion: MotionPlan
+    verification: Verification
+    layout_verification: Verification
+    configurations: tuple[Configuration, ...]
+    chosen_by: str
+
+    @property
+    def verified(self) -> bool:
+        """Both curves are the input knot and draw the planned code; the wrapped
+        one keeps every weft line straight and every alternative configuration
+        verifies too."""
+        checks = [self.verification, self.layout_verification]
+        checks += [c.verification for c in self.configurations]
+        return (
+            all(v.knot_match and bool(v.gauss_match) for v in checks)
+            and self.fixtures.weft_straight
+        )
+
+    @property
+    def one_layout(self) -> bool:
+        """One configuration serves every weaving sequence's pass."""
+        return all(self.layout.straight)
+
+    def to_json(self) -> dict[str, object]:
+        lay, shp, fix = self.layout, self.shape, self.fixtures
+        pts = fix.array
+        string_code = lay.weave.code
+        user = partial(_user, string_code)
+        return {
+            "schema": schema.PLAN,
+            "knot": self.knot.name or str(self.knot),
+            "chosen_by": self.chosen_by,
+            "weave": self.weave.to_json(),
+            "string": {
+                "code": [[user(c), "+" if o else "-"] for c, o in string_code.entries()],
+                "points": _points(pts),
+                "diameter": lay.diameter,
+            },
+            "weft_lines": [
+                {
+                    "sequence": line.sequence + 1,
+                    "crossings": [user(c) for c in line.crossings],
+                    "complete": line.complete,
+                    "level": k in shp.level_lines,
+                    "straight_3d": k in shp.straight_lines,
+                    "start": _points(pts[[fix.path_index[line.first]]])[0],
+                    "end": _points(pts[[fix.path_index[line.last]]])[0],
+                }
+                for k, line in enumerate(lay.weft_lines)
+            ],
+            "layout": lay.to_json(),
+            "shape": {
+                "clearance_mm": shp.clearance_mm,
+                "separation_mm": shp.separation_mm,
+                "vertical_gap_mm": round(shp.vertical_gap_mm, 3),
+                "max_slope": shp.max_slope,
+                "height_mm": round(shp.height_mm, 3),
+            },
+            "fixtures": [f.to_json() for f in fix.items],
+            "fixture_summary": {
+                "rods": fix.rods,
+                "supports": fix.supports,
+                "table_mm": [round(v, 1) for v in fix.table_area],
+                "min_clearance_mm": round(fix.min_clearance_mm, 3),
+                "weft_straight": fix.weft_straight,
+            },
+            "phases": [ph.to_json(user) for ph in self.motion.phases],
+            "regrasps": self.motion.regrasps,
+            "regrasp_counts": {
+                "plan": self.motion.regrasps,
+                "weaving_sequences": self.weave.regrasps,
+                "naive": self.motion.naive_regrasps,
+                "one_by_one": self.motion.one_by_one_regrasps,
+            },
+            "gripper_clear": self.motion.clear,
+            "one_layout": self.one_layout,
+            "configurations": [c.to_json() for c in self.configurations],
+            "verification": self.verification.to_json(),
+            "layout_verification": self.layout_verification.to_json(),
+        }
+
+
+def _points(pts: np.ndarray) -> list[list[float]]:
+    return [[round(float(v), 4) for v in p] for p in pts]
+
+
+def _user(code: Code, label: int) -> int | str:
+    text = code.user(label)
+    return int(text) if text.isdigit() else text
+
+
+def expected_pd(code: Code, closed: bool = True) -> tuple[list[tuple[int, int, int, int]], bool]:
+    """The input knot's PD code, and whether it fixes the chirality.
+
+    A table knot is taken with KnotInfo's PD code; any other code is realised
+    (closed over the top if it is an open string). Without crossing signs the
+    code fixes the knot only up to mirror image.
+    """
+    if code.notation == "table" and code.name:
+        return [tuple(x) for x in ast.literal_eval(table.lookup(code.name).pd)], True
+    return realise(code, closed=closed).pd_code(), fixes_chirality(code)
+
+
+def fixes_chirality(code: Code) -> bool:
+    """A table knot (taken with its PD code) or a code with crossing signs."""
+    return bool(code.notation == "table" and code.name) or code.handedness is not None
+
+
+def with_chirality(code: Code, closed: bool = True) -> Code:
+    """The code with crossing signs: its own, or those of one planar realisation.
+
+    Realising a plain code once and carrying its signs through every cut and
+    end keeps one chirality for every summand of a composite knot, so the
+    layout and the expected knot are one and the same.
+    """
+    if code.handedness is not None:
+        return code
+    return dataclasses.replace(code, handedness=realise(code, closed=closed).handedness)
+
+
+def plan(
+    code: Code,
+    open_string: bool = False,
+    method: Method = "orthogonal",
+    end: End | None = None,
+    pitch: float = PITCH_MM,
+    diameter: float = DIAMETER_MM,
+    clearance_mm: float | None = None,
+    max_slope: float = MAX_SLOPE,
+) -> Plan:
+    """Plan the knot: the cut and end are searched unless ``end`` is given
+    (then the code is cut as written)."""
+    exact = fixes_chirality(code)
+    signed = with_chirality(code, closed=not open_string)
+    pd, _ = expected_pd(signed, closed=not open_string)
+    chosen, layout, chosen_by = choose_layout(signed, open_string, method, end, pitch, diameter)
+    shape = heights(layout, clearance_mm, max_slope)
+    fix = fixtures(shape)
+
+    def check(curve: np.ndarray) -> Verification:
+        return verify_curve(curve, pd, code=layout.weave.code, exact=exact)
+
+    configurations = []
+    for i, straight in enumerate(layout.straight):
+        if not straight and method == "orthogonal":
+            alt = lay_out(chosen, method, pitch, diameter, closed=not open_string, priority=i)
+            if alt.straight[i]:
+                alt_fix = fixtures(heights(alt, clearance_mm, max_slope))
+                configurations.append(Configuration(i + 1, alt_fix, check(alt_fix.array)))
+    return Plan(
+        code,
+        chosen,
+        layout,
+        shape,
+        fix,
+        motion(fix),
+        check(fix.array),
+        check(shape.array),
+        tuple(configurations),
+        chosen_by,
+    )
+
+
+def candidates(code: Code, open_string: bool = False, end: End | None = None) -> list[Weave]:
+    """Cuts and ends in the order a plan tries them.
+
+    A weaving sequence whose pull would cross itself cannot be one straight
+    line, so weaves without such a sequence come first; then fewer weaving
+    sequences, fewer warp crossings (or kink) whose laying passes the tip under
+    a laid strand (each costs a re-grasp), the longest first sequence, the
+    smallest cut, the right end.
+    """
+    cuts = [0] if open_string or end is not None else range(len(code.labels))
+    ends = (end,) if end is not None else ENDS
+    found = [weave(code, e, cut) for cut in cuts for e in ends]
+
+    def rank(w: Weave) -> tuple[bool, int, int, int, int, int]:
+        first = len(w.weaving_sequences[0]) if w.weaving_sequences else 0
+        weft = set(w.weft)
+        passes = sum(1 for c in laid_over_first(w.code, w.end) if c not in weft)
+        return (any(w.weft_self_crossings), w.regrasps, passes, -first, w.cut, ENDS.index(w.end))
+
+    return sorted(found, key=rank)
+
+
+def choose_layout(
+    code: Code,
+    open_string: bool,
+    method: Method,
+    end: End | None,
+    pitch: float,
+    diameter: float,
+) -> tuple[Weave, Layout, str]:
+    """The first candidate with every weaving sequence straight in at most
+    3k - 2 segments (the paper's bound, for k >= 3), else the candidate that
+    keeps the bound with the most sequences straight."""
+    best: tuple[tuple[bool, int, int, int], Weave, Layout] | None = None
+    found = candidates(code, open_string, end)
+    for tried, w in enumerate(found, start=1):
+        layout = lay_out(w, method, pitch, diameter, closed=not open_string)
+        over = code.crossings >= 3 and layout.segments > layout.bound
+        if all(layout.straight) and not over:
+            return w, layout, f"candidate {tried}: every weaving sequence straight"
+        score = (over, -sum(layout.straight), w.regrasps, tried)
+        if best is None or score < best[0]:
+            best = (score, w, layout)
+    assert best is not None
+    return best[1], best[2], f"most weaving sequences straight of {len(found)} candidates"

@@ -1,0 +1,188 @@
+"""3D target shape: a height for every vertex of the layout (a small linear program).
+
+At every crossing the over-strand's centreline clears the under-strand's by
+one string diameter plus a clearance (at least 3 string radii: a simulated
+rope ploughs through thinner gaps), measured in 3D, slopes included; every
+straight weaving sequence lies at
+one height, so its line is straight in 3D; no piece climbs steeper than
+``max_slope``; the fixed end rests on the table. Subject to that, the string
+is as low as it can be: the highest point first, then the sum of heights.
+
+>>> from knotloom.knots.notation import read_knot
+>>> from knotloom.knots.weave import weave
+>>> from knotloom.layout.methods import lay_out
+>>> s = heights(lay_out(weave(read_knot("3_1"))))
+>>> s.separation_mm, round(s.vertical_gap_mm, 3), round(s.height_mm, 3)
+(10.0, 12.247, 26.495)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.optimize import linprog
+from scipy.sparse import lil_matrix
+
+from knotloom.errors import ShapeInfeasible
+from knotloom.layout.types import Layout
+
+MAX_SLOPE = 0.5
+
+
+
+
+@dataclass(frozen=True)
+class Shape:
+    """The layout with heights: ``points`` in mm, from S1 to the tip."""
+
+    layout: Layout
+    points: tuple[tuple[float, float, float], ...]
+    clearance_mm: float
+    max_slope: float
+    level_lines: tuple[int, ...]  # the weft lines (indices into layout.weft_lines) kept level
+    straight_lines: tuple[int, ...] = ()  # the weft lines straight in 3D (level or sloping)
+
+    @property
+    def array(self) -> np.ndarray:
+        return np.asarray(self.points, dtype=float)
+
+    @property
+    def separation_mm(self) -> float:
+        """Least distance of the centrelines at a crossing: diameter plus clearance."""
+        return self.layout.diameter + self.clearance_mm
+
+    @property
+    def vertical_gap_mm(self) -> float:
+        """The over-strand's height above the under-strand at a crossing.
+
+        Both strands may slope there; two lines crossing at right angles in plan
+        with slopes s1, s2 and a vertical gap h are h / sqrt(1 + s1^2 + s2^2)
+        apart, so the gap is the separation times sqrt(1 + 2 max_slope^2)."""
+        return self.separation_mm * float(np.sqrt(1 + 2 * self.max_slope**2))
+
+    def crossing_distances(self) -> dict[int, float]:
+        """The true 3D distance between the two strands at each crossing: the
+        least distance between the segments that meet at its two passages."""
+        pts = self.array
+        code, index = self.layout.weave.code, self.layout.passage_index
+        where: dict[int, list[int]] = {}
+        for p, label in enumerate(code.labels):
+            where.setdefault(label, []).append(index[p])
+        out = {}
+        for label, (a, b) in where.items():
+            out[label] = min(
+                _segment_distance_3d(pts[i], pts[i + 1], pts[j], pts[j + 1])
+                for i in (a - 1, a)
+                for j in (b - 1, b)
+            )
+        return out
+
+    @property
+    def height_mm(self) -> float:
+        return float(self.array[:, 2].max())
+
+    def crossing_gaps(self) -> dict[int, float]:
+        """Over minus under height at each crossing."""
+        z = self.array[:, 2]
+        code, index = self.layout.weave.code, self.layout.passage_index
+        gaps: dict[int, float] = {}
+        for p, (label, over) in enumerate(code.entries()):
+            gaps[label] = gaps.get(label, 0.0) + (z[index[p]] if over else -z[index[p]])
+        return gaps
+
+
+def heights(
+    layout: Layout, clearance_mm: float | None = None, max_slope: float = MAX_SLOPE
+) -> Shape:
+    """Solve for the heights; weft lines that cannot all be level are given up
+    from the last one on, the first line last of all."""
+    clearance = 1.5 * layout.diameter if clearance_mm is None else clearance_mm
+    gap = (layout.diameter + clearance) * float(np.sqrt(1 + 2 * max_slope**2))
+    lines = list(range(len(layout.weft_lines)))
+    level = list(lines)
+    while True:
+        z = _solve(layout, gap, max_slope, level, lines)
+        if z is not None:
+            break
+        if level:
+            level = []  # straight lines that slope, before giving any line up
+        elif lines:
+            lines.pop()
+        else:
+            raise ShapeInfeasible(
+                f"no heights keep {clearance:g} mm of clearance with slopes up to {max_slope:g}: "
+                "try a larger pitch or a steeper slope"
+            )
+    xy = layout.array
+    points = tuple((float(x), float(y), float(h)) for (x, y), h in zip(xy, z, strict=True))
+    return Shape(layout, points, clearance, max_slope, tuple(level), tuple(lines))
+
+
+def _solve(layout: Layout, separation: float, max_slope: float, level: list[int], lines: list[int]):  # type: ignore[no-untyped-def]
+    xy = layout.array
+    m = len(xy)
+    radius = layout.diameter / 2
+    top = m  # the variable bounding every height from above
+    rows: list[tuple[dict[int, float], float]] = []  # sum(coef * var) <= rhs
+    code, index = layout.weave.code, layout.passage_index
+    over_at: dict[int, int] = {}
+    under_at: dict[int, int] = {}
+    for p, (label, over) in enumerate(code.entries()):
+        (over_at if over else under_at)[label] = index[p]
+    for label, a in over_at.items():
+        rows.append(({under_at[label]: 1.0, a: -1.0}, -separation))
+    lengths = np.linalg.norm(np.diff(xy, axis=0), axis=1)
+    for i, length in enumerate(lengths):
+        rows.append(({i + 1: 1.0, i: -1.0}, max_slope * length))
+        rows.append(({i: 1.0, i + 1: -1.0}, max_slope * length))
+    for i in range(m):
+        rows.append(({i: 1.0, top: -1.0}, 0.0))
+    a_ub = lil_matrix((len(rows), m + 1))
+    b_ub = np.empty(len(rows))
+    for r, (coefs, rhs) in enumerate(rows):
+        for var, coef in coefs.items():
+            a_ub[r, var] = coef
+        b_ub[r] = rhs
+    equal: list[dict[int, float]] = [{0: 1.0}]  # the fixed end lies on the table
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+    for k in lines:
+        a, b = layout.weft_lines[k].first, layout.weft_lines[k].last
+        for i in range(a + 1, b + 1):
+            if k in level:
+                equal.append({a: 1.0, i: -1.0})
+            elif i < b:  # on the line through the heights at its ends
+                t = (run[i] - run[a]) / (run[b] - run[a])
+                equal.append({i: 1.0, a: t - 1.0, b: -t})
+    a_eq = lil_matrix((len(equal), m + 1))
+    b_eq = np.zeros(len(equal))
+    for r, coefs in enumerate(equal):
+        for var, coef in coefs.items():
+            a_eq[r, var] = coef
+    b_eq[0] = radius
+    cost = np.ones(m + 1)
+    cost[top] = 10.0 * m  # the highest point matters most
+    bounds = [(radius, None)] * m + [(0, None)]
+    result = linprog(
+        cost,
+        A_ub=a_ub.tocsr(),
+        b_ub=b_ub,
+        A_eq=a_eq.tocsr(),
+        b_eq=b_eq,
+        bounds=bounds,
+        method="highs",
+    )
+    if result.status != 0:
+        return None
+    return result.x[:m]
+
+
+def _segment_distance_3d(p: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarray) -> float:
+    """Least distance between segments pq and rs in 3D, sampled on a 65 x 65 grid
+    of their parameters (above the true least distance by far less than 1%)."""
+    t = np.linspace(0.0, 1.0, 65)
+    a = p + t[:, None] * (q - p)
+    b = r + t[:, None] * (s - r)
+    d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
+    i, j = np.unravel_index(np.argmin(d), d.shape)
+    return float(d[i, j])

@@ -1,0 +1,13 @@
+"""Simulation in MuJoCo, built from plan files alone.
+
+:func:`scene` (:mod:`~knotloom.sim.scene`) turns ``plan.json`` (and
+``untangle.json``) into a MuJoCo scene and its moves; :func:`simulate`
+(:mod:`~knotloom.sim.run`) runs it and judges the final string with
+:mod:`knotloom.verify`. It imports neither :mod:`knotloom.layout` nor
+:mod:`knotloom.planning` (a contract CI checks).
+"""
+
+from knotloom.sim.run import Simulation, simulate
+from knotloom.sim.scene import Scene, scene
+
+__all__ = ["Scene", "Simulation", "scene", "simulate"]

@@ -1,0 +1,494 @@
+"""Run a :class:`~knotloom.sim.scene.Scene` in MuJoCo and judge the result
+independently: the final centreline goes through :mod:`knotloom.verify`
+(closed over the top, projected, knot Floer homology), against the planned
+3D string after tying and against the unknot after untangling.
+
+A run fails when the final knot is wrong, when the rope passes through itself
+(two strands overlapping by more than half a diameter at any moment), when the
+solver diverges, or when it is interrupted; the result says where.
+"""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from knotloom import schema
+from knotloom.errors import RenderError
+from knotloom.knots.identify import identify
+from knotloom.sim.scene import DAMPING, MM, Mode, Point, Rope, Scene
+from knotloom.verify.projection import StrandsTouch, curve_code, curve_pd
+from knotloom.verify.verdict import verify_curve
+
+FrameSink = Callable[[float, np.ndarray], None]
+STALL_STRETCH = 1.10  # the edge stretch at which a hand holding the string stops (a force limit)
+
+
+
+
+@dataclass(frozen=True)
+class CrossingGap:
+    """A planned crossing after the run: where it is, the planned vertical
+    distance of the over-strand's centreline above the under-strand's, and the
+    simulated one (negative when the strands swapped; ``None`` when the
+    crossing is gone)."""
+
+    label: int | str
+    x: float
+    y: float
+    planned_mm: float
+    simulated_mm: float | None
+
+
+@dataclass(frozen=True)
+class Overlap:
+    """The deepest rope-rope overlap of a run (2 radii minus the distance of the
+    two centrelines), when and where it happened."""
+
+    depth_mm: float
+    time_s: float
+    point: Point
+    move: str
+    near: int | str | None  # the nearest planned crossing
+
+
+@dataclass(frozen=True)
+class Simulation:
+    """The outcome of a run (the ``knotloom.sim/1`` object)."""
+
+    mode: Mode
+    knot: str
+    success: bool
+    failure: str | None
+    final_points: tuple[Point, ...]
+    final_knot: str
+    verification: Any  # knotloom.verify.Verification
+    overlap: Overlap
+    crossings: tuple[CrossingGap, ...]
+    max_stretch: float
+    sim_time_s: float
+    wall_time_s: float
+    interrupted: bool
+    events: tuple[str, ...]  # what the run did that the moves did not say, such as a stalled pull
+    vertices: int
+    spacing_mm: float
+
+    @property
+    def max_overlap_mm(self) -> float:
+        return self.overlap.depth_mm
+
+    @property
+    def real_time_factor(self) -> float:
+        return self.sim_time_s / self.wall_time_s if self.wall_time_s else math.inf
+
+    def to_json(self) -> dict[str, object]:
+        o = self.overlap
+        return {
+            "schema": schema.SIM,
+            "knot": self.knot,
+            "mode": self.mode,
+            "success": self.success,
+            "failure": self.failure,
+            "final_knot": self.final_knot,
+            "verification": self.verification.to_json(),
+            "max_overlap_mm": round(o.depth_mm, 3),
+            "max_overlap": {
+                "time_s": round(o.time_s, 3),
+                "point": [round(v, 2) for v in o.point],
+                "move": o.move,
+                "near_crossing": o.near,
+            },
+            "crossings": [
+                {
+                    "label": c.label,
+                    "x": round(c.x, 2),
+                    "y": round(c.y, 2),
+                    "planned_mm": round(c.planned_mm, 3),
+                    "simulated_mm": None if c.simulated_mm is None else round(c.simulated_mm, 3),
+                }
+                for c in self.crossings
+            ],
+            "max_stretch": round(self.max_stretch, 4),
+            "sim_time_s": round(self.sim_time_s, 3),
+            "wall_time_s": round(self.wall_time_s, 3),
+            "real_time_factor": round(self.real_time_factor, 3),
+            "interrupted": self.interrupted,
+            "events": list(self.events),
+            "vertices": self.vertices,
+            "spacing_mm": round(self.spacing_mm, 3),
+            "final_points": [[round(v, 3) for v in p] for p in self.final_points],
+        }
+
+
+def load(scene: Scene) -> tuple[Any, Any, Rope]:
+    """The compiled model at the start keyframe, with the vertex damping set."""
+    import mujoco
+
+    m = mujoco.MjModel.from_xml_string(scene.xml)
+    d = mujoco.MjData(m)
+    key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "start")
+    if key >= 0:
+        mujoco.mj_resetDataKeyframe(m, d, key)
+    slide = np.flatnonzero(m.jnt_type == mujoco.mjtJoint.mjJNT_SLIDE)
+    m.dof_damping[m.jnt_dofadr[slide]] = DAMPING
+    mujoco.mj_forward(m, d)
+    return m, d, Rope(m, mujoco)
+
+
+def simulate(
+    scene: Scene,
+    *,
+    progress: bool = False,
+    on_frame: FrameSink | None = None,
+    fps: float = 10.0,
+    frame_size: tuple[int, int] = (640, 480),
+) -> Simulation:
+    """Run every move of ``scene`` and judge the final centreline.
+
+    ``on_frame(t, rgb)`` receives an offscreen frame every ``1/fps`` simulated
+    seconds. Ctrl-C stops the run between steps; the result then records what
+    was reached, with ``interrupted`` set.
+    """
+    if on_frame is not None and "mujoco" not in sys.modules:
+        os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames; osmesa works as well
+    import mujoco
+    from tqdm import tqdm
+
+    m, d, rope = load(scene)
+    dt = float(m.opt.timestep)
+    r = scene.diameter_mm / 2
+    rest = scene.spacing_mm
+    hands = {name: int(m.body(name).mocapid[0]) for name in _hand_names(scene)}
+    eq = {
+        name: mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_EQUALITY, name)
+        for name, _ in scene.grasp_vertex
+    }
+    vertex_of = dict(scene.grasp_vertex)
+    planned = _planned_crossings(scene)
+    pairs = np.triu_indices(scene.vertices - 1, k=2)  # segments sharing no vertex
+    worst = Overlap(0.0, 0.0, (0.0, 0.0, 0.0), "start", None)
+    stretch = 1.0
+    stalls: list[str] = []
+    failure = None
+    interrupted = False
+    renderer = camera = None
+    if on_frame is not None:
+        try:
+            renderer = mujoco.Renderer(m, height=frame_size[1], width=frame_size[0])
+        except Exception as error:  # no GL: say which backend and what it needs
+            backend = os.environ.get("MUJOCO_GL", "glfw")
+            raise RenderError(
+                f"offscreen rendering failed with MUJOCO_GL={backend} ({error}); "
+                "EGL needs libegl1 and libegl-mesa0, MUJOCO_GL=osmesa needs libosmesa6"
+            ) from None
+        camera = _camera(mujoco, scene)
+    next_frame = 0.0
+    total = sum(max(1, round(mv.duration_s / dt)) for mv in scene.moves)
+    bar = tqdm(total=total, unit="step", disable=not progress, leave=False, file=sys.stderr)
+    wall = time.perf_counter()
+    try:
+        for move in scene.moves:
+            bar.set_description(move.kind)
+            for name, e in eq.items():
+                on = name in move.grips
+                if on and not d.eq_active[e]:  # take hold where the string is now
+                    d.mocap_pos[hands[name]] = rope.points(d)[vertex_of[name]]
+                d.eq_active[e] = on
+            routes = {
+                name: _route(np.array(d.mocap_pos[hands[name]]), np.asarray(way) * MM)
+                for name, way in move.paths
+            }
+            steps = max(1, round(move.duration_s / dt))
+            stalled = False
+            for k in range(1, steps + 1):
+                u = _min_jerk(k / steps)
+                for name, route in routes.items():
+                    if not (stalled and name in move.grips):
+                        d.mocap_pos[hands[name]] = route(u)
+                mujoco.mj_step(m, d)
+                if not np.isfinite(d.qpos).all():
+                    failure = f"the solver diverged at t = {d.time:.2f} s ({move.kind})"
+                    break
+                depth, where = _self_contact(d, rope.flex)
+                if k % 10 == 0:
+                    x = rope.points(d) / MM
+                    g_depth, g_where = _geometric_overlap(x, r, pairs)
+                    if g_depth > depth:
+                        depth, where = g_depth, g_where * MM
+                    now = float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / rest)
+                    stretch = max(stretch, now)
+                    # an arm pulls up to a force limit: a taut string stops the hand
+                    if move.paths and move.grips and now > STALL_STRETCH and not stalled:
+                        stalled = True
+                        stalls.append(f"{move.note} stopped at t = {d.time:.2f} s: string taut")
+                if depth > worst.depth_mm:
+                    p = tuple(float(v) for v in np.asarray(where) / MM)
+                    worst = Overlap(depth, float(d.time), p, move.kind, _nearest(planned, p))
+                if renderer is not None and d.time >= next_frame - 1e-9:
+                    renderer.update_scene(d, camera=camera)
+                    on_frame(float(d.time), renderer.render())
+                    next_frame += 1.0 / fps
+                if k % 25 == 0:
+                    bar.update(25)
+                    bar.set_postfix_str(f"t = {d.time:.1f} s", refresh=False)
+            if failure:
+                break
+    except KeyboardInterrupt:
+        interrupted = True
+        failure = f"interrupted at t = {d.time:.2f} s"
+    finally:
+        bar.close()
+        if renderer is not None:
+            renderer.close()
+    wall = time.perf_counter() - wall
+    final = rope.points(d) / MM
+    return _judge(
+        scene, final, worst, stretch, float(d.time), wall, failure, interrupted, planned, stalls
+    )
+
+
+def _hand_names(scene: Scene) -> list[str]:
+    names = {name for name, _ in scene.grasp_vertex}
+    for move in scene.moves:
+        names |= {name for name, _ in move.paths}
+    return sorted(names)
+
+
+def _route(start: np.ndarray, way: np.ndarray) -> Callable[[float], np.ndarray]:
+    """The point at fraction u of the polyline from ``start`` through ``way``."""
+    pts = np.vstack([start, way])
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    if run[-1] == 0:
+        return lambda u: pts[0]
+
+    def at(u: float) -> np.ndarray:
+        s = u * run[-1]
+        return np.array([np.interp(s, run, pts[:, k]) for k in range(3)])
+
+    return at
+
+
+def _min_jerk(u: float) -> float:
+    """0 to 1 with zero velocity and acceleration at both ends."""
+    u = min(max(u, 0.0), 1.0)
+    return u**3 * (10 - 15 * u + 6 * u * u)
+
+
+def _self_contact(d: Any, flex: int) -> tuple[float, np.ndarray]:
+    """The deepest rope-rope contact the collider reports (mm of overlap)."""
+    n = d.ncon
+    if not n:
+        return 0.0, np.zeros(3)
+    pair = d.contact.flex[:n]
+    mine = np.flatnonzero((pair[:, 0] == flex) & (pair[:, 1] == flex))
+    if not len(mine):
+        return 0.0, np.zeros(3)
+    dist = d.contact.dist[:n][mine]
+    k = int(np.argmin(dist))
+    return float(-dist[k] / MM), np.array(d.contact.pos[:n][mine[k]])
+
+
+def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
+    """Closest distances between segments p0p1 and q0q1, row by row.
+
+    >>> a = np.array([[0.0, 0, 0]]); b = np.array([[1.0, 0, 0]])
+    >>> segment_distances(a, b, np.array([[0.5, 1, 1]]), np.array([[0.5, -1, 1]])).tolist()
+    [1.0]
+    """
+    d1, d2, w = p1 - p0, q1 - q0, p0 - q0
+    a = np.einsum("ij,ij->i", d1, d1)
+    e = np.einsum("ij,ij->i", d2, d2)
+    b = np.einsum("ij,ij->i", d1, d2)
+    c = np.einsum("ij,ij->i", d1, w)
+    f = np.einsum("ij,ij->i", d2, w)
+    den = a * e - b * b
+    s = np.where(den > 1e-12, np.clip((b * f - c * e) / np.where(den > 1e-12, den, 1), 0, 1), 0)
+    t = (b * s + f) / e
+    s = np.where(t < 0, np.clip(-c / a, 0, 1), np.where(t > 1, np.clip((b - c) / a, 0, 1), s))
+    t = np.clip(t, 0, 1)
+    return np.linalg.norm(p0 + d1 * s[:, None] - q0 - d2 * t[:, None], axis=1)
+
+
+def _geometric_overlap(
+    x: np.ndarray, radius: float, pairs: tuple[np.ndarray, np.ndarray]
+) -> tuple[float, np.ndarray]:
+    """The deepest overlap between the segment pairs ``pairs`` (those that share
+    no vertex), and where."""
+    i, j = pairs
+    dist = segment_distances(x[i], x[i + 1], x[j], x[j + 1])
+    k = int(np.argmin(dist))
+    return float(2 * radius - dist[k]), (x[i[k]] + x[i[k] + 1] + x[j[k]] + x[j[k] + 1]) / 4
+
+
+def vertical_gaps(points: np.ndarray) -> list[tuple[float, float, float, float, float]]:
+    """The crossings of the string seen from straight above: for each, its
+    (x, y), the arc positions (in segments) of the earlier and the later
+    strand along the string, and the height of the earlier strand above the
+    later one.
+
+    >>> z = vertical_gaps(np.array([[0.0, 0, 0], [10, 0, 0], [10, 10, 0], [5, 10, 0], [5, -5, 6]]))
+    >>> [round(v, 2) for v in z[0]]
+    [5.0, 0.0, 0.5, 3.67, -4.0]
+    """
+    x = np.asarray(points, dtype=float)
+    i, j = np.triu_indices(len(x) - 1, k=2)
+    a, b, c, e = x[i], x[i + 1], x[j], x[j + 1]
+    d1, d2, w = (b - a)[:, :2], (e - c)[:, :2], (c - a)[:, :2]
+    den = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    ok = np.abs(den) > 1e-12
+    safe = np.where(ok, den, 1)
+    s = (w[:, 0] * d2[:, 1] - w[:, 1] * d2[:, 0]) / safe
+    t = (w[:, 0] * d1[:, 1] - w[:, 1] * d1[:, 0]) / safe
+    hit = ok & (s >= 0) & (s < 1) & (t >= 0) & (t < 1)
+    out = []
+    for k in np.flatnonzero(hit):
+        p = a[k] + s[k] * (b[k] - a[k])
+        q = c[k] + t[k] * (e[k] - c[k])
+        out.append(
+            (float(p[0]), float(p[1]), float(i[k] + s[k]), float(j[k] + t[k]), float(p[2] - q[2]))
+        )
+    return out
+
+
+@dataclass(frozen=True)
+class _Planned:
+    label: int | str
+    x: float
+    y: float
+    over_first: bool  # the earlier strand along the string is the over one
+    gap_mm: float
+    arcs_mm: tuple[float, float]
+
+
+def _planned_crossings(scene: Scene) -> list[_Planned]:
+    """The planned crossings with the plan's labels (passages in string order)."""
+    if scene.target is None:
+        return []
+    target = np.asarray(scene.target)
+    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(target, axis=0), axis=1))])
+    gaps = vertical_gaps(target)
+
+    def arc(s: float) -> float:
+        return float(np.interp(s, np.arange(len(run)), run))
+
+    passages = sorted((arc(s), n) for n, g in enumerate(gaps) for s in g[2:4])
+    label: dict[int, int | str] = {}
+    if len(passages) == len(scene.labels):
+        for (_, n), lab in zip(passages, scene.labels, strict=True):
+            label.setdefault(n, lab)
+    return [
+        _Planned(label.get(n, n + 1), g[0], g[1], g[4] > 0, abs(g[4]), (arc(g[2]), arc(g[3])))
+        for n, g in enumerate(gaps)
+    ]
+
+
+def _nearest(planned: list[_Planned], p: Point) -> int | str | None:
+    if not planned:
+        return None
+    c = min(planned, key=lambda c: math.hypot(c.x - p[0], c.y - p[1]))
+    return c.label
+
+
+def _crossing_gaps(
+    scene: Scene, final: np.ndarray, planned: list[_Planned]
+) -> tuple[CrossingGap, ...]:
+    """Each planned crossing in the final centreline: the crossing seen from
+    above whose two strands lie nearest the planned places along the string
+    (the string slides round its fixtures, so places, not positions, are kept)."""
+    found = vertical_gaps(final)
+    spacing, near = scene.spacing_mm, 8 * scene.diameter_mm
+    out = []
+    for c in planned:
+        best = None
+        for g in found:
+            off = max(abs(g[2] * spacing - c.arcs_mm[0]), abs(g[3] * spacing - c.arcs_mm[1]))
+            if off < near and (best is None or off < best[0]):
+                best = (off, g[4])
+        sim = None if best is None else (best[1] if c.over_first else -best[1])
+        out.append(CrossingGap(c.label, c.x, c.y, c.gap_mm, sim))
+    return tuple(out)
+
+
+def _judge(
+    scene: Scene,
+    final: np.ndarray,
+    worst: Overlap,
+    stretch: float,
+    sim_time: float,
+    wall: float,
+    failure: str | None,
+    interrupted: bool,
+    planned: list[_Planned],
+    events: list[str],
+) -> Simulation:
+    if scene.target is None:
+        verdict = verify_curve(final, [])
+    else:
+        target = np.asarray(scene.target)
+        verdict = verify_curve(final, curve_pd(target), curve_code(target, closed=False))
+    try:
+        name = identify(curve_pd(final))
+    except (StrandsTouch, ValueError) as error:
+        name = f"undecided ({error})"
+    r = scene.diameter_mm / 2
+    if failure is None and worst.depth_mm > r:
+        where = f" near crossing {worst.near}" if worst.near is not None else ""
+        failure = (
+            f"the rope passed through itself{where}: strands overlapped by "
+            f"{worst.depth_mm:.1f} mm at t = {worst.time_s:.2f} s during {worst.move}"
+        )
+    gaps = _crossing_gaps(scene, final, planned)
+    swapped = [c for c in gaps if c.simulated_mm is not None and c.simulated_mm < 0]
+    lost = [c for c in gaps if c.simulated_mm is None]
+    where = "".join(
+        [
+            "; over and under swapped at "
+            + ", ".join(f"crossing {c.label} ({c.simulated_mm:+.1f} mm)" for c in swapped)
+            if swapped
+            else "",
+            "; gone: " + ", ".join(f"crossing {c.label}" for c in lost) if lost else "",
+        ]
+    )
+    if failure is None and not verdict.knot_match:
+        wanted = "the unknot" if scene.target is None else scene.knot
+        failure = f"the string ended as {name}, not {wanted}{where}"
+    if failure is None and verdict.mirror:
+        failure = f"the string ended as the mirror image of {scene.knot}{where}"
+    if failure is None and swapped:
+        failure = f"the knot is right but {where[2:]}"
+    return Simulation(
+        mode=scene.mode,
+        knot=scene.knot,
+        success=failure is None,
+        failure=failure,
+        final_points=tuple((float(a), float(b), float(c)) for a, b, c in final),
+        final_knot=name,
+        verification=verdict,
+        overlap=worst,
+        crossings=gaps,
+        max_stretch=stretch,
+        sim_time_s=sim_time,
+        wall_time_s=wall,
+        interrupted=interrupted,
+        events=tuple(events),
+        vertices=scene.vertices,
+        spacing_mm=scene.spacing_mm,
+    )
+
+
+def _camera(mujoco: Any, scene: Scene) -> Any:
+    pts = np.asarray(scene.start)
+    cam = mujoco.MjvCamera()
+    lo, hi = pts.min(axis=0), pts.max(axis=0)
+    cam.lookat[:] = (lo + hi) / 2 * MM
+    cam.lookat[2] = 0.01
+    cam.distance = float(np.ptp(pts[:, :2], axis=0).max()) * MM * 1.9
+    cam.azimuth, cam.elevation = 120.0, -55.0
+    return cam

@@ -1,0 +1,664 @@
+"""The MuJoCo scene of a plan: table, fixtures, the string as a 1D flex rod, the
+hands, and the moves that drive them (paper §3.4 tying, §4 untangling).
+
+Built from the plan files alone (``plan.json``, ``untangle.json``), as a
+robot would read them; no planner code is called, so a simulated success is
+evidence about the plan, not an echo of it. The scene is a value: the MJCF
+text (with the start shape as a keyframe, so MuJoCo's own viewer opens it
+where the run starts) and the moves of each hand.
+
+Tying starts from the warp laid on its fixtures. The weft part of the string,
+from half a pitch before the first weft line's first crossing to the tip,
+starts clear of the knot: a bight standing above that point and leaning away
+from the knot, the tip at the mouth of the shed. The tip is then drawn along
+the plan, through the shed, as a shuttle through a loom, with the string
+trailing it; a re-grasp is a hand-over to a second arm, as in the paper's
+two-arm experiments. Untangling starts from the tied configuration with the
+fixtures taken away (a loose knot on the table); the rod's vectors are pins
+lowered into the cells, then a hand grasps the string where the plan says and
+pulls along the plan's line.
+
+>>> from knotloom.knots.notation import read_knot
+>>> from knotloom.planning.pipeline import plan
+>>> s = scene(plan(read_knot("double-coin")).to_json())
+>>> [m.kind for m in s.moves]
+['settle', 'thread', 'regrasp', 'weave', 'settle']
+>>> s.vertices, round(s.spacing_mm, 2)
+(136, 8.97)
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import mujoco
+import numpy as np
+
+from knotloom import schema
+from knotloom.errors import KnotInputError
+
+Point = tuple[float, float, float]
+
+Mode = Literal["tie", "untangle"]
+"""What a run does: tie the planned knot, or untangle it."""
+
+MoveKind = Literal["settle", "thread", "regrasp", "weave", "push", "grasp", "pull", "lift"]
+"""What a move of the hand (or the pins) does."""
+
+MM = 1e-3
+MAX_SEGMENT_DIAMETERS = 2.25  # the issue asks for segments of about 2.5 diameters at most
+MAX_VERTICES = 1000  # a 9 m string of 4 mm cord; beyond, a run would take hours
+TIMESTEP_S = 0.002
+SPEED_MM_S = 35.0  # the hand's mean speed on a pass (minimum-jerk, so peaks near 65 mm/s)
+PULL_SPEED_MM_S = 25.0  # slower: a dragged bight hits the strands it crosses side-on
+DAMPING = 0.02  # N s/m on every vertex: keeps impacts slow enough not to pass strands through
+YOUNG_PA = 2e5  # a limp cord: stiffer rods spring open from the plan's sharp turns
+DENSITY = 1100.0  # kg/m3, nylon
+FRICTION = 0.6
+PIN_RADIUS_MM = 3.0
+PIN_LENGTH_MM = 60.0
+PARK_MM = 40.0  # how far above the knot the pins wait and are lifted back to
+
+
+@dataclass(frozen=True)
+class Move:
+    """One step of a run: for ``duration_s`` seconds each named hand (a mocap
+    body) moves through its waypoints (mm) on a minimum-jerk profile, starting
+    from where it is; ``grips`` names the hands that hold the string meanwhile."""
+
+    kind: MoveKind
+    duration_s: float
+    paths: tuple[tuple[str, tuple[Point, ...]], ...] = ()
+    grips: frozenset[str] = frozenset()
+    note: str = ""
+
+
+@dataclass(frozen=True)
+class Scene:
+    """What :func:`knotloom.sim.run.simulate` runs.
+
+    ``xml``: MJCF in metres, with the keyframe ``start``. ``start``: the string's
+    vertices at the start (mm, S1 first). ``target``: the curve the run must end
+    as, the planned 3D string for tying and ``None`` for untangling (the unknot).
+    ``grasp_vertex``: which vertex each gripping hand holds.
+    """
+
+    mode: Mode
+    knot: str
+    xml: str
+    start: tuple[Point, ...]
+    spacing_mm: float
+    diameter_mm: float
+    moves: tuple[Move, ...]
+    target: tuple[Point, ...] | None
+    grasp_vertex: tuple[tuple[str, int], ...]
+    labels: tuple[int | str, ...]  # the plan's crossing labels in string order
+
+    @property
+    def vertices(self) -> int:
+        return len(self.start)
+
+    @property
+    def duration_s(self) -> float:
+        return sum(m.duration_s for m in self.moves)
+
+
+def scene(
+    plan: Mapping[str, Any], mode: Mode = "tie", undo: Mapping[str, Any] | None = None
+) -> Scene:
+    """The scene of a ``knotloom.plan/1`` object (and, to untangle, its
+    ``knotloom.untangle/1`` object). Raises :class:`KnotInputError` when the
+    files are not such objects or ask for what the simulator cannot run."""
+    if mode not in ("tie", "untangle"):
+        raise KnotInputError(f"mode is 'tie' or 'untangle', not {mode!r}")
+    try:
+        return _scene(plan, mode, undo)
+    except KnotInputError:
+        raise
+    except (KeyError, TypeError, ValueError, IndexError, StopIteration, ArithmeticError) as error:
+        raise KnotInputError(
+            f"the plan files are malformed ({type(error).__name__}: {error})"
+        ) from None
+
+
+def _scene(plan: Mapping[str, Any], mode: Mode, undo: Mapping[str, Any] | None) -> Scene:
+    _check_schema(plan, schema.PLAN)
+    path = np.asarray(plan["string"]["points"], dtype=float)
+    diameter = float(plan["string"]["diameter"])
+    labels = tuple(entry[0] for entry in plan["string"]["code"])
+    phases = list(plan["phases"])
+    fixtures = list(plan["fixtures"])
+    knot = str(plan.get("knot") or "code")
+    if path.ndim != 2 or path.shape[1] != 3 or len(path) < 2 or not np.isfinite(path).all():
+        raise KnotInputError("plan.json: string.points must be a list of [x, y, z] points")
+    if not 0 < diameter < 100:
+        raise KnotInputError(f"plan.json: a string diameter of {diameter:g} mm cannot be simulated")
+    length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
+    count = math.ceil(length / (MAX_SEGMENT_DIAMETERS * diameter)) + 1
+    if count > MAX_VERTICES:
+        raise KnotInputError(
+            f"plan.json: a {length:.0f} mm string needs {count} vertices; "
+            f"the simulator takes at most {MAX_VERTICES}"
+        )
+    spacing = length / (count - 1)
+    if mode == "tie":
+        start, moves, grasp = _tying(path, phases, fixtures, spacing, count, diameter)
+        target: tuple[Point, ...] | None = _points(path)
+        shown = [_with_direction(f, path) for f in fixtures]
+    else:
+        if undo is None:
+            raise KnotInputError("untangling needs untangle.json beside plan.json")
+        _check_schema(undo, schema.UNTANGLE)
+        start = chord_resample(path, spacing, count)
+        moves, grasp, pins = _untangling(start, list(undo.get("pulls", [])), path)
+        target, shown = None, pins
+    xml = mjcf(start, spacing, diameter, shown, grasp, knot)
+    built = Scene(
+        mode, knot, xml, _points(start), spacing, diameter, tuple(moves), target, grasp, labels
+    )
+    return _with_keyframe(built)
+
+
+def _with_direction(f: Mapping[str, Any], path: np.ndarray) -> dict[str, Any]:
+    """A support with ``along``: the heading of the strand nearest it (radians)."""
+    out = dict(f)
+    if f.get("kind") == "support":
+        i, _ = _nearest(path[:, :2], np.array([f["x"], f["y"]], dtype=float))
+        d = path[i + 1] - path[i]
+        out["along"] = math.atan2(d[1], d[0])
+    return out
+
+
+def _check_schema(obj: Mapping[str, Any], name: str) -> None:
+    if not isinstance(obj, Mapping) or obj.get("schema") != name:
+        raise KnotInputError(f"expected a {name} object")
+
+
+# ---------------------------------------------------------------------------
+# Tying
+
+
+def _tying(
+    path: np.ndarray,
+    phases: list[dict[str, Any]],
+    fixtures: list[dict[str, Any]],
+    spacing: float,
+    count: int,
+    diameter: float,
+) -> tuple[np.ndarray, list[Move], tuple[tuple[str, int], ...]]:
+    """The start shape and the tip's moves. The string trails its tip as a
+    shuttle's thread does, so the tip drives everything after the first pass's
+    mouth along the plan: each weft line, the warp laid between passes (the
+    rods on the insides of the turns guide the trailing string), each re-grasp
+    where the plan has one, to the tip's planned end."""
+    kinds = [p["kind"] for p in phases]
+    if "weave" not in kinds:
+        raise KnotInputError("plan.json has no weave phase to simulate")
+    first = kinds.index("weave")
+    regrasp = next(p for p in reversed(phases[:first]) if p["kind"] == "regrasp")
+    way = np.asarray(phases[first]["waypoints"], dtype=float)
+    release = np.asarray(regrasp["waypoints"][0], dtype=float)  # before the first crossing
+    run = _arc(path)
+    s_mouth = _arc_at(path, run, release)
+    mouth = _at_arc(path, run, s_mouth)
+    u = way[1] - way[0]
+    u /= np.linalg.norm(u)
+    laid = chord_resample(np.vstack([path[run < s_mouth], mouth]), spacing)
+    # the rest of the string, a little longer than its chords need, stands as a bight
+    tail = 1.1 * spacing * (count - len(laid))
+    away = _fall_direction(laid[-1][:2], u[:2], tail / 2, fixtures)
+    bight = _bight(laid[-1], u, tail, diameter, away)
+    start = np.vstack([laid[:-1], chord_resample(bight, spacing, count - len(laid) + 1)])
+    tip = frozenset({"tip"})
+    moves = [
+        Move("settle", 0.5, grips=tip, note="the warp on its fixtures, the weft clear"),
+        _drive(
+            "thread", [bight[-1], way[0]], start[-1], "pass the tip under the line's first crossing"
+        ),
+        # the paper re-grasps with a second arm: a hand-over, so the tip never drops
+        Move("regrasp", 0.3, grips=tip, note="the second arm takes the tip"),
+    ]
+    here = way[0]
+    for n, phase in enumerate(phases[first:], first):
+        pts = np.asarray(phase["waypoints"], dtype=float).reshape(-1, 3)
+        if phase["kind"] == "regrasp":
+            after = phases[n + 1] if n + 1 < len(phases) else None
+            if after is not None and after["kind"] == "weave":
+                grasp = np.asarray(after["waypoints"][0], dtype=float)
+                moves.append(
+                    _drive("thread", [grasp], here, "along the line, under its first crossing")
+                )
+                here = grasp
+            moves.append(Move("regrasp", 0.3, grips=tip, note=phase.get("note", "hand-over")))
+        elif len(pts) > 1:
+            kind = "weave" if phase["kind"] == "weave" else "lay_warp"
+            note = (
+                "the straight weft pass" if kind == "weave" else "lay the warp, trailing the string"
+            )
+            moves.append(_drive(kind, list(pts[1:]), pts[0], note))
+            here = pts[-1]
+    moves.append(Move("settle", 1.0, grips=tip, note="hold the tip at its planned end"))
+    return start, moves, (("tip", len(start) - 1),)
+
+
+def _drive(kind: MoveKind, way: Sequence[np.ndarray], start: np.ndarray, note: str) -> Move:
+    """The tip through ``way`` from ``start`` at the hand's mean speed."""
+    length = float(np.linalg.norm(np.diff(np.vstack([start, *way]), axis=0), axis=1).sum())
+    return Move(
+        kind,
+        max(0.8, length / SPEED_MM_S),
+        (("tip", tuple(_p(p) for p in way)),),
+        frozenset({"tip"}),
+        note=note,
+    )
+
+
+def _fall_direction(
+    mouth: np.ndarray, u: np.ndarray, reach: float, fixtures: list[dict[str, Any]]
+) -> np.ndarray:
+    """The way the bight leans, so that when it sinks it lies clear of the rods and
+    supports (slack draped across a rod catches on it when drawn in), never over
+    the shed: of 24 headings, the one whose strip of length ``reach`` from the
+    mouth keeps farthest from every fixture, the most backward among equals."""
+    posts = np.array([[f["x"], f["y"], f["radius"]] for f in fixtures], dtype=float).reshape(-1, 3)
+    best: tuple[float, float, np.ndarray] | None = None
+    for angle in np.linspace(0, 2 * math.pi, 24, endpoint=False):
+        way = np.array([math.cos(angle), math.sin(angle)])
+        if way @ u > 0.2:
+            continue
+        strip = mouth + np.linspace(10.0, max(reach, 20.0), 24)[:, None] * way
+        gap = np.linalg.norm(strip[:, None, :] - posts[None, :, :2], axis=2) - posts[None, :, 2]
+        score = (round(float(gap.min(initial=1e9)), 0), -float(way @ u))
+        if best is None or score > best[:2]:
+            best = (*score, way)
+    assert best is not None
+    return best[2]
+
+
+def _bight(
+    mouth: np.ndarray, u: np.ndarray, length: float, diameter: float, away: np.ndarray
+) -> np.ndarray:
+    """A smooth hairpin of ``length`` from ``mouth`` (on the weft line, before its
+    first crossing): up and leaning back against the pass direction ``u``, over
+    a wide top behind the mouth, and down to the tip two diameters ahead of it.
+
+    Wide, rounded turns: the discrete rod's bending force grows without bound
+    as one vertex's turning angle nears 180 degrees.
+    """
+    ahead = np.array([u[0], u[1], 0.0])
+    ahead /= np.linalg.norm(ahead)
+    up = np.array([0.0, 0.0, 1.0])
+    g = 2 * diameter
+    lean = -np.array([away[0], away[1], 0.0]) / np.linalg.norm(away[:2])
+
+    def hairpin(h: float) -> np.ndarray:
+        back, half = 0.35 * h, min(6 * diameter, 0.3 * h)  # all of it behind the mouth
+        ctrl = [(0, 0), (g / 2, 0), (-back - half, h), (-back + half, h), (g, g),
+                (g, 0)]  # fmt: skip
+        pts = [mouth + a * (lean if a < 0 else ahead) + z * up for a, z in ctrl]
+        return _chaikin(np.array(pts), 5)
+
+    low, high = 4 * diameter, 4 * length + 10 * diameter
+    for _ in range(50):  # the hairpin's length grows with its height
+        mid = (low + high) / 2
+        low, high = (mid, high) if _arc(hairpin(mid))[-1] < length else (low, mid)
+    return hairpin(high)
+
+
+def _chaikin(poly: np.ndarray, rounds: int) -> np.ndarray:
+    """Corner cutting with the end points kept: a smooth quadratic B-spline."""
+    for _ in range(rounds):
+        a, b = poly[:-1], poly[1:]
+        cut = np.empty((2 * len(a), 3))
+        cut[0::2], cut[1::2] = 0.75 * a + 0.25 * b, 0.25 * a + 0.75 * b
+        poly = np.vstack([poly[:1], cut[1:-1], poly[-1:]])
+    return poly
+
+
+# ---------------------------------------------------------------------------
+# Untangling
+
+
+def _untangling(
+    start: np.ndarray, pulls: list[dict[str, Any]], path: np.ndarray
+) -> tuple[list[Move], tuple[tuple[str, int], ...], list[dict[str, Any]]]:
+    if not pulls:
+        raise KnotInputError("untangle.json has no pulls: the knot is already untied")
+    top = float(path[:, 2].max())
+    moves = [Move("settle", 1.0, note="fixtures taken away: a loose knot on the table")]
+    pins: list[dict[str, Any]] = []
+    grasp: list[tuple[str, int]] = []
+    for n, pull in enumerate(pulls, 1):
+        try:
+            rod = [np.asarray(p, dtype=float) for p in pull["rod_path"]]
+            at = np.asarray(pull["grasp"], dtype=float)
+            end = np.asarray(pull["pull"]["end"], dtype=float)
+        except (KeyError, TypeError, ValueError) as error:
+            raise KnotInputError(f"untangle.json: pull {n} lacks {error}") from None
+        names = [f"pin{len(pins) + k + 1}" for k in range(len(rod))]
+        for name, p in zip(names, rod, strict=True):
+            pins.append(
+                {"kind": "pin", "name": name, "x": p[0], "y": p[1], "parked": top + PARK_MM}
+            )
+        hand = f"hand{n}"
+        vertex = int(np.argmin(np.linalg.norm(start - at, axis=1)))
+        grasp.append((hand, vertex))
+        lift = np.array([0.0, 0.0, 2.0])
+        moves += [
+            Move(
+                "push",
+                1.0,
+                tuple((name, (_p(p),)) for name, p in zip(names, rod, strict=True)),
+                note=f"pull {n}: the rod's vectors, as pins lowered into the cells",
+            ),
+            Move("grasp", 0.3, grips=frozenset({hand}), note=f"pull {n}: grasp"),
+            Move(
+                "pull",
+                max(2.0, math.dist(at, end) / PULL_SPEED_MM_S),
+                ((hand, (_p(end + lift),)),),
+                frozenset({hand}),
+                note=f"pull {n}: along the rod's direction",
+            ),
+            Move(
+                "lift",
+                0.8,
+                tuple(
+                    (name, ((float(p[0]), float(p[1]), top + PARK_MM),))
+                    for name, p in zip(names, rod, strict=True)
+                ),
+                frozenset({hand}),
+                note=f"pull {n}: pins out",
+            ),
+        ]
+    moves.append(Move("settle", 1.0, note="let go; the string lies on the table"))
+    return moves, tuple(grasp), pins
+
+
+# ---------------------------------------------------------------------------
+# MJCF
+
+
+def mjcf(
+    start: np.ndarray,
+    spacing_mm: float,
+    diameter_mm: float,
+    fixtures: Sequence[Mapping[str, Any]],
+    grasp: Sequence[tuple[str, int]],
+    title: str,
+) -> str:
+    """The MJCF text, in metres: the string straight in its rest shape along +x
+    from S1 (the start shape goes in afterwards, as the keyframe ``start``)."""
+    n = len(start)
+    r = diameter_mm / 2 * MM
+    length = spacing_mm * (n - 1) * MM
+    s1 = start[0] * MM
+    mass = DENSITY * math.pi * r * r * length
+    sol = f"{2 * TIMESTEP_S:g} 1"
+    geoms = []
+    bodies = []
+    for k, f in enumerate(fixtures):
+        x, y = f["x"] * MM, f["y"] * MM
+        if f["kind"] == "rod":
+            rad, h = f["radius"] * MM, f["height"] * MM
+            geoms.append(
+                f'<geom name="rod{k}" type="cylinder" size="{rad:.5g} {h / 2:.5g}" '
+                f'pos="{x:.5g} {y:.5g} {h / 2:.5g}" rgba=".55 .6 .68 1"/>'
+            )
+            collar = float(f.get("collar", 0.0)) * MM
+            if collar > 0.5 * MM:  # the ledge a raised wrap rests on
+                geoms.append(
+                    f'<geom name="rod{k}_collar" type="cylinder" '
+                    f'size="{rad + 0.75 * diameter_mm * MM:.5g} {0.5 * MM:.5g}" '
+                    f'pos="{x:.5g} {y:.5g} {collar - 0.5 * MM:.5g}" rgba=".55 .6 .68 1"/>'
+                )
+        elif f["kind"] == "support":
+            geoms += _hook(k, f, diameter_mm)
+        else:  # a pin of the untangling rod, parked above the knot
+            half = PIN_LENGTH_MM / 2 * MM
+            z = f["parked"] * MM + half
+            bodies.append(
+                f'<body name="{f["name"]}" mocap="true" pos="{x:.5g} {y:.5g} {z:.5g}">'
+                f'<geom type="capsule" size="{PIN_RADIUS_MM * MM:.5g} {half:.5g}" '
+                f'rgba=".55 .6 .68 1"/></body>'
+            )
+    equality = []
+    for hand, vertex in grasp:
+        # a connect's second anchor is fixed at compile time, in the straight rest
+        # shape: the hand must sit on its vertex there (the keyframe moves it)
+        p = s1 + np.array([vertex * spacing_mm * MM, 0.0, 0.0])
+        bodies.append(
+            f'<body name="{hand}" mocap="true" pos="{p[0]:.5g} {p[1]:.5g} {p[2]:.5g}">'
+            f'<geom type="sphere" size="{1.5 * r:.5g}" contype="0" conaffinity="0" '
+            f'rgba=".1 .4 .9 .5"/></body>'
+        )
+        equality.append(
+            f'<connect name="{hand}" body1="rope_{vertex}" body2="{hand}" anchor="0 0 0" '
+            f'solref="{sol}"/>'
+        )
+    extent = np.ptp(start[:, :2], axis=0).max() * MM
+    centre = start.mean(axis=0) * MM
+    return f"""<mujoco model="knotloom {title}">
+  <!-- knotloom scene: the string is a 1D flex rod; the run also puts {DAMPING} N s/m
+       of viscous damping on every vertex (MJCF refuses joint damping on flex vertices) -->
+  <compiler angle="radian"/>
+  <option timestep="{TIMESTEP_S}" integrator="discrete" solver="CG" iterations="200"
+          cone="pyramidal" gravity="0 0 -9.81"/>
+  <visual><global offwidth="1280" offheight="960"/><quality shadowsize="2048"/>
+    <map znear="0.001"/></visual>
+  <statistic center="{centre[0]:.4g} {centre[1]:.4g} {centre[2]:.4g}" extent="{extent:.4g}"/>
+  <default><geom solref="{sol}" friction="{FRICTION} 0.005 0.0001"/></default>
+  <asset>
+    <texture name="grid" type="2d" builtin="checker" rgb1=".88 .88 .86" rgb2=".8 .8 .78"
+             width="256" height="256"/>
+    <material name="grid" texture="grid" texrepeat="30 30"/>
+  </asset>
+  <worldbody>
+    <light pos="{centre[0]:.4g} {centre[1]:.4g} 1" dir="0 0 -1" directional="true"/>
+    <geom name="table" type="plane" size="1 1 0.01" material="grid"/>
+    {chr(10).join("    " + g for g in geoms).strip()}
+    <flexcomp name="rope" type="grid" dim="1" count="{n} 1 1"
+              spacing="{spacing_mm * MM:.8g} 0.01 0.01"
+              pos="{s1[0] + length / 2:.8g} {s1[1]:.8g} {s1[2]:.8g}" radius="{r:.5g}"
+              mass="{mass:.5g}" rgba=".86 .33 .18 1">
+      <edge equality="true" solref="{sol}" solimp="0.95 0.99 0.001"/>
+      <elasticity young="{YOUNG_PA:g}" poisson="0.3" damping="0.002"/>
+      <contact selfcollide="auto" condim="3" friction="{FRICTION}" solref="{sol}"
+               margin="{r / 2:.5g}" gap="0"/>
+      <pin id="0"/>
+    </flexcomp>
+    {chr(10).join("    " + b for b in bodies).strip()}
+  </worldbody>
+  <equality>
+    {chr(10).join("    " + e for e in equality).strip()}
+  </equality>
+</mujoco>
+"""
+
+
+def _hook(k: int, f: Mapping[str, Any], diameter_mm: float) -> list[str]:
+    """A support as the paper's hook: a post whose top, at the planned height,
+    is a notch along the strand (``f["along"]``, radians) with a wall one
+    diameter high on either side, so the strand cannot slide off sideways."""
+    x, y, rad, h = (f[key] * MM for key in ("x", "y", "radius", "height"))
+    d = diameter_mm * MM
+    turn = f'euler="0 0 {f.get("along", 0.0):.5g}"'
+    wall = 0.15 * d
+    out = [
+        f'<geom name="support{k}" type="box" size="{rad:.5g} {rad:.5g} {h / 2:.5g}" '
+        f'pos="{x:.5g} {y:.5g} {h / 2:.5g}" {turn} rgba=".16 .62 .56 1"/>'
+    ]
+    for side in (-1, 1):
+        off = side * (0.5 * d + 0.2 * d + wall)
+        c, s = math.cos(f.get("along", 0.0)), math.sin(f.get("along", 0.0))
+        out.append(
+            f'<geom name="support{k}_wall{(side + 1) // 2}" type="box" '
+            f'size="{rad:.5g} {wall:.5g} {d / 2:.5g}" '
+            f'pos="{x - s * off:.5g} {y + c * off:.5g} {h + d / 2:.5g}" {turn} '
+            f'rgba=".16 .62 .56 1"/>'
+        )
+    return out
+
+
+# ---------------------------------------------------------------------------
+# The start keyframe
+
+
+class Rope:
+    """Where the string's vertices live in a compiled model (mjModel/mjData)."""
+
+    def __init__(self, m: Any, mujoco: Any) -> None:
+        self.flex = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_FLEX, "rope")
+        self.adr = int(m.flex_vertadr[self.flex])
+        self.count = int(m.flex_vertnum[self.flex])
+        self.eadr = int(m.flex_elemdataadr[self.flex])
+        self.bodies = m.flex_vertbodyid[self.adr : self.adr + self.count]
+        self.qadr = np.array(
+            [m.jnt_qposadr[m.body_jntadr[b]] if m.body_jntnum[b] == 3 else -1 for b in self.bodies]
+        )
+
+    def points(self, d: Any) -> np.ndarray:
+        return np.array(d.flexvert_xpos[self.adr : self.adr + self.count])
+
+    def set_points(self, m: Any, d: Any, x: np.ndarray) -> None:
+        for i, b in enumerate(self.bodies):
+            a = self.qadr[i]
+            if a >= 0:
+                d.qpos[a : a + 3] = x[i] - m.body_pos[b]
+
+
+def _with_keyframe(scene: Scene, clearance_mm: float = 0.2) -> Scene:
+    """The scene with its start shape pushed clear of fixtures, table and itself
+    (the plan's string touches its rods exactly and its chords cut into them)
+    and written into the MJCF as the keyframe ``start``."""
+    m = mujoco.MjModel.from_xml_string(scene.xml)
+    d = mujoco.MjData(m)
+    rope = Rope(m, mujoco)
+    x = np.asarray(scene.start) * MM
+    rest = scene.spacing_mm * MM
+    for _ in range(60):
+        rope.set_points(m, d, x)
+        mujoco.mj_forward(m, d)
+        push = np.zeros_like(x)
+        hits = np.zeros(len(x))
+        for c in d.contact[: d.ncon] if d.ncon else []:
+            depth = clearance_mm * MM - c.dist
+            if depth <= 0:
+                continue
+            for side, sign in ((0, -1.0), (1, 1.0)):  # the normal points from side 0 to side 1
+                if c.flex[side] == rope.flex and c.elem[side] >= 0:
+                    share = 0.5 if c.flex[0] == c.flex[1] else 1.0
+                    e = rope.eadr + 2 * c.elem[side]
+                    for v in m.flex_elem[e : e + 2]:
+                        push[v] += sign * share * depth * c.frame[:3]
+                        hits[v] += 1
+        if not hits.any():
+            break
+        push[0] = 0  # S1 is pinned
+        x = _keep_lengths(x + push / np.maximum(hits, 1)[:, None], rest)
+    rope.set_points(m, d, x)
+    for hand, vertex in scene.grasp_vertex:
+        d.mocap_pos[m.body(hand).mocapid[0]] = x[vertex]
+    mujoco.mj_forward(m, d)
+    qpos = " ".join(f"{q:.8g}" for q in d.qpos)
+    mpos = " ".join(f"{q:.8g}" for q in d.mocap_pos.ravel())
+    key = f'  <keyframe><key name="start" qpos="{qpos}" mpos="{mpos}"/></keyframe>\n</mujoco>'
+    xml = scene.xml.replace("</mujoco>", key)
+    start = tuple((float(a), float(b), float(c)) for a, b, c in x / MM)
+    return dataclasses.replace(scene, xml=xml, start=start)
+
+
+def _keep_lengths(x: np.ndarray, rest: float, sweeps: int = 30) -> np.ndarray:
+    """Project every edge back to its rest length, S1 fixed."""
+    x = x.copy()
+    w = np.ones(len(x))
+    w[0] = 0
+    for _ in range(sweeps):
+        for i in range(len(x) - 1):
+            d = x[i + 1] - x[i]
+            length = float(np.linalg.norm(d))
+            if length < 1e-12:
+                continue
+            c = (length - rest) / length / (w[i] + w[i + 1])
+            x[i] += w[i] * c * d
+            x[i + 1] -= w[i + 1] * c * d
+    return x
+
+
+# ---------------------------------------------------------------------------
+# Polylines
+
+
+def chord_resample(poly: np.ndarray, spacing: float, count: int | None = None) -> np.ndarray:
+    """``count`` points along ``poly`` from its first point, each exactly
+    ``spacing`` from the one before (continuing straight past the end), or
+    without ``count`` as many as the polyline holds.
+
+    Equal chords, not equal arcs: arcs cut corners short, and the rod's
+    inextensible edges would snap open at the start.
+
+    >>> chord_resample(np.array([[0.0, 0, 0], [10, 0, 0]]), 4.0, 4)[:, 0].tolist()
+    [0.0, 4.0, 8.0, 12.0]
+    >>> len(chord_resample(np.array([[0.0, 0, 0], [10, 0, 0]]), 4.0))
+    3
+    """
+    poly = np.asarray(poly, dtype=float)
+    out = [poly[0]]
+    seg = 0
+    while count is None or len(out) < count:
+        p = out[-1]
+        found = None
+        while seg < len(poly) - 1:
+            a, d = poly[seg], poly[seg + 1] - poly[seg]
+            f = a - p
+            qa, qb, qc = d @ d, 2 * f @ d, f @ f - spacing**2
+            disc = qb * qb - 4 * qa * qc
+            if qa > 1e-18 and disc >= 0:
+                t = (-qb + math.sqrt(disc)) / (2 * qa)
+                if 0 <= t <= 1:
+                    found = a + t * d
+                    break
+            seg += 1
+        if found is None:
+            if count is None:
+                break
+            d = poly[-1] - poly[-2]
+            found = p + spacing * d / np.linalg.norm(d)
+        out.append(found)
+    return np.array(out)
+
+
+def _arc(path: np.ndarray) -> np.ndarray:
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+
+
+def _nearest(path: np.ndarray, point: np.ndarray) -> tuple[int, float]:
+    """The segment of ``path`` nearest ``point`` and the fraction along it."""
+    a, d = path[:-1], np.diff(path, axis=0)
+    rel = point - a
+    t = np.clip(
+        np.einsum("ij,ij->i", rel, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1
+    )
+    i = int(np.argmin(np.linalg.norm(rel - t[:, None] * d, axis=1)))
+    return i, float(t[i])
+
+
+def _arc_at(path: np.ndarray, run: np.ndarray, point: np.ndarray) -> float:
+    """The arc length of the point of ``path`` nearest ``point``."""
+    i, t = _nearest(path, point)
+    return float(run[i] + t * (run[i + 1] - run[i]))
+
+
+def _at_arc(path: np.ndarray, run: np.ndarray, s: float) -> np.ndarray:
+    return np.array([np.interp(s, run, path[:, k]) for k in range(3)])
+
+
+def _p(v: Sequence[float]) -> Point:
+    return (float(v[0]), float(v[1]), float(v[2]))
+
+
+def _points(arr: np.ndarray) -> tuple[Point, ...]:
+    return tuple(_p(p) for p in np.asarray(arr))

@@ -1,0 +1,174 @@
+"""Check, independently of any layout code, that a 3D curve is a given knot.
+
+The open string (from its fixed end S1 to its tip, millimetres, z up) is
+closed *over the top*: both ends rise above everything and are joined far away
+along a wide circle, which is the same long knot as closing the string through
+the exterior cell. The closed polyline is projected along a slightly tilted,
+generic direction; the crossings of the projection give a signed Gauss code and
+a PD code in the KnotTheory convention, and a chirality-sensitive invariant,
+the ranks of knot Floer homology (spherogram, no Sage needed), is compared with
+that of the expected knot.
+
+Conventions
+-----------
+- The projection plane has a right-handed frame (e1, e2) with e1 x e2 = v, the
+  view direction, which is within one degree of +z: the drawing is the curve
+  seen from above. Depth is the coordinate along v; the passage with the larger
+  depth passes over.
+- A crossing is positive (+1) when, looking along the over-strand, the
+  under-strand passes from right to left: ``cross(over_dir, under_dir) > 0`` in
+  the (e1, e2) frame. This is the usual right-handed crossing, and the sign
+  ``knotloom.knots.notation.from_pd`` and spherogram give to a KnotTheory PD code.
+- PD codes follow KnotTheory: ``(a, b, c, d)`` lists strand labels
+  counter-clockwise from the incoming under-strand ``a``; the under-strand runs
+  ``a -> c``; the over-strand runs ``d -> b`` at a positive crossing and
+  ``b -> d`` at a negative one. Strand ``j`` (1-based) is the piece of the
+  closed curve entering its ``j``-th passage, so labels increase along the
+  curve from S1, and strand 1 is the one that comes back to S1 through the
+  closure.
+
+The unknot has no crossings: its PD code is the empty list, its code is
+``None`` (a :class:`~knotloom.knots.code.Code` has at least one crossing) and its knot
+Floer ranks are ``{(0, 0): 1}``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+from numpy.typing import ArrayLike
+
+from knotloom.knots.code import Code, canonical
+from knotloom.knots.floer import _hfk, _pd_key, floer_summary, mirror_ranks
+from knotloom.verify.curves import _clean, close_over_the_top
+from knotloom.verify.projection import StrandsTouch, project_curve
+
+
+@dataclass(frozen=True)
+class Verification:
+    """The verdict of :func:`verify_curve`.
+
+    ``knot_match``: the curve's invariant equals the expected knot's (or its
+    mirror's, when ``chirality`` is ``"up to mirror"``). ``invariant``: which
+    invariant was compared, with a short summary. ``gauss_match``: whether the
+    projected Gauss code of the open string equals the given code up to
+    relabelling (``None`` when no code was given). ``crossings``: crossings in
+    the projection of the open string, closure excluded. ``min_separation_mm``:
+    the smallest depth gap between the two strands at any of those crossings
+    (``inf`` without crossings). ``mirror``: the curve matched only as the
+    mirror image of the expected knot.
+    """
+
+    knot_match: bool
+    invariant: str
+    chirality: str
+    gauss_match: bool | None
+    crossings: int
+    min_separation_mm: float
+    mirror: bool
+
+    def to_json(self) -> dict[str, Any]:
+        """A JSON-ready dict (an infinite separation becomes ``None``)."""
+        sep = self.min_separation_mm
+        return {
+            "knot_match": self.knot_match,
+            "invariant": self.invariant,
+            "chirality": self.chirality,
+            "gauss_match": self.gauss_match,
+            "crossings": self.crossings,
+            "min_separation_mm": None if math.isinf(sep) else round(sep, 6),
+            "mirror": self.mirror,
+        }
+
+
+
+
+# ---------------------------------------------------------------------------
+# Verification
+
+
+def _signs_in_order(passages: Sequence[tuple[int, bool]], sign: Mapping[int, int]) -> list[int]:
+    """Crossing signs in order of each crossing's first passage."""
+    seen: list[int] = []
+    for label, _ in passages:
+        if label not in seen:
+            seen.append(label)
+    return [sign[label] for label in seen]
+
+
+def verify_curve(
+    points: ArrayLike,
+    pd: Sequence[Sequence[int]],
+    code: Code | None = None,
+    exact: bool = True,
+) -> Verification:
+    """Check that the open string ``points`` (S1 first, shape (N, 3), mm) is the
+    knot of the PD code ``pd`` (KnotTheory convention, empty for the unknot).
+
+    The string is closed over the top and its knot Floer ranks are compared with
+    the expected knot's: equal when ``exact``, otherwise equal or equal to the
+    mirror's. Equal ranks are strong evidence, not a proof (knot Floer homology
+    is not a complete invariant). When ``code`` is given, the Gauss code of the
+    open string's own projection (closure excluded) is compared with it up to
+    relabelling of the crossings, over/under only (no rotation, no mirror,
+    handedness ignored). Strands that touch make the verdict negative and are
+    reported in ``invariant``, not decided.
+    """
+    pts = _clean(points)
+    key = _pd_key(pd)
+    chirality = "exact" if exact else "up to mirror"
+    proj = project_curve(close_over_the_top(pts), closed=True)
+    open_segments = len(pts) - 1
+    own = [c for c in proj.crossings if c.over[0] < open_segments and c.under[0] < open_segments]
+    own_labels = {c.label for c in own}
+    min_sep = min((c.gap_mm for c in own), default=math.inf)
+    if proj.touching:
+        point, gap = min(proj.touching, key=lambda item: item[1])
+        return Verification(
+            knot_match=False,
+            invariant=f"knot Floer homology: undecided, {StrandsTouch(point, gap)}",
+            chirality=chirality,
+            gauss_match=None if code is None else False,
+            crossings=len(own),
+            min_separation_mm=min(min_sep, gap),
+            mirror=False,
+        )
+    gauss_match = None
+    signs_match = False
+    if code is not None:
+        passages = [(lab, over) for lab, over in proj.passages if lab in own_labels]
+        mine = canonical(Code.from_entries(passages)) if passages else ()
+        gauss_match = mine == canonical(code)
+        if gauss_match and code.handedness is not None:
+            sign = {c.label: c.sign for c in own}
+            found_signs = _signs_in_order(passages, sign)
+            wanted = _signs_in_order(code.entries(), dict(enumerate(code.handedness, start=1)))
+            signs_match = found_signs == wanted
+    expected = _hfk(key)
+    found = _hfk(_pd_key(proj.pd()))
+    same = found["ranks"] == expected["ranks"]
+    mirrored = not same and found["ranks"] == mirror_ranks(expected["ranks"])
+    summary = f"knot Floer homology: {floer_summary(found)}"
+    if not same and not mirrored:
+        summary += f" (expected {floer_summary(expected)})"
+    elif mirrored:
+        summary += " (the mirror image of the expected knot)"
+    if exact and key and expected["ranks"] == mirror_ranks(expected["ranks"]):
+        # these ranks cannot tell the knot from its mirror: only the signed code can
+        if signs_match:
+            summary += "; chirality from the crossing signs of the matching code"
+        else:
+            chirality = "up to mirror"
+            summary += "; it cannot tell this knot from its mirror image"
+    return Verification(
+        knot_match=same or (mirrored and not exact),
+        invariant=summary,
+        chirality=chirality,
+        gauss_match=gauss_match,
+        crossings=len(own),
+        min_separation_mm=min_sep,
+        mirror=mirrored,
+    )

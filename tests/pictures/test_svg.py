@@ -1,0 +1,34 @@
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import shapely
+
+from knotloom.knots.notation import read_knot
+from knotloom.knots.weave import weave
+from knotloom.layout.methods import lay_out
+from knotloom.pictures.svg import cell_polygons, layout_svg
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def test_layout_svg_shows_crossings_cells_and_the_weft() -> None:
+    lay = lay_out(weave(read_knot("double-coin")))
+    root = ET.fromstring(layout_svg(lay, "double coin"))
+    texts = [t.text for t in root.iter(SVG + "text")]
+    for label in "12345678":
+        assert label in texts
+    assert "exterior cell" in texts and "tip" in texts and "S1" in texts
+    interior = len(lay.diagram.cells) - 1
+    assert sum(1 for t in texts if t and t.isalpha() and t.isupper()) == interior
+    lines = list(root.iter(SVG + "polyline"))
+    # one highlighted weft line, and the string broken once per under-passage
+    assert len(lines) == 1 + 1 + lay.weave.code.crossings
+
+
+def test_cell_polygons_tile_the_bounded_region() -> None:
+    lay = lay_out(weave(read_knot("7_1")))
+    polygons = [shapely.Polygon(ring) for ring in cell_polygons(lay).values()]
+    assert all(p.is_valid and p.area > 0 for p in polygons)
+    union = shapely.union_all(polygons)
+    assert abs(union.area - sum(p.area for p in polygons)) < 1e-6

@@ -1,0 +1,64 @@
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from knotloom.knots import table
+from knotloom.knots.notation import read_knot
+from knotloom.planning.fixtures import fixtures
+from knotloom.planning.pipeline import plan
+
+
+@pytest.fixture(scope="module")
+def double_coin():  # type: ignore[no-untyped-def]
+    return plan(read_knot("double-coin"))
+
+
+def test_a_rod_inside_every_turn(double_coin) -> None:  # type: ignore[no-untyped-def]
+    fix = double_coin.fixtures
+    lay = double_coin.layout
+    assert fix.rods == lay.bends  # the orthogonal layout turns only at its bends
+    path = fix.array
+    wrap = 5.0 + lay.diameter / 2
+    for f in fix.items:
+        if f.kind != "rod":
+            continue
+        d = np.linalg.norm(path[:, :2] - [f.x, f.y], axis=1)
+        # the string touches the rod (at one rod radius plus one string radius)
+        # and nowhere comes closer to its axis
+        assert d.min() == pytest.approx(wrap, abs=0.05)
+        assert d.min() >= wrap - 0.05
+
+
+def test_supports_hold_the_strands_the_weft_passes_under(double_coin) -> None:  # type: ignore[no-untyped-def]
+    fix = double_coin.fixtures
+    w = double_coin.layout.weave
+    unders = sum(1 for lab, over in w.removal_order if lab in w.weaving_sequences[0] and not over)
+    assert fix.supports == unders == 3
+    pts = fix.array
+    for f in fix.items:
+        if f.kind == "support":
+            # the hook is right under the string: find the string above (x, y)
+            a, b = pts[:-1], pts[1:]
+            ab = (b - a)[:, :2]
+            t = np.clip(((np.array([f.x, f.y]) - a[:, :2]) * ab).sum(1) / (ab * ab).sum(1), 0, 1)
+            near = a + t[:, None] * (b - a)
+            i = np.argmin(np.linalg.norm(near[:, :2] - [f.x, f.y], axis=1))
+            assert np.linalg.norm(near[i, :2] - [f.x, f.y]) < 1e-6
+            assert near[i, 2] - f.height == pytest.approx(double_coin.layout.diameter / 2)
+
+
+def test_the_wrapped_string_is_verified_again(sample: list[table.TableKnot]) -> None:
+    for knot in sample[::20]:
+        p = plan(read_knot(knot.name))
+        assert p.verification.knot_match and p.verification.gauss_match, knot.name
+        assert p.fixtures.weft_straight
+        assert p.fixtures.min_clearance_mm > 2 * p.layout.diameter
+        width, depth = p.fixtures.table_area
+        assert width > 0 and depth > 0
+
+
+def test_a_turn_too_tight_for_the_rod_is_refused() -> None:
+    p = plan(read_knot("3_1"))
+    with pytest.raises(ValueError, match="too sharp or too short"):
+        fixtures(p.shape, rod_diameter=40.0)

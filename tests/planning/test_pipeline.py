@@ -1,0 +1,119 @@
+from __future__ import annotations
+
+import pytest
+import spherogram
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from knotloom.errors import KnotInputError
+from knotloom.knots import table
+from knotloom.knots.notation import read_knot
+from knotloom.planning.pipeline import plan
+
+
+def test_double_coin_plan() -> None:
+    p = plan(read_knot("double-coin"))
+    j = p.to_json()
+    assert j["schema"] == "knotloom.plan/1"
+    assert j["weft_lines"][0]["crossings"] == [5, 8, 3, 7, 1]
+    assert j["verification"] == p.verification.to_json()
+    assert p.verification.knot_match and p.verification.gauss_match
+    assert p.verification.chirality == "exact"
+    assert len(j["string"]["points"]) == len(p.fixtures.path) > len(p.layout.points)
+
+
+def test_sample_plans_verify(sample: list[table.TableKnot]) -> None:
+    for knot in sample[::6]:
+        p = plan(read_knot(knot.name))
+        assert p.verification.knot_match and p.verification.gauss_match, knot.name
+        assert p.verification.chirality == "exact"
+
+
+def test_plain_gauss_codes_verify_up_to_mirror() -> None:
+    p = plan(read_knot("1+ 2- 3+ 1- 2+ 3-"))
+    assert p.verification.knot_match and p.verification.chirality == "up to mirror"
+
+
+def test_open_strings_verify_with_their_closure() -> None:
+    p = plan(read_knot("1+ 2- 1- 2+"), open_string=True)
+    assert p.verification.knot_match
+
+
+@settings(max_examples=25, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(3, 14), st.integers(0, 2**31))
+def test_random_planar_diagrams_plan_and_verify(crossings: int, seed: int) -> None:
+    import random
+
+    random.seed(seed)
+    try:
+        link = spherogram.random_link(
+            crossings, num_components=1, simplify=None, initial_map_gives_link=True
+        )
+    except spherogram.links.random_links.LinkGenerationError:
+        assume(False)
+    pd = [list(x) for x in link.PD_code()]
+    if not pd:
+        return
+    p = plan(read_knot(f"pd:{pd}"))
+    assert p.verification.knot_match and p.verification.gauss_match
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.sampled_from([k.name for k in table.knots()[:200]]), st.data())
+def test_corrupted_codes_fail_cleanly_or_verify(name: str, data: st.DataObject) -> None:
+    code = read_knot(name)
+    entries = code.entries()
+    i = data.draw(st.integers(0, len(entries) - 1))
+    j = data.draw(st.integers(0, len(entries) - 1))
+    entries[i], entries[j] = entries[j], entries[i]
+    text = " ".join(f"{lab}{'+' if o else '-'}" for lab, o in entries)
+    try:
+        p = plan(read_knot(text))
+    except KnotInputError as error:
+        assert "\n" not in str(error)
+    else:
+        assert p.verification.knot_match and p.verification.gauss_match
+
+
+def test_align_layouts_draw_the_diagram_and_verify(sample: list[table.TableKnot]) -> None:
+    from knotloom.layout.realises import drawing_realises
+
+    for knot in sample[::12]:
+        p = plan(read_knot(knot.name), method="align")
+        lay = p.layout
+        assert lay.method == "align"
+        assert drawing_realises(lay.diagram, lay.array / lay.pitch, lay.passage_index)
+        assert p.verification.knot_match and p.verification.gauss_match, knot.name
+    assert plan(read_knot("7_1"), method="align").layout.straight == (True,)
+
+
+@pytest.mark.slow
+def test_every_table_knot_plans_and_verifies_within_the_bound() -> None:
+    from knotloom import census
+
+    rows = census.census(jobs=2, chunk=50, work=census.plan_rows)
+    assert len(rows) == 12965
+    assert all(r.knot_match and r.gauss_match and not r.error for r in rows)
+    assert all(r.segments <= r.bound for r in rows)
+
+
+def test_a_mirrored_curve_of_a_chiral_knot_is_not_called_exact() -> None:
+    # 6_1 is chiral, but its knot Floer ranks are those of its mirror image:
+    # only the crossing signs of the matching code can fix the chirality
+    from knotloom.planning.pipeline import expected_pd
+    from knotloom.verify.verdict import verify_curve
+
+    p = plan(read_knot("6_1"))
+    assert p.verification.chirality == "exact" and p.verified
+    pd, exact = expected_pd(p.knot)
+    mirrored = p.shape.array * [1, 1, -1]
+    v = verify_curve(mirrored, pd, code=p.layout.weave.code, exact=exact)
+    assert v.chirality == "up to mirror" and not v.gauss_match
+
+
+def test_composite_plain_codes_keep_one_chirality() -> None:
+    # a square or granny knot: the summands' chiralities are fixed once, for every cut
+    for code in ("1+ 2- 3+ 1- 2+ 3- 4- 5+ 6- 4+ 5- 6+", "1+ 2- 3+ 1- 2+ 3- 4+ 5- 6+ 4- 5+ 6-"):
+        for end in ("left", "right", None):
+            p = plan(read_knot(code), end=end)
+            assert p.verified, (code, end)

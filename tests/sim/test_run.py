@@ -1,0 +1,144 @@
+"""Runs in MuJoCo, judged by knotloom.verify (small knots: the full batch is slow)."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from knotloom.cli import main
+from knotloom.knots.notation import read_knot
+from knotloom.planning.pipeline import plan
+from knotloom.planning.untangle import untangle
+from knotloom.sim.run import segment_distances, simulate, vertical_gaps
+from knotloom.sim.scene import TIMESTEP_S, scene
+
+
+def _files(name: str) -> tuple[dict, dict]:
+    p = plan(read_knot(name))
+    return p.to_json(), untangle(p.fixtures.array).to_json()
+
+
+@pytest.fixture(scope="module")
+def trefoil() -> tuple[dict, dict]:
+    return _files("3_1")
+
+
+def test_trefoil_ties_in_simulation(trefoil: tuple[dict, dict]) -> None:
+    s = scene(trefoil[0])
+    r = simulate(s)
+    assert r.success, r.failure
+    assert r.final_knot.startswith("3_1") and r.verification.chirality == "exact"
+    assert 0 <= r.max_overlap_mm < s.diameter_mm / 2
+    assert all(c.simulated_mm is not None and c.simulated_mm > 0 for c in r.crossings)
+    assert r.sim_time_s == pytest.approx(s.duration_s, abs=0.01)
+    j = r.to_json()
+    assert j["schema"] == "knotloom.sim/1" and j["mode"] == "tie"
+    assert len(j["final_points"]) == s.vertices
+    assert {"success", "final_knot", "max_overlap_mm", "sim_time_s", "wall_time_s"} <= set(j)
+
+
+def test_trefoil_untangles_in_simulation(trefoil: tuple[dict, dict]) -> None:
+    r = simulate(scene(trefoil[0], "untangle", trefoil[1]))
+    assert r.success, r.failure
+    assert r.final_knot == "0_1" and r.mode == "untangle"
+
+
+def test_the_judge_fails_a_run_that_ends_as_another_knot(trefoil: tuple[dict, dict]) -> None:
+    s = scene(trefoil[0])
+    other = plan(read_knot("4_1")).fixtures.array
+    r = simulate(dataclasses.replace(s, target=tuple(map(tuple, other)), knot="4_1"))
+    assert not r.success and "not 4_1" in (r.failure or "")
+
+
+def test_ctrl_c_stops_cleanly_with_what_was_reached(
+    trefoil: tuple[dict, dict], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    s = scene(trefoil[0])
+    step, calls = mujoco.mj_step, [0]
+
+    def interrupted(m: object, d: object) -> None:
+        calls[0] += 1
+        if calls[0] > 100:
+            raise KeyboardInterrupt
+        step(m, d)
+
+    monkeypatch.setattr(mujoco, "mj_step", interrupted)
+    r = simulate(s)
+    assert r.interrupted and not r.success and "interrupted" in (r.failure or "")
+    assert r.sim_time_s == pytest.approx(100 * TIMESTEP_S, abs=1e-6)
+    assert len(r.final_points) == s.vertices
+
+
+def test_cli_simulate_writes_scene_and_result(tmp_path: Path) -> None:
+    out = tmp_path / "k"
+    assert main(["plan", "3_1", "--out", str(out)]) == 0
+    assert main(["simulate", str(out), "--render", "--fps", "2"]) == 0
+    data = json.loads((out / "sim.json").read_text())
+    assert data["success"] and data["mode"] == "tie"
+    assert mujoco.MjModel.from_xml_string((out / "scene.xml").read_text()).nkey == 1
+    assert (out / "centreline.png").stat().st_size > 0
+    assert len(list((out / "frames").glob("*.png"))) >= 8
+    assert (out / "sim.gif").read_bytes()[:3] == b"GIF"
+    assert main(["simulate", str(out), "--untangle"]) == 0
+    assert json.loads((out / "sim.json").read_text())["final_knot"] == "0_1"
+
+
+@settings(
+    max_examples=30, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture]
+)
+@given(
+    st.recursive(
+        st.none() | st.booleans() | st.floats() | st.integers() | st.text(max_size=5),
+        lambda inner: (
+            st.lists(inner, max_size=4) | st.dictionaries(st.text(max_size=8), inner, max_size=4)
+        ),
+        max_leaves=12,
+    )
+)
+def test_corrupted_plan_files_exit_2_with_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], value: object
+) -> None:
+    d = tmp_path / "bad"
+    d.mkdir(exist_ok=True)
+    (d / "plan.json").write_text(json.dumps(value))
+    assert main(["simulate", str(d)]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("knotloom: error:")
+    assert not (d / "sim.json").exists() and not (d / "scene.xml").exists()
+
+
+def test_corrupted_real_plan_exits_2(tmp_path: Path, trefoil: tuple[dict, dict]) -> None:
+    plan_json = json.loads(json.dumps(trefoil[0]))
+    plan_json["phases"] = [{"kind": "weave", "waypoints": "nowhere"}]
+    (tmp_path / "plan.json").write_text(json.dumps(plan_json))
+    assert main(["simulate", str(tmp_path)]) == 2
+    assert main(["simulate", str(tmp_path / "missing")]) == 2
+
+
+def test_segment_distances_and_vertical_gaps() -> None:
+    a, b = np.array([[0.0, 0, 0]]), np.array([[10.0, 0, 0]])
+    c, e = np.array([[5.0, -5, 3]]), np.array([[5.0, 5, 3]])
+    assert segment_distances(a, b, c, e).tolist() == [3.0]
+    curve = np.array([[0.0, 0, 0], [10, 0, 0], [10, 10, 0], [5, 10, 0], [5, -5, 6]])
+    ((x, y, _, _, gap),) = vertical_gaps(curve)
+    assert (x, y) == (5.0, 0.0) and gap == pytest.approx(-4.0)
+
+
+@pytest.mark.parametrize("name", ["double-coin", "7_1", "4_1"])
+def test_the_issues_knots_tie_and_untangle(name: str) -> None:
+    plan_json, undo_json = _files(name)
+    for mode, wanted in (("tie", None), ("untangle", "0_1")):
+        r = simulate(scene(plan_json, mode, undo_json))
+        assert r.success, f"{name} {mode}: {r.failure}"
+        assert r.max_overlap_mm < 2.0
+        if wanted:
+            assert r.final_knot == wanted
+        else:
+            assert r.verification.knot_match and not r.verification.mirror
