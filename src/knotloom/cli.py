@@ -6,7 +6,6 @@ Bad input is one line on stderr and exit status 2; nothing is written then.
 from __future__ import annotations
 
 import argparse
-import csv
 import dataclasses
 import os
 import sys
@@ -21,7 +20,6 @@ from knotloom.knots.weave import Weave
 if TYPE_CHECKING:
     from knotloom.census import SimRow
     from knotloom.planning.pipeline import Plan
-    from knotloom.planning.untangle import Untangle
     from knotloom.sim.run import Simulation
 
 
@@ -44,6 +42,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="knotloom", description=__doc__.splitlines()[0])
+    parser.add_argument("--version", action="version", version=f"knotloom {_version()}")
     sub = parser.add_subparsers(required=True, metavar="COMMAND", parser_class=_Parser)
 
     p = sub.add_parser("weave", help="warp and weft crossings, weaving sequences, re-grasps")
@@ -121,6 +120,12 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _version() -> str:
+    from importlib.metadata import version
+
+    return version("knotloom")
+
+
 def _plan_options(p: argparse.ArgumentParser) -> None:
     from knotloom.layout.types import DIAMETER_MM, PITCH_MM
 
@@ -182,11 +187,9 @@ def _writable_dir(out: Path) -> None:
 
 
 def _plan(args: argparse.Namespace) -> int:
-    from knotloom.files import atomic_path
-    from knotloom.knots.notation import read_knot
-    from knotloom.pictures.svg import layout_svg
-    from knotloom.planning.pipeline import plan
-    from knotloom.planning.untangle import untangle
+    from knotloom import output
+    from knotloom.knots import read_knot
+    from knotloom.planning import plan, untangle
 
     code = read_knot(args.knot)
     if args.pitch < 3 * args.diameter * (1 - 1e-9):
@@ -203,52 +206,14 @@ def _plan(args: argparse.Namespace) -> int:
         pitch=args.pitch,
         diameter=args.diameter,
     )
-    out: Path = args.out
-    title = result.knot.name or str(code)
     undo = untangle(result.fixtures.array, diameter=args.diameter)
-    with atomic_path(out / "plan.json") as tmp:
-        tmp.write_text(json_text(result.to_json()) + "\n")
-    with atomic_path(out / "untangle.json") as tmp:
-        tmp.write_text(json_text(undo.to_json()) + "\n")
-    with atomic_path(out / "layout.svg") as tmp:
-        tmp.write_text(layout_svg(result.layout, title=title))
-    _write_pictures(out, result, undo, title)
-    print(_plan_text(result, out))
-    print(
-        f"untangling: {len(undo.pulls)} pull(s), ends in "
-        f"{undo.pulls[-1].remaining_knot if undo.pulls else '0_1'}"
-    )
+    output.write_plan(args.out, result, undo, title=result.knot.name or str(code))
+    print(_plan_text(result, args.out, output.PLAN_FILES))
+    print(f"untangling: {len(undo.pulls)} pull(s), ends in {output.remaining_knot(undo)}")
     return 0 if result.verified and undo.untied else 1
 
 
-def _write_pictures(out: Path, result: Plan, undo: Untangle, title: str) -> None:
-    import matplotlib.pyplot as plt
-
-    from knotloom import pictures
-    from knotloom.files import atomic_path
-
-    pictures.write_panels(out / "steps", pictures.panels(result.fixtures, result.motion, undo))
-    fig = pictures.view3d(result.fixtures, title)
-    with atomic_path(out / "view3d.png") as tmp:
-        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
-    plt.close(fig)
-    lay, fix = result.layout, result.fixtures
-    facts = {
-        "re-grasps": f"{result.motion.regrasps} (naive {result.motion.naive_regrasps}, "
-        f"one by one {result.motion.one_by_one_regrasps})",
-        "weaving sequences straight": f"{sum(lay.straight)} of {len(lay.straight)}",
-        "segments": f"{lay.segments} (3k-2 = {lay.bound})",
-        "fixtures": f"{fix.rods} rods, {fix.supports} supports",
-        "verified": f"{result.verified}: {result.verification.invariant}",
-        "untangling": f"{len(undo.pulls)} pull(s), left: "
-        f"{undo.pulls[-1].remaining_knot if undo.pulls else '0_1'}",
-    }
-    with atomic_path(out / "report.html") as tmp:
-        tmp.write_text(pictures.report_html(fix, result.motion, title, facts))
-    pictures.write_pinboard(out / "pinboard.pdf", fix, result.motion, title)
-
-
-def _plan_text(result: Plan, out: Path) -> str:
+def _plan_text(result: Plan, out: Path, files: Sequence[str]) -> str:
     lay, w, v = result.layout, result.weave, result.verification
     straight = sum(lay.straight)
     verdict = "verified" if result.verified else "NOT VERIFIED"
@@ -275,19 +240,16 @@ def _plan_text(result: Plan, out: Path) -> str:
                 if result.one_layout
                 else f"{len(result.configurations)} passes have a configuration of their own"
             ),
-            f"wrote plan.json, untangle.json, layout.svg, steps/, view3d.png, report.html and "
-            f"pinboard.pdf in {out}",
+            f"wrote {_listing(files)} in {out}",
         ]
     )
 
 
 def _untangle(args: argparse.Namespace) -> int:
-    from knotloom import pictures
-    from knotloom.files import atomic_path
-    from knotloom.knots.notation import read_knot
-    from knotloom.planning.pipeline import plan
-    from knotloom.planning.untangle import untangle
-    from knotloom.verify.curves import read_curve
+    from knotloom import output
+    from knotloom.knots import read_knot
+    from knotloom.planning import plan, untangle
+    from knotloom.verify import read_curve
 
     if (args.knot is None) == (args.curve is None):
         raise KnotInputError("give a knot or --from CURVE, not both and not neither")
@@ -300,10 +262,8 @@ def _untangle(args: argparse.Namespace) -> int:
         undo = untangle(points, diameter=args.diameter)
     except ValueError as error:  # a curve with no generic projection
         raise KnotInputError(f"{args.curve}: {error}") from None
-    with atomic_path(args.out / "untangle.json") as tmp:
-        tmp.write_text(json_text(undo.to_json()) + "\n")
-    pictures.write_panels(args.out / "steps", pictures.untangle_panels(undo, first=1))
-    left = undo.pulls[-1].remaining_knot if undo.pulls else "0_1"
+    output.write_untangle(args.out, undo)
+    left = output.remaining_knot(undo)
     print(f"{undo.start_knot}: {len(undo.pulls)} pull(s); what is left is {left}")
     for n, pull in enumerate(undo.pulls, 1):
         print(
@@ -402,7 +362,7 @@ def _census(args: argparse.Namespace) -> None:
     from tqdm import tqdm
 
     from knotloom import census
-    from knotloom.files import atomic_path
+    from knotloom.files import write_rows
     from knotloom.knots import table
 
     out: Path | None = args.out
@@ -434,17 +394,18 @@ def _census(args: argparse.Namespace) -> None:
         tuples = [t + p.as_tuple() for t, p in zip(tuples, plans, strict=True)]
     sims: list[SimRow] = []
     if args.simulate:
-        from knotloom.census import SIM_COLUMNS, sim_rows
-
         with tqdm(total=total, unit="knot", disable=quiet, file=sys.stderr, desc="simulate") as bar:
             sims = census.census(
-                args.max_crossings, jobs=args.jobs, chunk=4, progress=bar.update, work=sim_rows
+                args.max_crossings,
+                jobs=args.jobs,
+                chunk=4,
+                progress=bar.update,
+                work=census.sim_rows,
             )
-        columns += SIM_COLUMNS[1:]
+        columns += census.SIM_COLUMNS[1:]
         tuples = [t + dataclasses.astuple(s)[1:] for t, s in zip(tuples, sims, strict=True)]
     if out is not None:
-        with atomic_path(out) as tmp:
-            _write_rows(columns, tuples, tmp, out.suffix)
+        write_rows(out, columns, tuples)
     print(_summary_text(census.summary(rows)))
     if sims:
         print()
@@ -481,52 +442,32 @@ def _sim_summary_text(sims: list[SimRow]) -> str:
 def _simulate(args: argparse.Namespace) -> int:
     if args.render:
         os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is first imported
-    from knotloom import pictures
-    from knotloom.files import atomic_path
-    from knotloom.sim.run import RenderError, simulate
-    from knotloom.sim.scene import scene
+    from knotloom import output
+    from knotloom.errors import RenderError
+    from knotloom.pictures import FrameWriter
+    from knotloom.sim import scene, simulate
 
     directory: Path = args.dir
-    mode = "untangle" if args.untangle else "tie"
-    plan_json = _read_json(directory / "plan.json")
-    undo_json = _read_json(directory / "untangle.json") if args.untangle else None
-    run = scene(plan_json, mode, undo_json)
+    plan_json = output.read_json(directory / "plan.json")
+    undo_json = output.read_json(directory / "untangle.json") if args.untangle else None
+    run = scene(plan_json, "untangle" if args.untangle else "tie", undo_json)
     _writable_dir(directory)
-    frames = pictures.FrameWriter(directory / "frames") if args.render else None
+    frames = FrameWriter(directory / "frames") if args.render else None
     try:
         result = simulate(run, progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps)
     except RenderError as error:
         if frames is not None:
             frames.discard()
         raise KnotInputError(str(error)) from None
-    with atomic_path(directory / "scene.xml") as tmp:
-        tmp.write_text(run.xml)
-    with atomic_path(directory / "sim.json") as tmp:
-        tmp.write_text(json_text(result.to_json()) + "\n")
-    pictures.write_centreline(directory / "centreline.png", result, run)
-    if frames is not None:
-        frames.finish(directory / "sim.gif", fps=args.fps)
-    print(_sim_text(result, directory, frames is not None))
+    output.write_simulation(directory, run, result, frames, fps=args.fps)
+    files = output.SIM_FILES + (output.RENDER_FILES if frames is not None else ())
+    print(_sim_text(result, directory, files))
     if result.interrupted:
         return 130
     return 0 if result.success else 1
 
 
-def _read_json(path: Path) -> dict[str, object]:
-    import json
-
-    try:
-        value = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise KnotInputError(f"{path}: no such file (run knotloom plan first)") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise KnotInputError(f"{path}: not a JSON file ({error})") from None
-    if not isinstance(value, dict):
-        raise KnotInputError(f"{path}: expected a JSON object")
-    return value
-
-
-def _sim_text(result: Simulation, directory: Path, rendered: bool) -> str:
+def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:
     verdict = "success" if result.success else f"FAILED: {result.failure}"
     gaps = [c.simulated_mm for c in result.crossings if c.simulated_mm is not None]
     lines = [
@@ -545,25 +486,8 @@ def _sim_text(result: Simulation, directory: Path, rendered: bool) -> str:
         f"simulated {result.sim_time_s:.2f} s in {result.wall_time_s:.2f} s wall "
         f"({result.real_time_factor:.2f}x real time)"
     )
-    written = "scene.xml, sim.json, centreline.png" + (", frames/, sim.gif" if rendered else "")
-    lines.append(f"wrote {written} in {directory}")
+    lines.append(f"wrote {', '.join(files)} in {directory}")
     return "\n".join(lines)
-
-
-def _write_rows(
-    columns: tuple[str, ...], tuples: list[tuple[object, ...]], path: Path, suffix: str
-) -> None:
-    if suffix == ".parquet":
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-
-        data = {c: [t[i] for t in tuples] for i, c in enumerate(columns)}
-        pq.write_table(pa.table(data), path)
-        return
-    with path.open("w", newline="") as f:
-        writer = csv.writer(f)
-        writer.writerow(columns)
-        writer.writerows(tuples)
 
 
 def _plan_summary_text(summary: list[dict[str, object]]) -> str:
@@ -599,6 +523,11 @@ def _summary_text(summary: list[dict[str, object]]) -> str:
         line += "".join(f" {counts.get(m, 0):>6}" for m in ms)  # type: ignore[attr-defined]
         lines.append(line)
     return "\n".join(lines)
+
+
+
+def _listing(files: Sequence[str]) -> str:
+    return ", ".join(files[:-1]) + " and " + files[-1]
 
 
 if __name__ == "__main__":

@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import csv
 import json
 import os
 import tempfile
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+
+__all__ = ["atomic_path", "json_text", "write_rows"]
 
 
 @contextmanager
@@ -51,3 +54,26 @@ def json_text(value: object, indent: int = 0) -> str:
         items = [pad + json_text(v, indent + 1) for v in value]
         return "[\n" + ",\n".join(items) + "\n" + "  " * indent + "]"
     return json.dumps(value, ensure_ascii=False)
+
+
+def write_rows(path: Path, columns: Sequence[str], rows: Sequence[Sequence[object]]) -> None:
+    """Write a table atomically: Parquet for a ``.parquet`` path, else CSV.
+
+    >>> import tempfile, pathlib
+    >>> target = pathlib.Path(tempfile.mkdtemp()) / "rows.csv"
+    >>> write_rows(target, ("name", "m"), [("3_1", 1)])
+    >>> target.read_text().split()
+    ['name,m', '3_1,1']
+    """
+    with atomic_path(path) as tmp:
+        if path.suffix == ".parquet":
+            import pyarrow as pa  # heavy, and only the Parquet output needs it
+            import pyarrow.parquet as pq
+
+            data = {c: [row[i] for row in rows] for i, c in enumerate(columns)}
+            pq.write_table(pa.table(data), tmp)
+            return
+        with tmp.open("w", newline="") as f:
+            writer = csv.writer(f)
+            writer.writerow(columns)
+            writer.writerows(rows)

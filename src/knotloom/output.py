@@ -1,1 +1,128 @@
-"""What a plan directory holds and how it is written."""
+"""What a plan directory holds and how it is written.
+
+``knotloom plan KNOT --out DIR`` writes :data:`PLAN_FILES`, ``knotloom
+untangle`` :data:`UNTANGLE_FILES` and ``knotloom simulate DIR``
+:data:`SIM_FILES` beside them (with ``--render`` also :data:`RENDER_FILES`).
+Every file is written atomically: a reader sees the old file or the whole new
+one, never half.
+
+>>> PLAN_FILES[:3]
+('plan.json', 'untangle.json', 'layout.svg')
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import matplotlib.pyplot as plt
+
+from knotloom.errors import KnotInputError
+from knotloom.files import atomic_path, json_text
+from knotloom.pictures import (
+    FrameWriter,
+    layout_svg,
+    panels,
+    report_html,
+    untangle_panels,
+    view3d,
+    write_centreline,
+    write_panels,
+    write_pinboard,
+)
+from knotloom.planning import Plan, Untangle
+from knotloom.sim import Scene, Simulation
+
+__all__ = [
+    "PLAN_FILES",
+    "RENDER_FILES",
+    "SIM_FILES",
+    "UNTANGLE_FILES",
+    "read_json",
+    "remaining_knot",
+    "write_plan",
+    "write_simulation",
+    "write_untangle",
+]
+
+PLAN_FILES = (
+    "plan.json",
+    "untangle.json",
+    "layout.svg",
+    "steps/",
+    "view3d.png",
+    "report.html",
+    "pinboard.pdf",
+)
+UNTANGLE_FILES = ("untangle.json", "steps/")
+SIM_FILES = ("scene.xml", "sim.json", "centreline.png")
+RENDER_FILES = ("frames/", "sim.gif")
+
+
+def remaining_knot(undo: Untangle) -> str:
+    """What the last pull leaves: the unknot when there was nothing to pull."""
+    return undo.pulls[-1].remaining_knot if undo.pulls else "0_1"
+
+
+def write_plan(directory: Path, result: Plan, undo: Untangle, title: str) -> None:
+    """Write :data:`PLAN_FILES` for ``result`` and its untangling into ``directory``."""
+    _write_text(directory / "plan.json", json_text(result.to_json()) + "\n")
+    _write_text(directory / "untangle.json", json_text(undo.to_json()) + "\n")
+    _write_text(directory / "layout.svg", layout_svg(result.layout, title=title))
+    fix, moves = result.fixtures, result.motion
+    write_panels(directory / "steps", panels(fix, moves, undo))
+    fig = view3d(fix, title)
+    with atomic_path(directory / "view3d.png") as tmp:
+        fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
+    plt.close(fig)
+    _write_text(directory / "report.html", report_html(fix, moves, title, _facts(result, undo)))
+    write_pinboard(directory / "pinboard.pdf", fix, moves, title)
+
+
+def _facts(result: Plan, undo: Untangle) -> dict[str, object]:
+    lay, fix, moves = result.layout, result.fixtures, result.motion
+    return {
+        "re-grasps": f"{moves.regrasps} (naive {moves.naive_regrasps}, "
+        f"one by one {moves.one_by_one_regrasps})",
+        "weaving sequences straight": f"{sum(lay.straight)} of {len(lay.straight)}",
+        "segments": f"{lay.segments} (3k-2 = {lay.bound})",
+        "fixtures": f"{fix.rods} rods, {fix.supports} supports",
+        "verified": f"{result.verified}: {result.verification.invariant}",
+        "untangling": f"{len(undo.pulls)} pull(s), left: {remaining_knot(undo)}",
+    }
+
+
+def write_untangle(directory: Path, undo: Untangle) -> None:
+    """Write :data:`UNTANGLE_FILES`: the pulls and a panel for each."""
+    _write_text(directory / "untangle.json", json_text(undo.to_json()) + "\n")
+    write_panels(directory / "steps", untangle_panels(undo, first=1))
+
+
+def write_simulation(
+    directory: Path, run: Scene, result: Simulation, frames: FrameWriter | None, fps: float
+) -> None:
+    """Write :data:`SIM_FILES` (and, with ``frames``, :data:`RENDER_FILES`)."""
+    _write_text(directory / "scene.xml", run.xml)
+    _write_text(directory / "sim.json", json_text(result.to_json()) + "\n")
+    write_centreline(directory / "centreline.png", result, run)
+    if frames is not None:
+        frames.finish(directory / "sim.gif", fps=fps)
+
+
+def read_json(path: Path) -> dict[str, Any]:
+    """A JSON object from a plan directory; anything else is one line for the user."""
+    try:
+        value = json.loads(path.read_text())
+    except FileNotFoundError:
+        raise KnotInputError(f"{path}: no such file (run knotloom plan first)") from None
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise KnotInputError(f"{path}: not a JSON file ({error})") from None
+    if not isinstance(value, dict):
+        raise KnotInputError(f"{path}: expected a JSON object")
+    return value
+
+
+def _write_text(path: Path, text: str) -> None:
+    with atomic_path(path) as tmp:
+        tmp.write_text(text)
