@@ -1,11 +1,9 @@
-"""Pictures a person can follow: step panels, a 3D view, a pinboard template, a
-self-contained interactive report.
+"""Step panels, a 3D view and simulation frames (matplotlib).
 
 The panels follow the paper's figures 4, 6 and 12: the layout with its
 fixtures, the warp laid with the weft part still free, the straight weft
 pass, and each untangling pull (the cells, their largest inscribed circles,
-the rod's vectors, the grasp and the pull). The pinboard template is drawn at
-1:1 on A4 pages with alignment marks, for tying by hand on a board.
+the rod's vectors, the grasp and the pull).
 """
 
 from __future__ import annotations

@@ -1,4 +1,27 @@
-"""Projection: a closed polyline seen from above, its crossings, Gauss and PD codes."""
+"""Projection: a closed polyline seen from above, its crossings, Gauss and PD codes.
+
+Conventions
+-----------
+- The projection plane has a right-handed frame (e1, e2) with e1 x e2 = v, the
+  view direction, which is within one degree of +z: the drawing is the curve
+  seen from above. Depth is the coordinate along v; the passage with the larger
+  depth passes over.
+- A crossing is positive (+1) when, looking along the over-strand, the
+  under-strand passes from right to left: ``cross(over_dir, under_dir) > 0`` in
+  the (e1, e2) frame. This is the usual right-handed crossing, and the sign
+  ``knotloom.knots.notation.from_pd`` and spherogram give to a KnotTheory PD code.
+- PD codes follow KnotTheory: ``(a, b, c, d)`` lists strand labels
+  counter-clockwise from the incoming under-strand ``a``; the under-strand runs
+  ``a -> c``; the over-strand runs ``d -> b`` at a positive crossing and
+  ``b -> d`` at a negative one. Strand ``j`` (1-based) is the piece of the
+  closed curve entering its ``j``-th passage, so labels increase along the
+  curve from S1, and strand 1 is the one that comes back to S1 through the
+  closure.
+
+The unknot has no crossings: its PD code is the empty list, its code is
+``None`` (a :class:`~knotloom.knots.code.Code` has at least one crossing) and its knot
+Floer ranks are ``{(0, 0): 1}``.
+"""
 
 from __future__ import annotations
 
