@@ -8,7 +8,7 @@ from knotloom.knots.weave import weave
 from knotloom.layout.methods import lay_out
 from knotloom.layout.sequences import straight_pieces, toward_tip
 from knotloom.layout.types import PITCH_MM
-from knotloom.planning.pipeline import candidates
+from knotloom.planning.pipeline import candidates, plan
 
 
 def _on_line(points: np.ndarray) -> bool:
@@ -55,3 +55,34 @@ def test_sample_layouts_keep_their_lines_straight(sample: list[table.TableKnot])
         if knot.crossings >= 3:
             assert lay.segments <= lay.bound, knot.name
         assert lay.min_clearance_mm >= PITCH_MM - 1e-9
+
+
+def test_priority_lays_out_a_configuration_for_that_sequence() -> None:
+    # 10_24 cut as written, removed from the right: two weaving sequences that
+    # one drawing cannot both keep straight, though neither pull crosses itself
+    w = weave(read_knot("10_24"), "right")
+    assert len(w.weaving_sequences) == 2 and not any(w.weft_self_crossings)
+    main = lay_out(w)
+    assert not main.straight[1]
+    own = lay_out(w, priority=1)
+    assert own.straight[1] and own.points != main.points
+    (line,) = (x for x in own.weft_lines if x.sequence == 1)
+    assert line.crossings == own.weave.weaving_sequences[1] and line.complete
+    assert _on_line(own.array[line.first : line.last + 1])
+    # every crossing of the sequence lies on the line
+    last = {c: p for p, c in enumerate(own.weave.code.labels)}
+    on = [own.passage_index[last[c]] for c in line.crossings]
+    assert min(on) == line.first and max(on) == line.last
+    assert own.segments <= own.bound
+    # the flags say which lines the layout has
+    assert {x.sequence for x in own.weft_lines} == {i for i, s in enumerate(own.straight) if s}
+
+
+def test_priority_cannot_straighten_a_pull_that_crosses_itself() -> None:
+    w = weave(read_knot("10_24"), "right")
+    assert lay_out(w, priority=0).points == lay_out(w).points
+    # 12n_844's chosen weave: the second sequence's pull crosses itself
+    p = plan(read_knot("12n_844"))
+    assert p.weave.weft_self_crossings[1]
+    alone = lay_out(p.weave, priority=1)
+    assert not alone.straight[1] and all(x.sequence != 1 for x in alone.weft_lines)

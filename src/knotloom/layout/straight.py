@@ -6,7 +6,9 @@ to bend, so each sequence lies on one straight line; the first sequence's line
 runs on to the tip. When the constraints cannot all hold, the first weaving
 sequence (made last in tying, first in untying) is kept straight and the
 others are said not to be; if even that is impossible (its pull would cross
-itself), the longest straight run from the tip is kept.
+itself), the longest straight run from the tip is kept. ``priority=i`` keeps
+sequence i straight instead, whole, when it can be: the configuration of the
+string for that sequence's own pass.
 
 >>> from knotloom.knots import read_knot, realise, weave
 >>> w = weave(read_knot("double-coin"))
@@ -61,6 +63,10 @@ def straight_layout(
 def _straightest(w: Weave, diagram: Diagram, limit: int | None = None, priority: int = 0):  # type: ignore[no-untyped-def]
     """The drawing with the most weaving sequences straight, and which they are.
 
+    When they cannot all be straight, sequence ``priority`` is kept straight
+    whole (the others are not constrained, and said not to be); when it cannot
+    be, or ``priority`` is 0, the longest straight run of the first sequence
+    from the tip is kept.
     A drawing of more than ``limit`` segments (the paper's 3k - 2) counts as
     infeasible, so straightness never costs the bound.
     """
@@ -84,6 +90,16 @@ def _straightest(w: Weave, diagram: Diagram, limit: int | None = None, priority:
         )
     except StraightnessInfeasible:
         pass
+    if priority:
+        # sequence ``priority`` whole, for its own pass; if even that is impossible
+        # the layout is the default one, which says the sequence is not straight
+        try:
+            drawing = within(straight_pieces(w, priority))
+        except StraightnessInfeasible:
+            pass
+        else:
+            straight = tuple(i == priority for i in range(len(sequences)))
+            return drawing, straight, ((priority, sequences[priority], True),)
     first = sequences[0]
     for upto in range(len(first), 0, -1):
         try:
