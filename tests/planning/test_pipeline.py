@@ -117,3 +117,31 @@ def test_composite_plain_codes_keep_one_chirality() -> None:
         for end in ("left", "right", None):
             p = plan(read_knot(code), end=end)
             assert p.verified, (code, end)
+
+
+def test_a_pass_the_main_layout_cannot_straighten_gets_its_own_configuration() -> None:
+    # 10_24 cut as written, removed from the right: the second weaving
+    # sequence is straight only in a layout of its own
+    p = plan(read_knot("10_24"), end="right")
+    assert not p.one_layout
+    wanted = [i + 1 for i, s in enumerate(p.layout.straight) if not s]
+    assert [c.sequence for c in p.configurations] == wanted
+    for c in p.configurations:
+        lay = c.fixtures.shape.layout
+        assert lay.straight[c.sequence - 1] and lay.points != p.layout.points
+        assert c.verification.knot_match and c.verification.gauss_match
+        assert c.verification.chirality == "exact"
+        assert c.fixtures.weft_straight
+    assert p.verified
+    j = p.to_json()
+    assert [c["sequence"] for c in j["configurations"]] == wanted
+    for c, cj in zip(p.configurations, j["configurations"], strict=True):
+        assert cj["verification"] == c.verification.to_json()
+        assert len(cj["points"]) == len(c.fixtures.path)
+        assert cj["weft_line"]["start"] != cj["weft_line"]["end"]
+
+
+def test_no_configuration_for_a_pull_that_crosses_itself() -> None:
+    p = plan(read_knot("12n_844"))
+    assert not p.layout.straight[1] and p.weave.weft_self_crossings[1]
+    assert p.configurations == () and p.verified

@@ -82,12 +82,13 @@ class Plan:
     def verified(self) -> bool:
         """Both curves are the input knot and draw the planned code; the wrapped
         one keeps every weft line straight and every alternative configuration
-        verifies too."""
+        verifies, and keeps its own weft lines straight, too."""
         checks = [self.verification, self.layout_verification]
         checks += [c.verification for c in self.configurations]
         return (
             all(v.knot_match and bool(v.gauss_match) for v in checks)
             and self.fixtures.weft_straight
+            and all(c.fixtures.weft_straight for c in self.configurations)
         )
 
     @property
