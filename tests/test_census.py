@@ -59,3 +59,26 @@ def test_summary_counts_every_knot() -> None:
     for s in summary:
         assert sum(s["m_best_counts"].values()) == s["knots"]
         assert s["mean_m_best"] <= s["mean_m_right"] <= s["mean_naive"]
+
+
+def test_a_plan_that_raises_is_a_row_and_the_census_goes_on(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    real = census.plan
+
+    def flaky(code, *args, **kwargs):  # type: ignore[no-untyped-def]
+        if code.name == "4_1":
+            raise RuntimeError("no plan today")
+        return real(code, *args, **kwargs)
+
+    monkeypatch.setattr(census, "plan", flaky)
+    knots = [table.lookup(name) for name in ("3_1", "4_1", "5_1")]
+    rows = census.plan_rows(knots)
+    assert [r.name for r in rows] == ["3_1", "4_1", "5_1"]
+    failed = rows[1]
+    assert failed.error == "RuntimeError: no plan today"
+    assert not failed.verified and failed.bound == 3 * 4 - 2
+    assert failed.plan_naive_regrasps == failed.m_plan == 0
+    assert len(failed.as_tuple()) == len(census.PLAN_COLUMNS)
+    for row in (rows[0], rows[2]):
+        assert not row.error and row.verified and row.m_plan >= 1

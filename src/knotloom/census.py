@@ -180,6 +180,20 @@ class PlanRow:
     def as_tuple(self) -> tuple[object, ...]:
         return tuple(getattr(self, c) for c in PLAN_COLUMNS)
 
+    @classmethod
+    def failed(cls, knot: table.TableKnot, error: Exception, seconds: float) -> PlanRow:
+        """The row of a knot whose plan raised: every measure empty (0, false or
+        ""), built from the fields so that a new column cannot break it."""
+        empty: dict[str, Any] = {"int": 0, "float": 0.0, "bool": False, "str": ""}
+        values = {f.name: empty[str(f.type)] for f in dataclasses.fields(cls)}
+        values.update(
+            name=knot.name,
+            bound=3 * knot.crossings - 2,
+            plan_seconds=seconds,
+            error=f"{type(error).__name__}: {error}",
+        )
+        return cls(**values)
+
 
 PLAN_COLUMNS = tuple(f.name for f in dataclasses.fields(PlanRow) if f.name != "name")
 
@@ -192,31 +206,8 @@ def plan_rows(knots: Sequence[table.TableKnot]) -> list[PlanRow]:
         try:
             p = plan(read_knot(knot.name))
         except Exception as error:  # a census reports every failure and goes on
-            rows.append(
-                PlanRow(
-                    name=knot.name,
-                    m_plan=0,
-                    straight="",
-                    segments=0,
-                    bends=0,
-                    bound=3 * knot.crossings - 2,
-                    grid_w=0,
-                    grid_h=0,
-                    length_mm=0.0,
-                    min_clearance_mm=0.0,
-                    rods=0,
-                    supports=0,
-                    regrasps=0,
-                    one_by_one_regrasps=0,
-                    gripper_clear=False,
-                    knot_match=False,
-                    gauss_match=False,
-                    chirality="",
-                    verified=False,
-                    plan_seconds=round(time.perf_counter() - start, 4),
-                    error=f"{type(error).__name__}: {error}",
-                )
-            )
+            seconds = round(time.perf_counter() - start, 4)
+            rows.append(PlanRow.failed(knot, error, seconds))
             continue
         lay, v, fix, moves = p.layout, p.verification, p.fixtures, p.motion
         rows.append(
