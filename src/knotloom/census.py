@@ -30,6 +30,23 @@ from knotloom.knots.weave import ENDS
 from knotloom.planning.pipeline import plan
 from knotloom.planning.untangle import untangle
 
+__all__ = [
+    "COLUMNS",
+    "PLAN_COLUMNS",
+    "SIM_COLUMNS",
+    "CensusRow",
+    "PlanRow",
+    "SimRow",
+    "census",
+    "census_rows",
+    "measure",
+    "plan_rows",
+    "plan_summary",
+    "signed_codes",
+    "sim_rows",
+    "summary",
+]
+
 COLUMNS = (
     "name",
     "crossings",

@@ -9,6 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
+__all__ = ["min_clearance", "point_segment_distances"]
+
 
 def min_clearance(
     points: np.ndarray, crossings: set[tuple[float, float]], along_mm: float = 0.0

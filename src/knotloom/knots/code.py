@@ -14,6 +14,8 @@ from dataclasses import dataclass
 
 from knotloom.errors import KnotInputError
 
+__all__ = ["Code", "Entry", "canonical", "match", "same_diagram", "with_signs_of"]
+
 Entry = tuple[int, bool]
 """One passage through a crossing: (label, True if the string passes over)."""
 

@@ -31,6 +31,8 @@ from knotloom.errors import KnotInputError
 from knotloom.knots.code import Code
 from knotloom.knots.pd import CrossingEnds, PieceEnd, crossing_ends, passage_ends, pd_of
 
+__all__ = ["Cell", "Dart", "Diagram", "extreme_segments", "realise"]
+
 Dart = tuple[int, bool]
 """A piece walked forwards (True, along the string) or backwards."""
 

@@ -8,6 +8,8 @@ from typing import Any
 
 from knotloom.errors import KnotInputError
 
+__all__ = ["floer_summary", "knot_floer", "knot_floer_homology", "mirror_ranks"]
+
 _UNKNOT_HFK: dict[str, Any] = {
     "L_space_knot": True,
     "epsilon": 0,

@@ -24,6 +24,8 @@ from functools import cache
 from knotloom.knots import table
 from knotloom.knots.floer import knot_floer_homology, mirror_ranks
 
+__all__ = ["UNKNOT", "determinant", "identify"]
+
 UNKNOT = "0_1"
 
 

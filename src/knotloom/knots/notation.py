@@ -35,6 +35,8 @@ from knotloom.errors import KnotInputError
 from knotloom.knots import table
 from knotloom.knots.code import Code, with_signs_of
 
+__all__ = ["from_dt", "from_gauss", "from_name", "from_pd", "read_knot"]
+
 _PREFIX = re.compile(r"^\s*(gauss|pd|dt)\s*:?\s*(?=[\[\({\dXOUou+-])", re.IGNORECASE)
 _NORMALISE = str.maketrans(
     {

@@ -15,6 +15,8 @@ from functools import cache
 
 from knotloom.errors import KnotInputError
 
+__all__ = ["ALIASES", "Alias", "TableKnot", "knots", "looks_like_name", "lookup"]
+
 
 @dataclass(frozen=True)
 class TableKnot:

@@ -29,6 +29,18 @@ from knotloom import schema
 from knotloom.errors import KnotInputError
 from knotloom.knots.code import Code, Entry
 
+__all__ = [
+    "ENDS",
+    "End",
+    "Weave",
+    "best_weave",
+    "laid_over_first",
+    "loops_through_loops",
+    "removal_order",
+    "remove_naively",
+    "weave",
+]
+
 End = Literal["left", "right"]
 ENDS: tuple[End, End] = ("right", "left")
 

@@ -34,6 +34,8 @@ from knotloom.layout.realises import drawing_realises
 from knotloom.layout.sequences import straight_pieces
 from knotloom.layout.types import Layout, WeftLine
 
+__all__ = ["align_layout"]
+
 
 def align_layout(w: Weave, diagram: Diagram, pitch: float, diameter: float) -> Layout:
     """The ALIGN layout of ``w`` (its string listed toward the tip) on ``diagram``."""

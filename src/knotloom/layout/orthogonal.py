@@ -33,6 +33,8 @@ import networkx as nx
 from knotloom.errors import StraightnessInfeasible
 from knotloom.knots.diagram import Diagram
 
+__all__ = ["STEP", "OrthogonalDrawing", "draw", "shape"]
+
 E, N, W, S = 0, 1, 2, 3
 STEP = {E: (1, 0), N: (0, 1), W: (-1, 0), S: (0, -1)}
 

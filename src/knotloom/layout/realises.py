@@ -7,6 +7,8 @@ import numpy as np
 from knotloom.geometry import _segment_distances
 from knotloom.knots.diagram import Diagram
 
+__all__ = ["drawing_realises"]
+
 
 def drawing_realises(
     diagram: Diagram, points: np.ndarray, passage_index: tuple[int, ...], tol: float = 1e-9

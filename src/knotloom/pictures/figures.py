@@ -28,6 +28,16 @@ from knotloom.planning.fixtures import Fixtures
 from knotloom.planning.motion import MotionPlan
 from knotloom.planning.untangle import Untangle
 
+__all__ = [
+    "FrameWriter",
+    "Panel",
+    "panels",
+    "untangle_panels",
+    "view3d",
+    "write_centreline",
+    "write_panels",
+]
+
 if TYPE_CHECKING:
     from PIL import Image
 

@@ -23,6 +23,8 @@ if TYPE_CHECKING:
     pass
 from knotloom.pictures.figures import STRING, WEFT, _draw_fixtures
 
+__all__ = ["A4_MM", "MARGIN_MM", "pinboard_pages", "write_pinboard"]
+
 A4_MM = (210.0, 297.0)
 MARGIN_MM = 12.0
 

@@ -18,6 +18,8 @@ if TYPE_CHECKING:
     pass
 from knotloom.pictures.figures import ROD, STRING, SUPPORT, WEFT
 
+__all__ = ["report_html"]
+
 
 def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: dict[str, object]) -> str:
     """A self-contained interactive page (plotly, offline): the 3D string, the

@@ -15,6 +15,8 @@ import shapely
 
 from knotloom.layout.types import Layout
 
+__all__ = ["CELL", "STRING", "WEFT", "cell_polygons", "layout_svg"]
+
 WEFT = "#e4572e"
 STRING = "#1b2a41"
 CELL = "#5c7c8a"

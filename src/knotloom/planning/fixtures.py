@@ -27,6 +27,8 @@ from knotloom.geometry import min_clearance
 from knotloom.layout.types import ROD_DIAMETER_MM
 from knotloom.planning.shape import Shape
 
+__all__ = ["ARC_STEPS", "ROD_HEADROOM", "Fixture", "FixtureKind", "Fixtures", "fixtures"]
+
 FixtureKind = Literal["rod", "support"]
 """A rod inside a turn, or a support holding a raised strand."""
 

@@ -30,6 +30,8 @@ from knotloom.geometry import point_segment_distances
 from knotloom.knots.weave import laid_over_first
 from knotloom.planning.fixtures import Fixtures
 
+__all__ = ["SAFE_MM", "MotionPlan", "Phase", "PhaseKind", "motion", "one_by_one_regrasps"]
+
 PhaseKind = Literal["lay_warp", "kink", "regrasp", "weave"]
 """What a phase of the motion plan does."""
 

@@ -32,6 +32,17 @@ from knotloom.planning.motion import MotionPlan, motion
 from knotloom.planning.shape import MAX_SLOPE, Shape, heights
 from knotloom.verify.verdict import Verification, verify_curve
 
+__all__ = [
+    "Configuration",
+    "Plan",
+    "candidates",
+    "choose_layout",
+    "expected_pd",
+    "fixes_chirality",
+    "plan",
+    "with_chirality",
+]
+
 
 @dataclass(frozen=True)
 class Configuration:

@@ -27,6 +27,8 @@ from scipy.sparse import lil_matrix
 from knotloom.errors import ShapeInfeasible
 from knotloom.layout.types import Layout
 
+__all__ = ["MAX_SLOPE", "Shape", "heights"]
+
 MAX_SLOPE = 0.5
 
 

@@ -42,6 +42,8 @@ from knotloom.knots.weave import weave
 from knotloom.verify.curves import clean_curve
 from knotloom.verify.projection import curve_pd, project_curve
 
+__all__ = ["CellPolygon", "Circle", "Pull", "Untangle", "Vector", "untangle"]
+
 
 @dataclass(frozen=True)
 class CellPolygon:

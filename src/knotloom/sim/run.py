@@ -27,6 +27,18 @@ from knotloom.sim.scene import DAMPING, MM, Mode, Point, Rope, Scene
 from knotloom.verify.projection import StrandsTouch, curve_code, curve_pd
 from knotloom.verify.verdict import verify_curve
 
+__all__ = [
+    "STALL_STRETCH",
+    "CrossingGap",
+    "FrameSink",
+    "Overlap",
+    "Simulation",
+    "load",
+    "segment_distances",
+    "simulate",
+    "vertical_gaps",
+]
+
 FrameSink = Callable[[float, np.ndarray], None]
 STALL_STRETCH = 1.10  # the edge stretch at which a hand holding the string stops (a force limit)
 

@@ -41,6 +41,31 @@ import numpy as np
 from knotloom import schema
 from knotloom.errors import KnotInputError
 
+__all__ = [
+    "DAMPING",
+    "DENSITY",
+    "FRICTION",
+    "MAX_SEGMENT_DIAMETERS",
+    "MAX_VERTICES",
+    "MM",
+    "PARK_MM",
+    "PIN_LENGTH_MM",
+    "PIN_RADIUS_MM",
+    "PULL_SPEED_MM_S",
+    "SPEED_MM_S",
+    "TIMESTEP_S",
+    "YOUNG_PA",
+    "Mode",
+    "Move",
+    "MoveKind",
+    "Point",
+    "Rope",
+    "Scene",
+    "chord_resample",
+    "mjcf",
+    "scene",
+]
+
 Point = tuple[float, float, float]
 
 Mode = Literal["tie", "untangle"]

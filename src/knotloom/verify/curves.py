@@ -15,6 +15,8 @@ from numpy.typing import ArrayLike
 from knotloom.errors import KnotInputError
 from knotloom.verify.primitives import FloatArray, _segments_apart
 
+__all__ = ["MAX_COORDINATE_MM", "clean_curve", "close_over_the_top", "read_curve"]
+
 MAX_COORDINATE_MM = 1e7
 """Coordinates beyond 10 km are taken as a mistake, not a knot."""
 

@@ -12,6 +12,8 @@ from collections.abc import Sequence
 import numpy as np
 from numpy.typing import NDArray
 
+__all__ = ["FloatArray"]
+
 FloatArray = NDArray[np.float64]
 
 

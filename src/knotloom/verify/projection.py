@@ -21,6 +21,8 @@ from knotloom.verify.primitives import (
     _segment_distance,
 )
 
+__all__ = ["TILTS", "TOUCH_MM", "Crossing", "Projection", "curve_code", "curve_pd", "project_curve"]
+
 TOUCH_MM = 1e-6
 """Two strands closer than this (mm) at a crossing touch: over/under is undecided."""
 

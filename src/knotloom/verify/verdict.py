@@ -46,6 +46,8 @@ from knotloom.knots.floer import _hfk, _pd_key, floer_summary, mirror_ranks
 from knotloom.verify.curves import _clean, close_over_the_top
 from knotloom.verify.projection import StrandsTouch, project_curve
 
+__all__ = ["Verification", "verify_curve"]
+
 
 @dataclass(frozen=True)
 class Verification:
