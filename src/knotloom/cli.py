@@ -17,6 +17,8 @@ from knotloom.errors import KnotInputError
 from knotloom.files import json_text
 from knotloom.knots.weave import Weave
 
+__all__ = ["main"]
+
 if TYPE_CHECKING:
     from knotloom.census import SimRow
     from knotloom.planning.pipeline import Plan
