@@ -10,12 +10,17 @@ points are rotations of the code.
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass
+from typing import TypeVar
 
 from knotloom.errors import KnotInputError
 
 Entry = tuple[int, bool]
 """One passage through a crossing: (label, True if the string passes over)."""
+
+Label = TypeVar("Label", bound=Hashable)
+"""A user's crossing label: an int, a name, anything a dict can key."""
 
 
 @dataclass(frozen=True)
@@ -47,8 +52,8 @@ class Code:
     @classmethod
     def from_entries(
         cls,
-        entries: list[tuple[object, bool]],
-        handedness: dict[object, int] | None = None,
+        entries: Sequence[tuple[Label, bool]],
+        handedness: Mapping[Label, int] | None = None,
         name: str | None = None,
         notation: str = "gauss",
     ) -> Code:
@@ -58,7 +63,7 @@ class Code:
         """
         if not entries:
             raise KnotInputError("empty code: a knot needs at least one crossing")
-        index: dict[object, int] = {}
+        index: dict[Label, int] = {}
         for label, _ in entries:
             index.setdefault(label, len(index) + 1)
         _check_passages(entries)
@@ -131,9 +136,9 @@ class Code:
         return " ".join(f"{lab}{'+' if o else '-'}" for lab, o in self.entries())
 
 
-def _check_passages(entries: list[tuple[object, bool]]) -> None:
+def _check_passages(entries: Sequence[tuple[Hashable, bool]]) -> None:
     """Each label twice, once over and once under; the first problem is reported."""
-    seen: dict[object, list[bool]] = {}
+    seen: dict[Hashable, list[bool]] = {}
     for label, over in entries:
         seen.setdefault(label, []).append(bool(over))
     for label, signs in seen.items():

@@ -120,13 +120,14 @@ class Diagram:
         """
         path = self._closing_path()
         n = self.passages
-        hand = {j: h for j, h in enumerate(self.handedness, start=1)}
-        entries: list[tuple[object, bool]] = []
+        # the closing arc's crossings are labelled ("arc", i) beside the code's own
+        hand: dict[int | tuple[str, int], int] = dict(enumerate(self.handedness, start=1))
+        entries: list[tuple[int | tuple[str, int], bool]] = []
         for p in range(n + 1):
             for i, (piece, left_to_right) in enumerate(path):
                 if piece == p:
                     entries.append((("arc", i), False))
-                    hand[("arc", i)] = 1 if left_to_right else -1  # type: ignore[index]
+                    hand[("arc", i)] = 1 if left_to_right else -1
             if p < n:
                 entries.append((self.code.labels[p], self.code.over[p]))
         # the arc runs from the tip to S1: its crossings come last, over

@@ -30,6 +30,7 @@ from __future__ import annotations
 
 import dataclasses
 import re
+from collections.abc import Sequence
 
 from knotloom.errors import KnotInputError
 from knotloom.knots import table
@@ -119,8 +120,9 @@ def _parse_brackets(text: str) -> Tree:
 def _detect(tree: Tree) -> str:
     if any(isinstance(t, list) for t in tree):
         return "pd" if all(isinstance(t, list) and len(t) == 4 for t in tree) else "gauss"
-    if tree and all(isinstance(t, str) and _INT.fullmatch(t) for t in tree):
-        values = [int(t) for t in tree]
+    tokens = [t for t in tree if isinstance(t, str)]
+    if tree and len(tokens) == len(tree) and all(_INT.fullmatch(t) for t in tokens):
+        values = [int(t) for t in tokens]
         if all(v % 2 == 0 and v != 0 for v in values) and len({abs(v) for v in values}) == len(
             values
         ):
@@ -147,7 +149,7 @@ def from_gauss(tree: Tree) -> Code:
         return Code.from_entries([(abs(int(t)), int(t) > 0) for t in tokens])
     if _SIGNED_TOKEN.fullmatch(tokens[0]):
         return _from_signed_gauss(tokens)
-    entries = []
+    entries: list[tuple[int | str, bool]] = []
     for token in tokens:
         match = _PAPER_TOKEN.fullmatch(token)
         if match is None:
@@ -159,8 +161,8 @@ def from_gauss(tree: Tree) -> Code:
 
 
 def _from_signed_gauss(tokens: list[str]) -> Code:
-    entries = []
-    hand: dict[object, int] = {}
+    entries: list[tuple[int | str, bool]] = []
+    hand: dict[int | str, int] = {}
     for token in tokens:
         match = _SIGNED_TOKEN.fullmatch(token)
         if match is None:
@@ -176,11 +178,11 @@ def _from_signed_gauss(tokens: list[str]) -> Code:
     return Code.from_entries(entries, handedness=hand, notation="signed-gauss")
 
 
-def _label(text: str) -> object:
+def _label(text: str) -> int | str:
     return int(text) if text.isdigit() else text
 
 
-def _ints(tokens: list[object], what: str) -> list[int]:
+def _ints(tokens: Sequence[object], what: str) -> list[int]:
     out = []
     for token in tokens:
         if isinstance(token, int) and not isinstance(token, bool):
@@ -220,11 +222,11 @@ def from_pd(tree: Tree | list[tuple[int, int, int, int]]) -> Code:
     X[a, b, c, d] lists the strand labels counter-clockwise from the incoming
     under-strand a; the under-strand runs a -> c, and labels increase along the
     knot. The over-strand runs d -> b for a positive crossing."""
-    tree = [list(t) if isinstance(t, tuple) else t for t in tree]
-    if tree and all(isinstance(t, str | int) for t in tree):
-        tree = [tree]  # a single crossing lost its outer bracket
+    items: list[object] = [list(t) if isinstance(t, tuple) else t for t in tree]
+    if items and all(isinstance(t, str | int) for t in items):
+        items = [items]  # a single crossing lost its outer bracket
     crossings = []
-    for item in tree:
+    for item in items:
         if not isinstance(item, list) or len(item) != 4:
             raise KnotInputError(f"malformed PD code: {_show(item)} is not a crossing X[a,b,c,d]")
         crossings.append(_ints(item, "PD code"))
