@@ -58,7 +58,7 @@ def identify(pd: Sequence[Sequence[int]]) -> str:
 
 @cache
 def _ranks(name: str) -> dict[tuple[int, int], int]:
-    pd = ast.literal_eval(table.lookup(name).pd)
+    pd = ast.literal_eval(table.knot(name).pd)
     return dict(knot_floer_homology(pd)["ranks"])
 
 

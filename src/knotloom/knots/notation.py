@@ -84,8 +84,7 @@ def from_name(name: str) -> Code:
     code can be mirror images of each other, and the PD is taken as the knot.
     """
     entry = table.lookup(name)
-    knot = table.lookup(entry.knot) if isinstance(entry, table.Alias) else entry
-    assert isinstance(knot, table.TableKnot)
+    knot = table.knot(name)
     code = from_gauss(_parse_brackets(entry.gauss))
     code = with_signs_of(code, from_pd(_parse_brackets(knot.pd))) or code
     return dataclasses.replace(code, name=knot.name, notation="table")

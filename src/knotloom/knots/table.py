@@ -121,6 +121,19 @@ def lookup(name: str) -> TableKnot | Alias:
     raise KnotInputError(f"unknown knot name {text!r}{_suggest(text)}")
 
 
+def knot(name: str) -> TableKnot:
+    """The table knot with this name, an alias taken to the knot it names.
+
+    >>> knot("double-coin").name
+    '8_18'
+    """
+    entry = lookup(name)
+    if isinstance(entry, Alias):
+        entry = lookup(entry.knot)
+    assert isinstance(entry, TableKnot)  # every alias names a table knot
+    return entry
+
+
 def _suggest(text: str) -> str:
     candidates = list(ALIASES) + [k.name for k in knots()]
     near = difflib.get_close_matches(text.lower(), candidates, n=3, cutoff=0.6)

@@ -171,7 +171,7 @@ def expected_pd(code: Code, closed: bool = True) -> tuple[list[tuple[int, int, i
     code fixes the knot only up to mirror image.
     """
     if code.notation == "table" and code.name:
-        return [tuple(x) for x in ast.literal_eval(table.lookup(code.name).pd)], True
+        return [tuple(x) for x in ast.literal_eval(table.knot(code.name).pd)], True
     return realise(code, closed=closed).pd_code(), fixes_chirality(code)
 
 
