@@ -33,9 +33,14 @@ from knotloom.errors import (
 )
 
 if TYPE_CHECKING:
-    from knotloom.knots import Code, Diagram, Weave, best_weave, identify, read_knot, realise, weave
+    # identify, weave and untangle come from their own modules: each shares its
+    # name with that module, and mypy takes the package's name for the module
+    from knotloom.knots import Code, Diagram, Weave, best_weave, read_knot, realise
+    from knotloom.knots.identify import identify
+    from knotloom.knots.weave import weave
     from knotloom.layout import Layout, lay_out
-    from knotloom.planning import Plan, Untangle, plan, untangle
+    from knotloom.planning import Plan, Untangle, plan
+    from knotloom.planning.untangle import untangle
     from knotloom.verify import Verification, read_curve, verify_curve
 
 __version__ = version("knotloom")
