@@ -114,7 +114,7 @@ class Fixtures:
     @property
     def min_clearance_mm(self) -> float:
         """Least distance between pieces of the wrapped path that do not cross."""
-        crossings = {tuple(self.path[i][:2]) for i in self.passage_points()}
+        crossings = {(self.path[i][0], self.path[i][1]) for i in self.passage_points()}
         return min_clearance(self.array[:, :2], crossings, along_mm=self.shape.layout.pitch)
 
     def passage_points(self) -> list[int]:
@@ -152,11 +152,16 @@ def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
     path.append(pts[-1])
     items += _supports(shape, rod_r)
     return Fixtures(
-        shape, tuple(items), tuple(tuple(float(v) for v in p) for p in path), tuple(index)
+        shape,
+        tuple(items),
+        tuple((float(p[0]), float(p[1]), float(p[2])) for p in path),
+        tuple(index),
     )
 
 
-def _arc(a: np.ndarray, b: np.ndarray, c: np.ndarray, radius: float):  # type: ignore[no-untyped-def]
+def _arc(
+    a: np.ndarray, b: np.ndarray, c: np.ndarray, radius: float
+) -> tuple[np.ndarray, list[np.ndarray]] | None:
     """The rod centre and the arc of the string round it at the turn a-b-c."""
     d1 = (b - a)[:2] / np.linalg.norm((b - a)[:2])
     d2 = (c - b)[:2] / np.linalg.norm((c - b)[:2])
@@ -173,7 +178,7 @@ def _arc(a: np.ndarray, b: np.ndarray, c: np.ndarray, radius: float):  # type: i
     z0 = b[2] + (a[2] - b[2]) * reach / np.linalg.norm((b - a)[:2])
     z1 = b[2] + (c[2] - b[2]) * reach / np.linalg.norm((c - b)[:2])
     phi0 = np.arctan2(*(start - centre)[::-1])
-    points = []
+    points: list[np.ndarray] = []
     for s in np.linspace(0, 1, steps + 1):
         phi = phi0 + s * turn
         xy = centre + radius * np.array([np.cos(phi), np.sin(phi)])
@@ -199,7 +204,7 @@ def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
         ends = [pts[v - 1], pts[v + 1]]
         low = min(ends, key=lambda e: e[2])
         step = (low - pts[v])[:2]
-        step *= min(lay.pitch / 2, np.linalg.norm(step) / 2) / np.linalg.norm(step)
+        step *= min(lay.pitch / 2, float(np.linalg.norm(step)) / 2) / np.linalg.norm(step)
         x, y = pts[v][:2] + step
         t = np.linalg.norm(step) / np.linalg.norm((low - pts[v])[:2])
         z = pts[v][2] + t * (low[2] - pts[v][2])

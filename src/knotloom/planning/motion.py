@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import dataclasses
 import itertools
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
@@ -49,7 +50,7 @@ class Phase:
     note: str = ""
     span: tuple[int, int] = (0, 0)  # the stretch of the wrapped path it lays or pulls
 
-    def to_json(self, user) -> dict[str, object]:  # type: ignore[no-untyped-def]
+    def to_json(self, user: Callable[[int], int | str]) -> dict[str, object]:
         out: dict[str, object] = {
             "kind": self.kind,
             "waypoints": [[round(v, 3) for v in p] for p in self.waypoints],
@@ -230,11 +231,12 @@ def _mark_kink(phases: list[Phase], fix: Fixtures, at: list[int]) -> list[Phase]
     for ph in phases:
         begin, end = ph.span
         if ph.kind == "lay_warp" and begin <= first and second <= end:
-            for a, b, kind in (
+            pieces: tuple[tuple[int, int, PhaseKind], ...] = (
                 (begin, first, "lay_warp"),
                 (first, second, "kink"),
                 (second, end, "lay_warp"),
-            ):
+            )
+            for a, b, kind in pieces:
                 if b > a:
                     piece = _lay_phase(fix, a, b, at)
                     made = (kink,) if kind == "kink" else piece.crossings

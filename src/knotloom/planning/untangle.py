@@ -196,7 +196,10 @@ def _pull(pts: np.ndarray, diameter: float) -> Pull | None:
     assert chosen is not None
     _, _, side, hits = chosen
 
-    cells, circles, vectors, rod = [], [], [], []
+    cells: list[CellPolygon] = []
+    circles: list[Circle] = []
+    vectors: list[Vector] = []
+    rod: list[tuple[float, float, float]] = []
     lift = 3 * diameter
     for cell, direction, mid in hits:
         if cell is None or any(c.label == labels[cell] for c in cells):
@@ -225,7 +228,7 @@ def _pull(pts: np.ndarray, diameter: float) -> Pull | None:
     remaining = np.vstack([pts[: int(np.floor(u_grasp)) + 1], grasp])
     rem_proj = project_curve(remaining, closed=False)
     return Pull(
-        points=tuple(tuple(float(v) for v in p) for p in pts),
+        points=tuple(_point(p) for p in pts),
         code=code,
         crossings=gone,
         side=side,
@@ -233,10 +236,10 @@ def _pull(pts: np.ndarray, diameter: float) -> Pull | None:
         circles=tuple(circles),
         vectors=tuple(vectors),
         rod_path=tuple(rod),
-        grasp=tuple(float(v) for v in grasp),
-        pull_start=tuple(float(v) for v in grasp),
-        pull_end=tuple(float(v) for v in pull_end),
-        remaining=tuple(tuple(float(v) for v in p) for p in remaining),
+        grasp=_point(grasp),
+        pull_start=_point(grasp),
+        pull_end=_point(pull_end),
+        remaining=tuple(_point(p) for p in remaining),
         remaining_code=rem_proj.code(),
         remaining_knot=identify(curve_pd(remaining)),
     )
@@ -245,7 +248,12 @@ def _pull(pts: np.ndarray, diameter: float) -> Pull | None:
 def _cells(xy: np.ndarray) -> list[shapely.Polygon]:
     """The bounded faces of the projected string (its interior cells)."""
     noded = shapely.node(shapely.LineString(xy))
-    return list(shapely.polygonize(noded.geoms).geoms)
+    faces = shapely.polygonize(list(noded.geoms)).geoms
+    return [f for f in faces if isinstance(f, shapely.Polygon)]  # all are; the stubs say less
+
+
+def _point(p: np.ndarray) -> tuple[float, float, float]:
+    return (float(p[0]), float(p[1]), float(p[2]))
 
 
 def _at(pts: np.ndarray, u: float) -> np.ndarray:
