@@ -119,7 +119,9 @@ def heights(
     return Shape(layout, points, clearance, max_slope, tuple(level), tuple(lines))
 
 
-def _solve(layout: Layout, separation: float, max_slope: float, level: list[int], lines: list[int]):  # type: ignore[no-untyped-def]
+def _solve(
+    layout: Layout, separation: float, max_slope: float, level: list[int], lines: list[int]
+) -> np.ndarray | None:
     xy = layout.array
     m = len(xy)
     radius = layout.diameter / 2
@@ -163,7 +165,9 @@ def _solve(layout: Layout, separation: float, max_slope: float, level: list[int]
     cost = np.ones(m + 1)
     cost[top] = 10.0 * m  # the highest point matters most
     bounds = [(radius, None)] * m + [(0, None)]
-    result = linprog(
+    # scipy-stubs type A_ub and A_eq as dense arrays only; HiGHS takes the sparse
+    # matrices as they are, and densifying them would cost memory quadratic in m
+    result = linprog(  # type: ignore[call-overload]
         cost,
         A_ub=a_ub.tocsr(),
         b_ub=b_ub,
