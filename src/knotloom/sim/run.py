@@ -229,9 +229,11 @@ def simulate(
                         stalled = True
                         stalls.append(f"{move.note} stopped at t = {d.time:.2f} s: string taut")
                 if depth > worst.depth_mm:
-                    p = tuple(float(v) for v in np.asarray(where) / MM)
+                    where_mm = np.asarray(where) / MM
+                    p = (float(where_mm[0]), float(where_mm[1]), float(where_mm[2]))
                     worst = Overlap(depth, float(d.time), p, move.kind, _nearest(planned, p))
-                if renderer is not None and d.time >= next_frame - 1e-9:
+                # renderer is set only with on_frame; testing both narrows on_frame too
+                if renderer is not None and on_frame is not None and d.time >= next_frame - 1e-9:
                     renderer.update_scene(d, camera=camera)
                     on_frame(float(d.time), renderer.render())
                     next_frame += 1.0 / fps

@@ -46,7 +46,9 @@ Point = tuple[float, float, float]
 Mode = Literal["tie", "untangle"]
 """What a run does: tie the planned knot, or untangle it."""
 
-MoveKind = Literal["settle", "thread", "regrasp", "weave", "push", "grasp", "pull", "lift"]
+MoveKind = Literal[
+    "settle", "thread", "regrasp", "lay_warp", "weave", "push", "grasp", "pull", "lift"
+]
 """What a move of the hand (or the pins) does."""
 
 MM = 1e-3
@@ -235,7 +237,7 @@ def _tying(
                 here = grasp
             moves.append(Move("regrasp", 0.3, grips=tip, note=phase.get("note", "hand-over")))
         elif len(pts) > 1:
-            kind = "weave" if phase["kind"] == "weave" else "lay_warp"
+            kind: MoveKind = "weave" if phase["kind"] == "weave" else "lay_warp"
             note = (
                 "the straight weft pass" if kind == "weave" else "lay the warp, trailing the string"
             )
@@ -656,7 +658,7 @@ def _at_arc(path: np.ndarray, run: np.ndarray, s: float) -> np.ndarray:
     return np.array([np.interp(s, run, path[:, k]) for k in range(3)])
 
 
-def _p(v: Sequence[float]) -> Point:
+def _p(v: Sequence[float] | np.ndarray) -> Point:
     return (float(v[0]), float(v[1]), float(v[2]))
 
 
