@@ -74,9 +74,14 @@ def _draw_string(
     if upto is not None:
         ax.plot(pts[upto:, 0], pts[upto:, 1], color=STRING, lw=1.2, ls=(0, (2, 2)), zorder=1)
     ax.plot(*pts[0, :2], "o", color=STRING, ms=6, zorder=3)
-    ax.annotate("S1", pts[0, :2], textcoords="offset points", xytext=(6, 6), fontsize=9)
+    ax.annotate("S1", _xy(pts[0]), textcoords="offset points", xytext=(6, 6), fontsize=9)
     ax.plot(*pts[-1, :2], "o", color=WEFT, ms=6, zorder=3)
-    ax.annotate("tip", pts[-1, :2], textcoords="offset points", xytext=(6, 6), fontsize=9)
+    ax.annotate("tip", _xy(pts[-1]), textcoords="offset points", xytext=(6, 6), fontsize=9)
+
+
+def _xy(p: np.ndarray) -> tuple[float, float]:
+    """A point's x and y as the pair matplotlib's annotate takes."""
+    return (float(p[0]), float(p[1]))
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
@@ -109,7 +114,7 @@ def _label_crossings(ax: plt.Axes, fix: Fixtures) -> None:
             seen.add(label)
             ax.annotate(
                 code.user(label),
-                pts[i, :2],
+                _xy(pts[i]),
                 textcoords="offset points",
                 xytext=(5, -11),
                 fontsize=8,
@@ -146,7 +151,7 @@ def panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) -> li
         _draw_fixtures(ax, fix)
         _draw_string(ax, pts, fix=fix)
         a, b = np.asarray(ph.waypoints[0]), np.asarray(ph.waypoints[-1])
-        ax.annotate("", b[:2], a[:2], arrowprops={"arrowstyle": "-|>", "color": WEFT, "lw": 3})
+        ax.annotate("", _xy(b), _xy(a), arrowprops={"arrowstyle": "-|>", "color": WEFT, "lw": 3})
         _label_crossings(ax, fix)
         out.append(Panel(f"{2 * n + 1:02d}-weft-{ph.sequence}", fig))
 
@@ -183,7 +188,8 @@ def untangle_panels(undo: Untangle, first: int = 1) -> list[Panel]:
             _draw_string(ax, np.asarray(pull.remaining))
             g, e = np.asarray(pull.pull_start), np.asarray(pull.pull_end)
             ax.plot(*g[:2], "s", color=WEFT, ms=8)
-            ax.annotate("", e[:2], g[:2], arrowprops={"arrowstyle": "-|>", "color": WEFT, "lw": 3})
+            arrow = {"arrowstyle": "-|>", "color": WEFT, "lw": 3}
+            ax.annotate("", _xy(e), _xy(g), arrowprops=arrow)
             out.append(Panel(f"{step:02d}-untangle-{n}-pull", fig))
             step += 1
     return out

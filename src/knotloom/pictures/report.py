@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import matplotlib
@@ -19,7 +20,7 @@ if TYPE_CHECKING:
 from knotloom.pictures.figures import ROD, STRING, SUPPORT, WEFT
 
 
-def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: dict[str, object]) -> str:
+def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: Mapping[str, object]) -> str:
     """A self-contained interactive page (plotly, offline): the 3D string, the
     rods and supports, and the weft pass animated."""
     import plotly.graph_objects as go

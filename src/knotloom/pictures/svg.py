@@ -8,6 +8,7 @@ named, and the weft lines highlighted.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from html import escape
 
 import numpy as np
@@ -90,21 +91,23 @@ def layout_svg(layout: Layout, title: str = "") -> str:
         )
     code = layout.weave.code
     seen: set[int] = set()
-    for p, label in enumerate(code.labels):
-        if label in seen:
+    for p, crossing in enumerate(code.labels):
+        if crossing in seen:
             continue
-        seen.add(label)
+        seen.add(crossing)
         c = pts[layout.passage_index[p]]
         parts.append(
             f'<text x="{c[0] - lo[0] + stroke * 1.2:.2f}" y="{hi[1] - c[1] + pitch * 0.38:.2f}" '
             f'font-size="{pitch * 0.32:.1f}" font-weight="bold" fill="{STRING}">'
-            f"{escape(code.user(label))}</text>"
+            f"{escape(code.user(crossing))}</text>"
         )
     parts.append("</svg>")
     return "\n".join(parts)
 
 
-def _string(layout: Layout, xy, stroke: float) -> list[str]:  # type: ignore[no-untyped-def]
+def _string(
+    layout: Layout, xy: Callable[[np.ndarray | tuple[float, float]], str], stroke: float
+) -> list[str]:
     """The string, with the under-strand broken where the over-strand passes."""
     pts = layout.array
     code, index = layout.weave.code, layout.passage_index
@@ -114,8 +117,8 @@ def _string(layout: Layout, xy, stroke: float) -> list[str]:  # type: ignore[no-
     for i in range(1, len(pts)):
         if i in under:
             a, b, c = pts[i - 1], pts[i], pts[min(i + 1, len(pts) - 1)]
-            runs[-1].append(b + (a - b) * min(1.0, gap / max(np.linalg.norm(a - b), 1e-9)))
-            runs.append([b + (c - b) * min(1.0, gap / max(np.linalg.norm(c - b), 1e-9))])
+            runs[-1].append(b + (a - b) * min(1.0, gap / max(float(np.linalg.norm(a - b)), 1e-9)))
+            runs.append([b + (c - b) * min(1.0, gap / max(float(np.linalg.norm(c - b)), 1e-9))])
         else:
             runs[-1].append(pts[i])
     return [
