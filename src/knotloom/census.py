@@ -20,7 +20,7 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import Any, TypeVar
+from typing import Any, TypeVar, overload
 
 import numpy as np
 
@@ -250,13 +250,34 @@ def plan_rows(knots: Sequence[table.TableKnot]) -> list[PlanRow]:
 Row = TypeVar("Row")
 
 
+@overload
+def census(
+    max_crossings: int = ...,
+    jobs: int = ...,
+    chunk: int = ...,
+    progress: Callable[[int], object] | None = ...,
+) -> list[CensusRow]: ...
+
+
+@overload
+def census(
+    max_crossings: int = ...,
+    jobs: int = ...,
+    chunk: int = ...,
+    progress: Callable[[int], object] | None = ...,
+    *,
+    work: Callable[[Sequence[table.TableKnot]], list[Row]],
+) -> list[Row]: ...
+
+
+# the overloads tie the rows' type to ``work``; a TypeVar cannot default to census_rows
 def census(
     max_crossings: int = 13,
     jobs: int = 1,
     chunk: int = 1000,
-    progress: Callable[[int], None] | None = None,
-    work: Callable[[Sequence[table.TableKnot]], list[Row]] = census_rows,  # type: ignore[assignment]
-) -> list[Row]:
+    progress: Callable[[int], object] | None = None,
+    work: Callable[[Sequence[table.TableKnot]], list[Any]] = census_rows,
+) -> list[Any]:
     """``work`` (census rows by default) for every table knot up to
     ``max_crossings``, in table order.
 
@@ -265,7 +286,7 @@ def census(
     """
     knots = [k for k in table.knots() if k.crossings <= max_crossings]
     chunks = [knots[i : i + chunk] for i in range(0, len(knots), chunk)]
-    rows: list[Row] = []
+    rows: list[Any] = []
     if jobs <= 1:
         for part in chunks:
             rows.extend(work(part))
@@ -284,7 +305,7 @@ def plan_summary(rows: Sequence[PlanRow], crossings: dict[str, int]) -> list[dic
     """Per crossing number: knots planned and verified, mean segments against
     3k - 2, knots over the bound, knots with every weaving sequence straight,
     and the median plan time."""
-    out = []
+    out: list[dict[str, object]] = []
     for k in sorted({crossings[r.name] for r in rows}):
         group = [r for r in rows if crossings[r.name] == k]
         ok = [r for r in group if not r.error]

@@ -22,7 +22,7 @@ import numpy as np
 from knotloom.errors import StraightnessInfeasible
 from knotloom.knots.diagram import Diagram
 from knotloom.knots.weave import Weave
-from knotloom.layout.orthogonal import draw
+from knotloom.layout.orthogonal import OrthogonalDrawing, draw
 from knotloom.layout.sequences import line_start, removal_positions, straight_pieces
 from knotloom.layout.types import Layout, WeftLine
 
@@ -58,14 +58,16 @@ def straight_layout(
     )
 
 
-def _straightest(w: Weave, diagram: Diagram, limit: int | None = None, priority: int = 0):  # type: ignore[no-untyped-def]
+def _straightest(
+    w: Weave, diagram: Diagram, limit: int | None = None, priority: int = 0
+) -> tuple[OrthogonalDrawing, tuple[bool, ...], tuple[tuple[int, tuple[int, ...], bool], ...]]:
     """The drawing with the most weaving sequences straight, and which they are.
 
     A drawing of more than ``limit`` segments (the paper's 3k - 2) counts as
     infeasible, so straightness never costs the bound.
     """
 
-    def within(pieces: set[int]):  # type: ignore[no-untyped-def]
+    def within(pieces: set[int]) -> OrthogonalDrawing:
         drawing = draw(diagram, pieces)
         if limit is not None and drawing.bends + 1 > limit:
             raise StraightnessInfeasible(f"more than {limit} segments")

@@ -216,9 +216,9 @@ def _try_projection(
     gap = (x1 - x2) @ frame[2]
 
     mids = (x1 + x2) / 2 + offset
-    for n in np.nonzero(np.abs(gap) < touch)[0]:
+    for h in np.nonzero(np.abs(gap) < touch)[0]:
         touching.append(
-            ((float(mids[n, 0]), float(mids[n, 1]), float(mids[n, 2])), float(abs(gap[n])))
+            ((float(mids[h, 0]), float(mids[h, 1]), float(mids[h, 2])), float(abs(gap[h])))
         )
 
     # two crossings at one place along a segment: their order is undecided
