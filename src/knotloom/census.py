@@ -20,7 +20,7 @@ import time
 from collections.abc import Callable, Sequence
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
-from typing import Any, TypeVar, overload
+from typing import Any, TypedDict, TypeVar, overload
 
 import numpy as np
 
@@ -37,6 +37,7 @@ __all__ = [
     "CensusRow",
     "PlanRow",
     "SimRow",
+    "Summary",
     "census",
     "census_rows",
     "measure",
@@ -339,10 +340,22 @@ def plan_summary(rows: Sequence[PlanRow], crossings: dict[str, int]) -> list[dic
     return out
 
 
-def summary(rows: Sequence[CensusRow]) -> list[dict[str, object]]:
+class Summary(TypedDict):
+    """One crossing number of the census: its knots, mean m from the right end
+    and at the best cut, the mean naive count, and knots by their best m."""
+
+    crossings: int
+    knots: int
+    mean_m_right: float
+    mean_m_best: float
+    mean_naive: float
+    m_best_counts: dict[int, int]
+
+
+def summary(rows: Sequence[CensusRow]) -> list[Summary]:
     """Per crossing number: knots, mean m (right end, best) and the naive count,
     and how many knots need each best m."""
-    out = []
+    out: list[Summary] = []
     for k in sorted({r.crossings for r in rows}):
         group = [r for r in rows if r.crossings == k]
         counts: dict[int, int] = {}
@@ -359,7 +372,6 @@ def summary(rows: Sequence[CensusRow]) -> list[dict[str, object]]:
             }
         )
     return out
-
 
 
 @dataclass(frozen=True)

@@ -20,6 +20,7 @@ from knotloom.knots.weave import Weave
 __all__ = ["main"]
 
 if TYPE_CHECKING:
+    from knotloom import census
     from knotloom.census import SimRow
     from knotloom.planning.pipeline import Plan
     from knotloom.sim.run import Simulation
@@ -511,8 +512,8 @@ def _plan_summary_text(summary: list[dict[str, object]]) -> str:
     return "\n".join(lines)
 
 
-def _summary_text(summary: list[dict[str, object]]) -> str:
-    ms = sorted({m for s in summary for m in s["m_best_counts"]})  # type: ignore[attr-defined]
+def _summary_text(summary: Sequence[census.Summary]) -> str:
+    ms = sorted({m for s in summary for m in s["m_best_counts"]})
     head = f"{'crossings':>9} {'knots':>6} {'m right':>8} {'m best':>7} {'naive':>6}"
     head += "".join(f" {'m=' + str(m):>6}" for m in ms)
     lines = ["re-grasps by crossing number (means; then knots by best m)", head]
@@ -522,7 +523,7 @@ def _summary_text(summary: list[dict[str, object]]) -> str:
             f"{s['crossings']:>9} {s['knots']:>6} {s['mean_m_right']:>8.2f} "
             f"{s['mean_m_best']:>7.2f} {s['mean_naive']:>6.2f}"
         )
-        line += "".join(f" {counts.get(m, 0):>6}" for m in ms)  # type: ignore[attr-defined]
+        line += "".join(f" {counts.get(m, 0):>6}" for m in ms)
         lines.append(line)
     return "\n".join(lines)
 

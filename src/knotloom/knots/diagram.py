@@ -141,7 +141,7 @@ class Diagram:
         n = self.passages
         tip = self.exterior
         s1 = next(i for i, c in enumerate(self.cells) if (0, False) in c.darts)
-        graph = nx.Graph()
+        graph: nx.Graph[int] = nx.Graph()
         graph.add_nodes_from(range(len(self.cells)))
         for piece in range(n + 1):
             left, right = self.cells_of(piece)
@@ -214,8 +214,8 @@ def _reflect(rotation: tuple[CrossingEnds, ...]) -> tuple:
 
 def _planar_rotation(code: Code, closed: bool) -> tuple[CrossingEnds, ...]:
     n = len(code.labels)
-    graph = nx.Graph()
-    rims: dict[PieceEnd, tuple] = {}
+    graph: nx.Graph[object] = nx.Graph()
+    rims: dict[PieceEnd, tuple[str, PieceEnd]] = {}
     for j, (under, over) in enumerate(code.crossing_passages(), start=1):
         u_in, u_out = passage_ends(under)
         o_in, o_out = passage_ends(over)
@@ -232,7 +232,7 @@ def _planar_rotation(code: Code, closed: bool) -> tuple[CrossingEnds, ...]:
     if closed:
         graph.add_edge("S2", "S1")
     planar, embedding = nx.check_planarity(graph)
-    if not planar:
+    if not planar or not isinstance(embedding, nx.PlanarEmbedding):
         raise KnotInputError(
             f"the code {code.describe()} has no planar realisation (a virtual knot)"
         )

@@ -67,7 +67,7 @@ def shape(diagram: Diagram, straight: Iterable[int] = ()) -> tuple[tuple[int, ..
     """
     keep = set(straight)
     n = diagram.passages
-    flow_net = nx.DiGraph()
+    flow_net: nx.DiGraph[object] = nx.DiGraph()
     for i, cell in enumerate(diagram.cells):
         corners = len(cell.crossings) - 2 * sum(
             1 for piece, fwd in cell.darts if (piece, fwd) in ((0, False), (n, True))
@@ -292,9 +292,9 @@ def _compact(graph: Ports) -> dict[Node, tuple[int, int]]:
     """Integer coordinates: longest paths along each axis over the rectangles."""
     xy: dict[Node, list[int]] = {node: [0, 0] for node in graph}
     for axis, forward in ((0, E), (1, N)):
-        same = nx.Graph()
+        same: nx.Graph[Node] = nx.Graph()
         same.add_nodes_from(graph)
-        order = nx.DiGraph()
+        order: nx.DiGraph[int] = nx.DiGraph()  # over the classes of equal coordinate
         for node, ports in graph.items():
             for d, other in ports.items():
                 if d % 2 != axis:  # moving along the other axis keeps this coordinate
