@@ -1,6 +1,8 @@
 """The ``knotloom`` command: a thin shell around the library's stages.
 
 Bad input is one line on stderr and exit status 2; nothing is written then.
+Each command imports the stages it runs when it runs, so that ``weave`` never
+loads the planner, MuJoCo or matplotlib.
 """
 
 from __future__ import annotations
@@ -22,8 +24,8 @@ __all__ = ["main"]
 if TYPE_CHECKING:
     from knotloom import census
     from knotloom.census import SimRow
-    from knotloom.planning.pipeline import Plan
-    from knotloom.sim.run import Simulation
+    from knotloom.planning import Plan
+    from knotloom.sim import Simulation
 
 
 class _Parser(argparse.ArgumentParser):
@@ -278,10 +280,9 @@ def _untangle(args: argparse.Namespace) -> int:
 
 
 def _verify(args: argparse.Namespace) -> int:
-    from knotloom.knots.notation import read_knot
-    from knotloom.planning.pipeline import expected_pd
-    from knotloom.verify.curves import read_curve
-    from knotloom.verify.verdict import verify_curve
+    from knotloom.knots import read_knot
+    from knotloom.planning import expected_pd
+    from knotloom.verify import read_curve, verify_curve
 
     code = read_knot(args.knot)
     points = read_curve(args.curve)
@@ -302,9 +303,7 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _weave(args: argparse.Namespace) -> None:
-    from knotloom.knots.diagram import realise
-    from knotloom.knots.notation import read_knot
-    from knotloom.knots.weave import best_weave, weave
+    from knotloom.knots import best_weave, read_knot, realise, weave
 
     code = read_knot(args.knot)
     realise(code, closed=not args.open)  # a virtual knot is refused here too
