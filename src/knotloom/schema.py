@@ -100,6 +100,7 @@ def validate(obj: object) -> None:
 
 
 def _short(text: str, limit: int) -> str:
-    """``text`` on one line, cut to ``limit`` characters."""
+    """``text`` on one line, cut in the middle to ``limit`` characters."""
     text = " ".join(text.split())
-    return text if len(text) <= limit else text[: limit - 3] + "..."
+    half = (limit - 5) // 2
+    return text if len(text) <= limit else f"{text[:half]} ... {text[-half:]}"

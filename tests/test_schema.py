@@ -1,0 +1,269 @@
+"""The JSON Schemas in knotloom/schemas/ describe every file the commands write.
+
+The files come from the real command line (``knotloom.cli.main``); sim.json is
+checked in tests/sim/test_run.py, where the simulations already run.
+"""
+
+from __future__ import annotations
+
+import copy
+import json
+from importlib import resources
+from pathlib import Path
+from typing import Any
+
+import pytest
+from jsonschema import Draft202012Validator
+
+from knotloom import schema
+from knotloom.cli import main
+from knotloom.errors import KnotInputError
+from knotloom.knots.notation import read_knot
+from knotloom.planning.pipeline import Configuration, plan
+
+OPEN = "1+ 2- 3+ 1- 2+ 3-"
+PLANS = {"double-coin": [], "3_1": [], "8_19": [], "open": [OPEN, "--open"]}
+NAMES = {
+    "plan.json": schema.PLAN,
+    "untangle.json": schema.UNTANGLE,
+    "weave.json": schema.WEAVE,
+    "sim.json": schema.SIM,
+}
+
+
+@pytest.fixture(scope="module")
+def planned(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+    """``knotloom plan`` run once per knot: the directory it wrote."""
+    out = {}
+    for name, args in PLANS.items():
+        d = tmp_path_factory.mktemp(name.replace("-", "_"))
+        assert main(["plan", *(args or [name]), "--out", str(d)]) == 0
+        out[name] = d
+    return out
+
+
+def _read(path: Path) -> dict[str, Any]:
+    value: dict[str, Any] = json.loads(path.read_text())
+    return value
+
+
+@pytest.fixture(scope="module")
+def trefoil_plan(planned: dict[str, Path]) -> dict[str, Any]:
+    return _read(planned["3_1"] / "plan.json")
+
+
+def _fails(obj: object) -> str:
+    with pytest.raises(KnotInputError) as caught:
+        schema.validate(obj)
+    message = str(caught.value)
+    assert "\n" not in message and message
+    return message
+
+
+# --- the schemas themselves
+
+
+def test_every_schema_file_is_a_valid_draft_2020_12_schema() -> None:
+    folder = resources.files("knotloom").joinpath("schemas")
+    files = sorted(p.name for p in folder.iterdir() if p.name.endswith(".json"))
+    assert files == sorted(NAMES)
+    for file, name in NAMES.items():
+        doc = json.loads(folder.joinpath(file).read_text("utf-8"))
+        Draft202012Validator.check_schema(doc)
+        assert doc["$schema"] == "https://json-schema.org/draft/2020-12/schema"
+        assert doc["$id"].endswith(f"/schemas/{file}") and doc["title"] == name
+        assert doc["properties"]["schema"] == {
+            "const": name,
+            "description": "The name of this kind of file.",
+        }
+        assert doc["additionalProperties"] is False
+        assert set(doc["required"]) == set(doc["properties"])
+        assert schema.document(name) == doc
+
+
+def test_document_gives_a_copy_and_refuses_unknown_names() -> None:
+    doc = schema.document(schema.PLAN)
+    doc["title"] = "changed"
+    assert schema.document(schema.PLAN)["title"] == schema.PLAN
+    with pytest.raises(KnotInputError, match=r"knotloom\.plan/2"):
+        schema.document("knotloom.plan/2")
+
+
+def test_every_field_is_described() -> None:
+    def walk(node: object, where: str) -> None:
+        if isinstance(node, dict):
+            if node.get("type") == "object":  # an object's own fields, not an if/then part
+                for key, sub in node["properties"].items():
+                    assert "description" in sub, f"{where}.{key}"
+            for value in node.values():
+                walk(value, where)
+        elif isinstance(node, list):
+            for value in node:
+                walk(value, where)
+
+    for name in NAMES.values():
+        walk(schema.document(name), name)
+
+
+# --- what the commands write
+
+
+@pytest.mark.parametrize("name", list(PLANS))
+def test_plan_writes_a_valid_plan_and_untangle(planned: dict[str, Path], name: str) -> None:
+    plan_json = _read(planned[name] / "plan.json")
+    undo_json = _read(planned[name] / "untangle.json")
+    schema.validate(plan_json)
+    schema.validate(undo_json)
+    schema.validate(plan_json["weave"])
+    assert plan_json["schema"] == schema.PLAN and undo_json["schema"] == schema.UNTANGLE
+
+
+def test_8_19_plans_two_weft_passes(planned: dict[str, Path]) -> None:
+    plan_json = _read(planned["8_19"] / "plan.json")
+    kinds = [p["kind"] for p in plan_json["phases"]]
+    assert kinds.count("weave") == 2 and kinds.count("regrasp") == 2
+    assert len(plan_json["weave"]["weaving_sequences"]) == 2
+
+
+def test_open_string_plan_has_no_table_name(planned: dict[str, Path]) -> None:
+    plan_json = _read(planned["open"] / "plan.json")
+    assert plan_json["weave"]["name"] is None and plan_json["knot"] == OPEN
+
+
+def test_a_configuration_of_its_own_is_described(trefoil_plan: dict[str, Any]) -> None:
+    # no knot in the tests needs one, so make one from a real plan's pieces
+    p = plan(read_knot("3_1"))
+    extra = copy.deepcopy(trefoil_plan)
+    extra["configurations"] = [Configuration(1, p.fixtures, p.verification).to_json()]
+    extra["one_layout"] = False
+    schema.validate(json.loads(json.dumps(extra)))
+    del extra["configurations"][0]["weft_line"]["end"]
+    assert "$.configurations[0].weft_line" in _fails(extra)
+
+
+@pytest.mark.parametrize("knot", ["4_1", "7_4"])
+def test_untangle_writes_a_valid_file(tmp_path: Path, knot: str) -> None:
+    assert main(["untangle", knot, "--out", str(tmp_path)]) == 0
+    undo_json = _read(tmp_path / "untangle.json")
+    schema.validate(undo_json)
+    assert undo_json["untied"] and undo_json["pulls"]
+
+
+@pytest.mark.parametrize(
+    "args",
+    [["double-coin"], ["8_19"], ["3_1", "--end", "left"], [OPEN, "--open"], ["a+ b- c+ a- b+ c-"]],
+)
+def test_weave_json_is_valid(capsys: pytest.CaptureFixture[str], args: list[str]) -> None:
+    main(["weave", *args, "--json"])
+    out = json.loads(capsys.readouterr().out)
+    schema.validate(out)
+    assert out["schema"] == schema.WEAVE
+
+
+def test_letter_labels_are_strings(capsys: pytest.CaptureFixture[str]) -> None:
+    main(["weave", "a+ b- c+ a- b+ c-", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert out["code"][0] == ["a", "+"] and isinstance(out["kink"], str)
+
+
+# --- what they must not accept
+
+
+def test_a_missing_field_fails(trefoil_plan: dict[str, Any]) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    del bad["gripper_clear"]
+    message = _fails(bad)
+    assert message.startswith("plan file (knotloom.plan/1): at $:") and "gripper_clear" in message
+
+
+def test_a_renamed_field_fails(trefoil_plan: dict[str, Any]) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    bad["layout"]["pitch"] = bad["layout"].pop("pitch_mm")
+    message = _fails(bad)
+    assert "at $.layout:" in message and "pitch" in message
+
+
+def test_a_point_with_two_numbers_fails(trefoil_plan: dict[str, Any]) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    bad["string"]["points"][3] = bad["string"]["points"][3][:2]
+    assert "at $.string.points[3]:" in _fails(bad)
+    bad = copy.deepcopy(trefoil_plan)
+    bad["phases"][0]["waypoints"][0].append(1.0)
+    assert "at $.phases[0].waypoints[0]:" in _fails(bad)
+
+
+def test_a_string_for_a_number_fails(trefoil_plan: dict[str, Any]) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    bad["string"]["diameter"] = "4"
+    message = _fails(bad)
+    assert "at $.string.diameter:" in message and "'4' is not of type 'number'" in message
+
+
+def test_an_unknown_phase_kind_fails(trefoil_plan: dict[str, Any]) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    bad["phases"][1]["kind"] = "tie_bow"
+    assert "at $.phases[1].kind: 'tie_bow' is not one of" in _fails(bad)
+
+
+def test_keys_of_another_phase_kind_fail(trefoil_plan: dict[str, Any]) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    weave_phase = next(p for p in bad["phases"] if p["kind"] == "weave")
+    weave_phase["kind"] = "regrasp"
+    assert "at $.phases[" in _fails(bad)
+    bad = copy.deepcopy(trefoil_plan)
+    weave_phase = next(p for p in bad["phases"] if p["kind"] == "weave")
+    del weave_phase["direction"]
+    assert "'direction' is a required property" in _fails(bad)
+
+
+def test_a_support_with_a_collar_and_a_rod_without_fail(trefoil_plan: dict[str, Any]) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    rod = next(f for f in bad["fixtures"] if f["kind"] == "rod")
+    del rod["collar"]
+    assert "'collar' is a required property" in _fails(bad)
+    bad = copy.deepcopy(trefoil_plan)
+    support = next(f for f in bad["fixtures"] if f["kind"] == "support")
+    support["collar"] = 0.0
+    assert "at $.fixtures[" in _fails(bad)
+
+
+def test_a_broken_nested_weave_fails_through_its_reference(trefoil_plan: dict[str, Any]) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    bad["weave"]["end"] = "middle"
+    assert "at $.weave.end: 'middle' is not one of ['left', 'right']" in _fails(bad)
+    bad = copy.deepcopy(trefoil_plan)
+    bad["weave"]["schema"] = schema.PLAN
+    assert "at $.weave.schema:" in _fails(bad)
+
+
+def test_a_wrong_sign_and_a_bad_verdict_fail(trefoil_plan: dict[str, Any]) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    bad["string"]["code"][0][1] = "o"
+    assert "at $.string.code[0][1]:" in _fails(bad)
+    bad = copy.deepcopy(trefoil_plan)
+    bad["verification"]["chirality"] = "mirror"
+    assert "at $.verification.chirality:" in _fails(bad)
+
+
+def test_untangle_and_weave_catch_errors_too(planned: dict[str, Path]) -> None:
+    undo = _read(planned["3_1"] / "untangle.json")
+    undo["pulls"][0]["vectors"][0]["direction"] = 0
+    assert _fails(undo).startswith("untangle file (knotloom.untangle/1): at $.pulls[0].vectors[0]")
+    w = _read(planned["3_1"] / "plan.json")["weave"]
+    w["warp"] = [1.5]
+    assert _fails(w).startswith("weave file (knotloom.weave/1): at $.warp[0]:")
+
+
+@pytest.mark.parametrize(
+    "value", [None, [], "plan", {}, {"schema": "knotloom.plan/2"}, {"schema": ["x"] * 100}]
+)
+def test_something_that_is_no_knotloom_file_fails(value: object) -> None:
+    message = _fails(value)
+    assert message.startswith("not a knotloom file:") and len(message) < 200
+
+
+def test_a_huge_wrong_value_gives_a_short_line(trefoil_plan: dict[str, Any]) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    bad["phases"] = {"not": "a list", "points": bad["string"]["points"]}
+    message = _fails(bad)
+    assert message.startswith("plan file (knotloom.plan/1): at $.phases:") and len(message) < 300
