@@ -12,6 +12,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from knotloom import schema
 from knotloom.cli import main
 from knotloom.knots.notation import read_knot
 from knotloom.planning.pipeline import plan
@@ -42,12 +43,14 @@ def test_trefoil_ties_in_simulation(trefoil: tuple[dict, dict]) -> None:
     assert j["schema"] == "knotloom.sim/1" and j["mode"] == "tie"
     assert len(j["final_points"]) == s.vertices
     assert {"success", "final_knot", "max_overlap_mm", "sim_time_s", "wall_time_s"} <= set(j)
+    schema.validate(json.loads(json.dumps(j)))
 
 
 def test_trefoil_untangles_in_simulation(trefoil: tuple[dict, dict]) -> None:
     r = simulate(scene(trefoil[0], "untangle", trefoil[1]))
     assert r.success, r.failure
     assert r.final_knot == "0_1" and r.mode == "untangle"
+    schema.validate(json.loads(json.dumps(r.to_json())))
 
 
 def test_the_judge_fails_a_run_that_ends_as_another_knot(trefoil: tuple[dict, dict]) -> None:
@@ -55,6 +58,7 @@ def test_the_judge_fails_a_run_that_ends_as_another_knot(trefoil: tuple[dict, di
     other = plan(read_knot("4_1")).fixtures.array
     r = simulate(dataclasses.replace(s, target=tuple(map(tuple, other)), knot="4_1"))
     assert not r.success and "not 4_1" in (r.failure or "")
+    schema.validate(json.loads(json.dumps(r.to_json())))
 
 
 def test_ctrl_c_stops_cleanly_with_what_was_reached(
@@ -74,6 +78,7 @@ def test_ctrl_c_stops_cleanly_with_what_was_reached(
     assert r.interrupted and not r.success and "interrupted" in (r.failure or "")
     assert r.sim_time_s == pytest.approx(100 * TIMESTEP_S, abs=1e-6)
     assert len(r.final_points) == s.vertices
+    schema.validate(json.loads(json.dumps(r.to_json())))
 
 
 def test_cli_simulate_writes_scene_and_result(tmp_path: Path) -> None:
@@ -82,12 +87,16 @@ def test_cli_simulate_writes_scene_and_result(tmp_path: Path) -> None:
     assert main(["simulate", str(out), "--render", "--fps", "2"]) == 0
     data = json.loads((out / "sim.json").read_text())
     assert data["success"] and data["mode"] == "tie"
+    schema.validate(data)
     assert mujoco.MjModel.from_xml_string((out / "scene.xml").read_text()).nkey == 1
     assert (out / "centreline.png").stat().st_size > 0
     assert len(list((out / "frames").glob("*.png"))) >= 8
     assert (out / "sim.gif").read_bytes()[:3] == b"GIF"
     assert main(["simulate", str(out), "--untangle"]) == 0
-    assert json.loads((out / "sim.json").read_text())["final_knot"] == "0_1"
+    data = json.loads((out / "sim.json").read_text())
+    assert data["final_knot"] == "0_1"
+    schema.validate(data)
+    assert data["mode"] == "untangle"
 
 
 @settings(
@@ -142,3 +151,4 @@ def test_the_issues_knots_tie_and_untangle(name: str) -> None:
             assert r.final_knot == wanted
         else:
             assert r.verification.knot_match and not r.verification.mirror
+        schema.validate(json.loads(json.dumps(r.to_json())))
