@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from knotloom.geometry import _segment_distances
+from knotloom.geometry import segment_distances_2d
 from knotloom.knots.diagram import Diagram
 
 
@@ -32,7 +32,7 @@ def drawing_realises(
     a_, b_ = pts[:-1], pts[1:]
     for i in range(len(a_) - 2):
         k = np.arange(i + 2, len(a_))
-        near = k[_segment_distances(a_[i], b_[i], a_[k], b_[k]) < tol]
+        near = k[segment_distances_2d(a_[i], b_[i], a_[k], b_[k]) < tol]
         if any((i, int(kk)) not in allowed for kk in near):
             return False
     return True
