@@ -22,6 +22,7 @@ import numpy as np
 
 from knotloom import schema
 from knotloom.errors import RenderError
+from knotloom.geometry import segment_distances
 from knotloom.knots.identify import identify
 from knotloom.sim.scene import DAMPING, MM, Mode, Point, Rope, Scene
 from knotloom.verify.projection import StrandsTouch, curve_code, curve_pd
@@ -293,27 +294,6 @@ def _self_contact(d: Any, flex: int) -> tuple[float, np.ndarray]:
     dist = d.contact.dist[:n][mine]
     k = int(np.argmin(dist))
     return float(-dist[k] / MM), np.array(d.contact.pos[:n][mine[k]])
-
-
-def segment_distances(p0: np.ndarray, p1: np.ndarray, q0: np.ndarray, q1: np.ndarray) -> np.ndarray:
-    """Closest distances between segments p0p1 and q0q1, row by row.
-
-    >>> a = np.array([[0.0, 0, 0]]); b = np.array([[1.0, 0, 0]])
-    >>> segment_distances(a, b, np.array([[0.5, 1, 1]]), np.array([[0.5, -1, 1]])).tolist()
-    [1.0]
-    """
-    d1, d2, w = p1 - p0, q1 - q0, p0 - q0
-    a = np.einsum("ij,ij->i", d1, d1)
-    e = np.einsum("ij,ij->i", d2, d2)
-    b = np.einsum("ij,ij->i", d1, d2)
-    c = np.einsum("ij,ij->i", d1, w)
-    f = np.einsum("ij,ij->i", d2, w)
-    den = a * e - b * b
-    s = np.where(den > 1e-12, np.clip((b * f - c * e) / np.where(den > 1e-12, den, 1), 0, 1), 0)
-    t = (b * s + f) / e
-    s = np.where(t < 0, np.clip(-c / a, 0, 1), np.where(t > 1, np.clip((b - c) / a, 0, 1), s))
-    t = np.clip(t, 0, 1)
-    return np.linalg.norm(p0 + d1 * s[:, None] - q0 - d2 * t[:, None], axis=1)
 
 
 def _geometric_overlap(

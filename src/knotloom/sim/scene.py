@@ -40,6 +40,13 @@ import numpy as np
 
 from knotloom import schema
 from knotloom.errors import KnotInputError
+from knotloom.geometry import (
+    arc_lengths,
+    chord_resample,
+    nearest_arc,
+    nearest_on_polyline,
+    point_at_arc,
+)
 
 Point = tuple[float, float, float]
 
@@ -167,7 +174,7 @@ def _with_direction(f: Mapping[str, Any], path: np.ndarray) -> dict[str, Any]:
     """A support with ``along``: the heading of the strand nearest it (radians)."""
     out = dict(f)
     if f.get("kind") == "support":
-        i, _ = _nearest(path[:, :2], np.array([f["x"], f["y"]], dtype=float))
+        i, _ = nearest_on_polyline(path[:, :2], np.array([f["x"], f["y"]], dtype=float))
         d = path[i + 1] - path[i]
         out["along"] = math.atan2(d[1], d[0])
     return out
@@ -202,9 +209,9 @@ def _tying(
     regrasp = next(p for p in reversed(phases[:first]) if p["kind"] == "regrasp")
     way = np.asarray(phases[first]["waypoints"], dtype=float)
     release = np.asarray(regrasp["waypoints"][0], dtype=float)  # before the first crossing
-    run = _arc(path)
-    s_mouth = _arc_at(path, run, release)
-    mouth = _at_arc(path, run, s_mouth)
+    run = arc_lengths(path)
+    s_mouth = nearest_arc(path, run, release)
+    mouth = point_at_arc(path, run, s_mouth)
     u = way[1] - way[0]
     u /= np.linalg.norm(u)
     laid = chord_resample(np.vstack([path[run < s_mouth], mouth]), spacing)
@@ -305,7 +312,7 @@ def _bight(
     low, high = 4 * diameter, 4 * length + 10 * diameter
     for _ in range(50):  # the hairpin's length grows with its height
         mid = (low + high) / 2
-        low, high = (mid, high) if _arc(hairpin(mid))[-1] < length else (low, mid)
+        low, high = (mid, high) if arc_lengths(hairpin(mid))[-1] < length else (low, mid)
     return hairpin(high)
 
 
@@ -589,71 +596,7 @@ def _keep_lengths(x: np.ndarray, rest: float, sweeps: int = 30) -> np.ndarray:
 
 
 # ---------------------------------------------------------------------------
-# Polylines
-
-
-def chord_resample(poly: np.ndarray, spacing: float, count: int | None = None) -> np.ndarray:
-    """``count`` points along ``poly`` from its first point, each exactly
-    ``spacing`` from the one before (continuing straight past the end), or
-    without ``count`` as many as the polyline holds.
-
-    Equal chords, not equal arcs: arcs cut corners short, and the rod's
-    inextensible edges would snap open at the start.
-
-    >>> chord_resample(np.array([[0.0, 0, 0], [10, 0, 0]]), 4.0, 4)[:, 0].tolist()
-    [0.0, 4.0, 8.0, 12.0]
-    >>> len(chord_resample(np.array([[0.0, 0, 0], [10, 0, 0]]), 4.0))
-    3
-    """
-    poly = np.asarray(poly, dtype=float)
-    out = [poly[0]]
-    seg = 0
-    while count is None or len(out) < count:
-        p = out[-1]
-        found = None
-        while seg < len(poly) - 1:
-            a, d = poly[seg], poly[seg + 1] - poly[seg]
-            f = a - p
-            qa, qb, qc = d @ d, 2 * f @ d, f @ f - spacing**2
-            disc = qb * qb - 4 * qa * qc
-            if qa > 1e-18 and disc >= 0:
-                t = (-qb + math.sqrt(disc)) / (2 * qa)
-                if 0 <= t <= 1:
-                    found = a + t * d
-                    break
-            seg += 1
-        if found is None:
-            if count is None:
-                break
-            d = poly[-1] - poly[-2]
-            found = p + spacing * d / np.linalg.norm(d)
-        out.append(found)
-    return np.array(out)
-
-
-def _arc(path: np.ndarray) -> np.ndarray:
-    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
-
-
-def _nearest(path: np.ndarray, point: np.ndarray) -> tuple[int, float]:
-    """The segment of ``path`` nearest ``point`` and the fraction along it."""
-    a, d = path[:-1], np.diff(path, axis=0)
-    rel = point - a
-    t = np.clip(
-        np.einsum("ij,ij->i", rel, d) / np.maximum(np.einsum("ij,ij->i", d, d), 1e-12), 0, 1
-    )
-    i = int(np.argmin(np.linalg.norm(rel - t[:, None] * d, axis=1)))
-    return i, float(t[i])
-
-
-def _arc_at(path: np.ndarray, run: np.ndarray, point: np.ndarray) -> float:
-    """The arc length of the point of ``path`` nearest ``point``."""
-    i, t = _nearest(path, point)
-    return float(run[i] + t * (run[i + 1] - run[i]))
-
-
-def _at_arc(path: np.ndarray, run: np.ndarray, s: float) -> np.ndarray:
-    return np.array([np.interp(s, run, path[:, k]) for k in range(3)])
+# Points
 
 
 def _p(v: Sequence[float]) -> Point:
