@@ -26,7 +26,7 @@ from typing import Literal
 
 import numpy as np
 
-from knotloom.geometry import point_segment_distances
+from knotloom.geometry import densify, point_along, point_segment_distances
 from knotloom.knots.weave import laid_over_first
 from knotloom.planning.fixtures import Fixtures
 
@@ -253,7 +253,7 @@ def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
         pts = np.asarray(ph.waypoints, dtype=float)
         if len(pts) < 2:
             continue
-        dense = _densify(pts, step=r)
+        dense = densify(pts, step=r)
         a, b = ph.span
         for f in fix.items:
             if a <= fix.path_index[f.vertex] <= b:
@@ -308,22 +308,9 @@ def _along(path: np.ndarray, start: int, stop: int, distance: float) -> tuple[np
     """The point ``distance`` along the path from index ``start`` toward index
     ``stop`` (either way, not beyond it), and the index of the next path point."""
     way = 1 if stop >= start else -1
-    run = 0.0
-    for i in range(start, stop, way):
-        step = float(np.linalg.norm(path[i + way] - path[i]))
-        if run + step >= distance:
-            return path[i] + (distance - run) / step * (path[i + way] - path[i]), i + way
-        run += step
-    return path[stop], stop
-
-
-def _densify(pts: np.ndarray, step: float) -> np.ndarray:
-    """The polyline sampled at most ``step`` apart, so that no obstacle slips between."""
-    out = [pts[:1]]
-    for a, b in itertools.pairwise(pts):
-        n = max(1, int(np.ceil(np.linalg.norm(b - a) / step)))
-        out.append(a + np.linspace(0, 1, n + 1)[1:, None] * (b - a))
-    return np.vstack(out)
+    index = np.arange(start, stop + way, way)
+    point, k = point_along(path[index], distance)
+    return point, int(index[k])
 
 
 def _over_the_top(release: np.ndarray, grasp: np.ndarray, top: float) -> tuple:

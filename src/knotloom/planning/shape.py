@@ -25,6 +25,7 @@ from scipy.optimize import linprog
 from scipy.sparse import lil_matrix
 
 from knotloom.errors import ShapeInfeasible
+from knotloom.geometry import segment_distances
 from knotloom.layout.types import Layout
 
 MAX_SLOPE = 0.5
@@ -71,11 +72,8 @@ class Shape:
             where.setdefault(label, []).append(index[p])
         out = {}
         for label, (a, b) in where.items():
-            out[label] = min(
-                _segment_distance_3d(pts[i], pts[i + 1], pts[j], pts[j + 1])
-                for i in (a - 1, a)
-                for j in (b - 1, b)
-            )
+            i, j = np.array([a - 1, a - 1, a, a]), np.array([b - 1, b, b - 1, b])
+            out[label] = float(segment_distances(pts[i], pts[i + 1], pts[j], pts[j + 1]).min())
         return out
 
     @property
@@ -175,14 +173,3 @@ def _solve(layout: Layout, separation: float, max_slope: float, level: list[int]
     if result.status != 0:
         return None
     return result.x[:m]
-
-
-def _segment_distance_3d(p: np.ndarray, q: np.ndarray, r: np.ndarray, s: np.ndarray) -> float:
-    """Least distance between segments pq and rs in 3D, sampled on a 65 x 65 grid
-    of their parameters (above the true least distance by far less than 1%)."""
-    t = np.linspace(0.0, 1.0, 65)
-    a = p + t[:, None] * (q - p)
-    b = r + t[:, None] * (s - r)
-    d = np.linalg.norm(a[:, None, :] - b[None, :, :], axis=2)
-    i, j = np.unravel_index(np.argmin(d), d.shape)
-    return float(d[i, j])

@@ -36,6 +36,7 @@ import numpy as np
 import shapely
 
 from knotloom import schema
+from knotloom.geometry import direction_at_parameter, point_at_parameter
 from knotloom.knots.code import Code
 from knotloom.knots.identify import UNKNOT, identify
 from knotloom.knots.weave import weave
@@ -169,7 +170,7 @@ def _pull(pts: np.ndarray, diameter: float) -> Pull | None:
     u_far = param[far]
     u_prev = param[far - 1] if far > 0 else 0.0
     u_grasp = (u_prev + u_far) / 2
-    grasp = _at(pts, u_grasp)
+    grasp = point_at_parameter(pts, u_grasp)
 
     xy = pts[:, :2]
     polygons = _cells(xy)
@@ -182,7 +183,7 @@ def _pull(pts: np.ndarray, diameter: float) -> Pull | None:
         hits = []
         for a, b in itertools.pairwise(stops):
             mid = (a + b) / 2
-            p, d = _at(pts, mid)[:2], _tangent(pts, mid)
+            p, d = point_at_parameter(pts, mid)[:2], direction_at_parameter(pts[:, :2], mid)
             normal = np.array([-d[1], d[0]]) * (1 if side == "left" else -1)
             probe = shapely.Point(*(np.asarray(p) + 0.01 * extent * normal))
             cell = next((i for i, poly in enumerate(polygons) if poly.contains(probe)), None)
@@ -207,7 +208,7 @@ def _pull(pts: np.ndarray, diameter: float) -> Pull | None:
         radius_line = shapely.maximum_inscribed_circle(poly)
         (cx, cy), edge = radius_line.coords[0], radius_line.coords[1]
         circles.append(Circle(labels[cell], (cx, cy), float(np.hypot(edge[0] - cx, edge[1] - cy))))
-        z = float(_at(pts, mid)[2])
+        z = float(point_at_parameter(pts, mid)[2])
         vectors.append(Vector((cx, cy, z), direction))
         rod.append((cx, cy, z + direction * lift))
     tail = pts[int(np.floor(u_grasp)) + 1 :]
@@ -246,15 +247,3 @@ def _cells(xy: np.ndarray) -> list[shapely.Polygon]:
     """The bounded faces of the projected string (its interior cells)."""
     noded = shapely.node(shapely.LineString(xy))
     return list(shapely.polygonize(noded.geoms).geoms)
-
-
-def _at(pts: np.ndarray, u: float) -> np.ndarray:
-    i = min(int(np.floor(u)), len(pts) - 2)
-    t = u - i
-    return pts[i] + t * (pts[i + 1] - pts[i])
-
-
-def _tangent(pts: np.ndarray, u: float) -> np.ndarray:
-    i = min(int(np.floor(u)), len(pts) - 2)
-    d = pts[i + 1, :2] - pts[i, :2]
-    return d / max(np.linalg.norm(d), 1e-12)
