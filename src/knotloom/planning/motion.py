@@ -26,7 +26,7 @@ from typing import Literal
 
 import numpy as np
 
-from knotloom.geometry import densify, point_along, point_segment_distances
+from knotloom.geometry import arc_lengths, densify, point_along, point_segment_distances
 from knotloom.knots.weave import laid_over_first
 from knotloom.planning.fixtures import Fixtures
 
@@ -277,7 +277,7 @@ def _gap_to_laid(fix: Fixtures, dense: np.ndarray, laid_up_to: int) -> float:
     """Least 3D distance from the samples to the string already laid, leaving out
     the last pitch of it, which the gripper is still drawing out."""
     path = fix.array
-    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(path, axis=0), axis=1))])
+    run = arc_lengths(path)
     keep = run[: laid_up_to + 1] < run[laid_up_to] - fix.shape.layout.pitch
     end = int(np.count_nonzero(keep))
     if end < 2:

@@ -25,7 +25,7 @@ from scipy.optimize import linprog
 from scipy.sparse import lil_matrix
 
 from knotloom.errors import ShapeInfeasible
-from knotloom.geometry import segment_distances
+from knotloom.geometry import arc_lengths, segment_distances
 from knotloom.layout.types import Layout
 
 MAX_SLOPE = 0.5
@@ -143,7 +143,7 @@ def _solve(layout: Layout, separation: float, max_slope: float, level: list[int]
             a_ub[r, var] = coef
         b_ub[r] = rhs
     equal: list[dict[int, float]] = [{0: 1.0}]  # the fixed end lies on the table
-    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+    run = arc_lengths(xy)
     for k in lines:
         a, b = layout.weft_lines[k].first, layout.weft_lines[k].last
         for i in range(a + 1, b + 1):

@@ -22,7 +22,7 @@ import numpy as np
 
 from knotloom import schema
 from knotloom.errors import RenderError
-from knotloom.geometry import segment_distances
+from knotloom.geometry import arc_lengths, point_at_arc, segment_distances
 from knotloom.knots.identify import identify
 from knotloom.sim.scene import DAMPING, MM, Mode, Point, Rope, Scene
 from knotloom.verify.projection import StrandsTouch, curve_code, curve_pd
@@ -265,13 +265,12 @@ def _hand_names(scene: Scene) -> list[str]:
 def _route(start: np.ndarray, way: np.ndarray) -> Callable[[float], np.ndarray]:
     """The point at fraction u of the polyline from ``start`` through ``way``."""
     pts = np.vstack([start, way])
-    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(pts, axis=0), axis=1))])
+    run = arc_lengths(pts)
     if run[-1] == 0:
         return lambda u: pts[0]
 
     def at(u: float) -> np.ndarray:
-        s = u * run[-1]
-        return np.array([np.interp(s, run, pts[:, k]) for k in range(3)])
+        return point_at_arc(pts, run, u * run[-1])
 
     return at
 
@@ -352,7 +351,7 @@ def _planned_crossings(scene: Scene) -> list[_Planned]:
     if scene.target is None:
         return []
     target = np.asarray(scene.target)
-    run = np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(target, axis=0), axis=1))])
+    run = arc_lengths(target)
     gaps = vertical_gaps(target)
 
     def arc(s: float) -> float:
