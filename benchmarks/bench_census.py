@@ -16,9 +16,8 @@ import platform
 import time
 from itertools import groupby, pairwise
 
-from knotloom import census
+from knotloom import Code, census
 from knotloom.knots import table
-from knotloom.knots.code import Code
 from knotloom.knots.weave import ENDS, remove_naively
 
 

@@ -32,13 +32,10 @@ import spherogram
 from spherogram.links.orthogonal import OrthogonalLinkDiagram
 from tqdm import tqdm
 
+from knotloom import lay_out, plan, read_knot, realise
 from knotloom.knots import table
-from knotloom.knots.diagram import realise
-from knotloom.knots.notation import read_knot
-from knotloom.layout.methods import lay_out
 from knotloom.layout.orthogonal import draw
 from knotloom.layout.sequences import toward_tip
-from knotloom.planning.pipeline import plan
 
 
 def spherogram_bends(pd: str) -> int:

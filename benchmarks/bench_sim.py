@@ -20,9 +20,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import mujoco
 
-from knotloom.knots.notation import read_knot
-from knotloom.planning.pipeline import plan
-from knotloom.planning.untangle import untangle
+from knotloom import plan, read_knot, untangle
 from knotloom.sim.run import load, simulate
 from knotloom.sim.scene import scene
 

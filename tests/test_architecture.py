@@ -17,7 +17,7 @@ from types import ModuleType
 import pytest
 
 import knotloom
-from knotloom.errors import KnotloomError
+from knotloom import KnotloomError
 
 ROOT = Path(__file__).resolve().parents[1]
 SRC = Path(knotloom.__file__).resolve().parent

@@ -2,10 +2,8 @@ from __future__ import annotations
 
 import pytest
 
-from knotloom import census
+from knotloom import best_weave, census, read_knot, weave
 from knotloom.knots import table
-from knotloom.knots.notation import read_knot
-from knotloom.knots.weave import best_weave, weave
 
 
 def _expected(knot: table.TableKnot) -> census.CensusRow:

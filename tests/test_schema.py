@@ -15,11 +15,9 @@ from typing import Any
 import pytest
 from jsonschema import Draft202012Validator
 
-from knotloom import schema
+from knotloom import KnotInputError, plan, read_knot, schema
 from knotloom.cli import main
-from knotloom.errors import KnotInputError
-from knotloom.knots.notation import read_knot
-from knotloom.planning.pipeline import Configuration, plan
+from knotloom.planning.pipeline import Configuration
 
 OPEN = "1+ 2- 3+ 1- 2+ 3-"
 PLANS = {"double-coin": [], "3_1": [], "8_19": [], "open": [OPEN, "--open"]}

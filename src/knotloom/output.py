@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import json
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import matplotlib.pyplot as plt
 
@@ -31,8 +31,10 @@ from knotloom.pictures import (
     write_panels,
     write_pinboard,
 )
-from knotloom.planning import Plan, Untangle
-from knotloom.sim import Scene, Simulation
+
+if TYPE_CHECKING:  # plan writing must not load MuJoCo
+    from knotloom.planning import Plan, Untangle
+    from knotloom.sim import Scene, Simulation
 
 __all__ = [
     "PLAN_FILES",

@@ -2,8 +2,8 @@ from __future__ import annotations
 
 import pytest
 
-from knotloom.errors import KnotInputError
-from knotloom.knots.code import Code, canonical, same_diagram
+from knotloom import Code, KnotInputError
+from knotloom.knots.code import canonical, same_diagram
 
 
 def test_relabels_in_order_of_first_appearance() -> None:

@@ -5,12 +5,10 @@ import ast
 import pytest
 import spherogram
 
-from knotloom.errors import KnotInputError
+from knotloom import KnotInputError, read_knot, realise, weave
 from knotloom.knots import table
 from knotloom.knots.code import same_diagram
-from knotloom.knots.diagram import extreme_segments, realise
-from knotloom.knots.notation import read_knot
-from knotloom.knots.weave import weave
+from knotloom.knots.diagram import extreme_segments
 
 
 def test_trefoil_cells_and_terms() -> None:

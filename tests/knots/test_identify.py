@@ -2,9 +2,9 @@ from __future__ import annotations
 
 import ast
 
+from knotloom import identify, read_knot
 from knotloom.knots import table
-from knotloom.knots.identify import determinant, identify
-from knotloom.knots.notation import read_knot
+from knotloom.knots.identify import determinant
 from knotloom.knots.pd import pd_of
 
 

@@ -7,10 +7,9 @@ import spherogram
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from knotloom.errors import KnotInputError
+from knotloom import Code, KnotInputError, read_knot
 from knotloom.knots import table
-from knotloom.knots.code import Code, same_diagram
-from knotloom.knots.notation import read_knot
+from knotloom.knots.code import same_diagram
 
 TREFOIL = ((1, 2, 3, 1, 2, 3), (True, False, True, False, True, False))
 

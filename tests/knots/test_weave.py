@@ -4,10 +4,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from knotloom import Code, best_weave, read_knot, weave
 from knotloom.knots import table
-from knotloom.knots.code import Code
-from knotloom.knots.notation import read_knot
-from knotloom.knots.weave import ENDS, best_weave, removal_order, remove_naively, weave
+from knotloom.knots.weave import ENDS, removal_order, remove_naively
 
 DOUBLE_COIN = "1+ 2- 3+ 4- 5+ 6- 2+ 7- 4+ 8- 6+ 1- 7+ 3- 8+ 5-"
 

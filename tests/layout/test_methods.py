@@ -2,13 +2,11 @@ from __future__ import annotations
 
 import numpy as np
 
+from knotloom import lay_out, plan, read_knot, weave
 from knotloom.knots import table
-from knotloom.knots.notation import read_knot
-from knotloom.knots.weave import weave
-from knotloom.layout.methods import lay_out
 from knotloom.layout.sequences import straight_pieces, toward_tip
 from knotloom.layout.types import PITCH_MM
-from knotloom.planning.pipeline import candidates, plan
+from knotloom.planning.pipeline import candidates
 
 
 def _on_line(points: np.ndarray) -> bool:

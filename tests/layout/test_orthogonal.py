@@ -4,10 +4,9 @@ import itertools
 
 import pytest
 
+from knotloom import StraightnessInfeasible, read_knot, realise
 from knotloom.knots import table
-from knotloom.knots.diagram import realise
-from knotloom.knots.notation import read_knot
-from knotloom.layout.orthogonal import StraightnessInfeasible, draw, shape
+from knotloom.layout.orthogonal import draw, shape
 
 
 def assert_valid_grid_drawing(code, drawing) -> None:  # type: ignore[no-untyped-def]

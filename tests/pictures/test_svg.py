@@ -4,9 +4,7 @@ import xml.etree.ElementTree as ET
 
 import shapely
 
-from knotloom.knots.notation import read_knot
-from knotloom.knots.weave import weave
-from knotloom.layout.methods import lay_out
+from knotloom import lay_out, read_knot, weave
 from knotloom.pictures.svg import cell_polygons, layout_svg
 
 SVG = "{http://www.w3.org/2000/svg}"

@@ -3,10 +3,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from knotloom import plan, read_knot
 from knotloom.knots import table
-from knotloom.knots.notation import read_knot
 from knotloom.planning.fixtures import fixtures
-from knotloom.planning.pipeline import plan
 
 
 @pytest.fixture(scope="module")

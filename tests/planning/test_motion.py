@@ -4,9 +4,8 @@ import itertools
 
 import numpy as np
 
+from knotloom import plan, read_knot
 from knotloom.knots import table
-from knotloom.knots.notation import read_knot
-from knotloom.planning.pipeline import plan
 
 
 def test_double_coin_phases() -> None:

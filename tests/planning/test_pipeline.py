@@ -5,10 +5,8 @@ import spherogram
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
-from knotloom.errors import KnotInputError
+from knotloom import KnotInputError, plan, read_knot
 from knotloom.knots import table
-from knotloom.knots.notation import read_knot
-from knotloom.planning.pipeline import plan
 
 
 def test_double_coin_plan() -> None:

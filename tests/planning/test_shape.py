@@ -3,10 +3,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from knotloom.knots.notation import read_knot
-from knotloom.knots.weave import weave
-from knotloom.layout.methods import lay_out
-from knotloom.planning.shape import ShapeInfeasible, heights
+from knotloom import ShapeInfeasible, lay_out, read_knot, weave
+from knotloom.planning.shape import heights
 
 
 def test_clearance_slope_level_lines_and_table() -> None:

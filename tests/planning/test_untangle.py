@@ -4,10 +4,7 @@ import numpy as np
 import pytest
 import shapely
 
-from knotloom.knots.identify import identify
-from knotloom.knots.notation import read_knot
-from knotloom.planning.pipeline import plan
-from knotloom.planning.untangle import untangle
+from knotloom import identify, plan, read_knot, untangle
 from knotloom.verify.projection import curve_pd
 
 

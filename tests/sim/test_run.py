@@ -12,11 +12,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from knotloom import schema
+from knotloom import plan, read_knot, schema, untangle
 from knotloom.cli import main
-from knotloom.knots.notation import read_knot
-from knotloom.planning.pipeline import plan
-from knotloom.planning.untangle import untangle
 from knotloom.sim.run import segment_distances, simulate, vertical_gaps
 from knotloom.sim.scene import TIMESTEP_S, scene
 

@@ -9,10 +9,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from knotloom.errors import KnotInputError
-from knotloom.knots.notation import read_knot
-from knotloom.planning.pipeline import plan
-from knotloom.planning.untangle import untangle
+from knotloom import KnotInputError, plan, read_knot, untangle
 from knotloom.sim.scene import MAX_SEGMENT_DIAMETERS, chord_resample, scene
 
 

@@ -13,14 +13,20 @@ import spherogram
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from knotloom.errors import KnotInputError
+from knotloom import (
+    Code,
+    KnotInputError,
+    StrandsTouch,
+    Verification,
+    read_curve,
+    read_knot,
+    verify_curve,
+)
 from knotloom.knots import table
-from knotloom.knots.code import Code, canonical
+from knotloom.knots.code import canonical
 from knotloom.knots.floer import knot_floer, knot_floer_homology, mirror_ranks
-from knotloom.knots.notation import read_knot
-from knotloom.verify.curves import close_over_the_top, read_curve
-from knotloom.verify.projection import TILTS, StrandsTouch, curve_code, curve_pd, project_curve
-from knotloom.verify.verdict import Verification, verify_curve
+from knotloom.verify.curves import close_over_the_top
+from knotloom.verify.projection import TILTS, curve_code, curve_pd, project_curve
 
 
 def pd_of(name: str) -> list[tuple[int, int, int, int]]:

@@ -27,9 +27,10 @@ from __future__ import annotations
 
 import numpy as np
 
+from knotloom.errors import StraightnessInfeasible
 from knotloom.knots.diagram import Diagram
 from knotloom.knots.weave import Weave
-from knotloom.layout.orthogonal import StraightnessInfeasible, draw
+from knotloom.layout.orthogonal import draw
 from knotloom.layout.realises import drawing_realises
 from knotloom.layout.sequences import straight_pieces
 from knotloom.layout.types import Layout, WeftLine

@@ -18,14 +18,16 @@ from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
+import mujoco
 import numpy as np
+from tqdm import tqdm
 
 from knotloom import schema
-from knotloom.errors import RenderError
+from knotloom.errors import RenderError, StrandsTouch
 from knotloom.geometry import arc_lengths, point_at_arc, segment_distances
 from knotloom.knots.identify import identify
 from knotloom.sim.scene import DAMPING, MM, Mode, Point, Rope, Scene
-from knotloom.verify.projection import StrandsTouch, curve_code, curve_pd
+from knotloom.verify.projection import curve_code, curve_pd
 from knotloom.verify.verdict import verify_curve
 
 __all__ = [
@@ -142,8 +144,6 @@ class Simulation:
 
 def load(scene: Scene) -> tuple[Any, Any, Rope]:
     """The compiled model at the start keyframe, with the vertex damping set."""
-    import mujoco
-
     m = mujoco.MjModel.from_xml_string(scene.xml)
     d = mujoco.MjData(m)
     key = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_KEY, "start")
@@ -171,9 +171,6 @@ def simulate(
     """
     if on_frame is not None and "mujoco" not in sys.modules:
         os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames; osmesa works as well
-    import mujoco
-    from tqdm import tqdm
-
     m, d, rope = load(scene)
     dt = float(m.opt.timestep)
     r = scene.diameter_mm / 2

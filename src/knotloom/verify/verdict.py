@@ -21,10 +21,11 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
+from knotloom.errors import StrandsTouch
 from knotloom.knots.code import Code, canonical
 from knotloom.knots.floer import _hfk, _pd_key, floer_summary, mirror_ranks
 from knotloom.verify.curves import _clean, close_over_the_top
-from knotloom.verify.projection import StrandsTouch, project_curve
+from knotloom.verify.projection import project_curve
 
 __all__ = ["Verification", "verify_curve"]
 
