@@ -98,3 +98,17 @@ def test_every_module_declares_its_public_names() -> None:
         for name in names:
             assert hasattr(module, name), f"{module.__name__}.__all__ names {name}"
     assert not missing, f"no __all__ in {', '.join(missing)}"
+
+
+def test_no_module_imports_itself_round_a_cycle() -> None:
+    # grimp is import-linter's own graph; it sees imports inside functions too
+    import grimp
+
+    graph = grimp.build_graph("knotloom")
+    cycles = [
+        (a, b)
+        for a in sorted(graph.modules)
+        for b in graph.find_modules_directly_imported_by(a)
+        if graph.chain_exists(importer=b, imported=a)
+    ]
+    assert not cycles, f"import cycles through {cycles[:5]}"
