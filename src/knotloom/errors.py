@@ -17,6 +17,7 @@ __all__ = [
     "ShapeInfeasible",
     "StraightnessInfeasible",
     "StrandsTouch",
+    "Unreachable",
 ]
 
 
@@ -52,3 +53,9 @@ class StraightnessInfeasible(KnotloomError, ValueError):
 
 class RenderError(KnotloomError, RuntimeError):
     """Offscreen rendering is not available on this machine."""
+
+
+class Unreachable(KnotloomError):
+    """A robot cannot reach a point of the plan from its base (or none of the
+    bases tried): the input is valid, the placement is not workable. The
+    message is one line naming the phase (number and kind) and the point."""

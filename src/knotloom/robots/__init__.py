@@ -1,0 +1,12 @@
+"""Real robot arms: models, their placement by the board, inverse kinematics
+and jerk-limited joint trajectories of a plan (``knotloom trajectory``).
+
+Built from the plan files alone, as the simulator is: nothing here imports
+the planner or the layout.
+"""
+
+from __future__ import annotations
+
+from knotloom.robots.model import ROBOTS, Robot, arm_spec, robot
+
+__all__ = ["ROBOTS", "Robot", "arm_spec", "robot"]

@@ -1,0 +1,145 @@
+"""Inverse kinematics of the tool along a path, with mink (differential IK,
+``daqp`` as the QP solver).
+
+Each target is the tool site's pose: the point, and the tool's z axis
+pointing straight down with the gripper's x axis along the base's x axis
+(for the SCARA that fixes only the wrist roll, the one rotation it has). A
+path is solved point after point, each from the previous solution, under the
+joint position and velocity limits and a collision-avoidance limit that
+keeps the arm's links :data:`CLEARANCE_MM` from the table, the rods, the
+supports and the other arm. The other arm and the fingers are frozen.
+
+>>> round(CLEARANCE_MM, 1)
+5.0
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from dataclasses import dataclass
+
+import mink
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from knotloom.robots.workcell import MM, Workcell
+
+__all__ = [
+    "CLEARANCE_MM",
+    "DT",
+    "MAX_ITERATIONS",
+    "TOLERANCE_MM",
+    "PathSolution",
+    "Solver",
+    "tool_rotation",
+]
+
+Array = NDArray[np.float64]
+
+CLEARANCE_MM = 5.0
+DETECT_MM = 40.0
+DT = 0.01  # mink's integration step (s) of one IK iteration
+MAX_ITERATIONS = 200
+TOLERANCE_MM = 0.05
+_ROT_TOL = 1e-3  # rad
+
+
+def tool_rotation(yaw_deg: float) -> Array:
+    """The tool's orientation: z down, x along the direction ``yaw_deg``.
+
+    >>> tool_rotation(0.0)[:, 2].tolist()
+    [0.0, 0.0, -1.0]
+    """
+    c, s = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
+    rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    return rz @ np.diag([1.0, -1.0, -1.0])
+
+
+@dataclass(frozen=True, eq=False)
+class PathSolution:
+    """``qpos``: one row of the whole scene's ``qpos`` per point; ``error_mm``:
+    how far the tool ended from each point; ``seconds``: the solve's wall time."""
+
+    qpos: Array
+    error_mm: Array
+    seconds: float
+
+
+class Solver:
+    """The IK of arm ``arm`` of a workcell; :meth:`solve` runs it along a path."""
+
+    def __init__(self, cell: Workcell, arm: int, collisions: bool = True) -> None:
+        m = cell.model
+        r = cell.robot
+        self.cell, self.arm = cell, arm
+        self.site = cell.site(arm)
+        self.rotation = mink.SO3.from_matrix(tool_rotation(cell.bases[arm].yaw_deg))
+        self.task = mink.FrameTask(self.site, "site", position_cost=1.0, orientation_cost=0.5)
+        cost = np.zeros(m.nv)
+        own = [m.jnt_dofadr[m.joint(j).id] for j in cell.joint_names(arm)]
+        cost[own] = 1e-3
+        self.posture = mink.PostureTask(m, cost=cost)
+        home = np.zeros(m.nq)
+        home[cell.qpos_index(arm)] = r.home
+        self.posture.set_target(home)
+        frozen = sorted(set(range(m.nv)) - set(own))
+        self.constraints = [mink.DofFreezingTask(m, dof_indices=frozen)] if frozen else []
+        names = cell.joint_names(arm)
+        self.limits: list[mink.Limit] = [
+            mink.ConfigurationLimit(m),
+            mink.VelocityLimit(m, dict(zip(names, r.velocity, strict=True))),
+        ]
+        if collisions:
+            others = list(cell.obstacles)
+            for k in range(len(cell.bases)):
+                if k != arm:
+                    others += cell.arm_geoms(k)
+            # mink 1.3.0's collision bound is gain * (distance - minimum) / dt on a
+            # displacement, 1/dt too loose (it lets links penetrate): gain = 0.85 * dt
+            self.limits.append(
+                mink.CollisionAvoidanceLimit(
+                    m,
+                    geom_pairs=[(list(cell.arm_geoms(arm)), others)],
+                    gain=0.85 * DT,
+                    minimum_distance_from_collisions=CLEARANCE_MM * MM,
+                    collision_detection_distance=DETECT_MM * MM,
+                )
+            )
+
+    def tool_mm(self, qpos: Array) -> Array:
+        """Where the tool is (mm) with the scene at ``qpos``."""
+        d = mujoco.MjData(self.cell.model)
+        d.qpos[:] = qpos
+        mujoco.mj_kinematics(self.cell.model, d)
+        return np.asarray(d.site(self.site).xpos, dtype=float) / MM
+
+    def solve(
+        self, points_mm: Array, qpos: Array, max_iterations: int = MAX_ITERATIONS
+    ) -> PathSolution:
+        """Reach each point of ``points_mm`` in turn, starting from ``qpos``."""
+        conf = mink.Configuration(self.cell.model, qpos.copy())
+        rows, errors = [], []
+        tol = TOLERANCE_MM * MM
+        start = time.perf_counter()
+        for p in np.asarray(points_mm, dtype=float):
+            self.task.set_target(mink.SE3.from_rotation_and_translation(self.rotation, p * MM))
+            for _ in range(max_iterations):
+                err = self.task.compute_error(conf)
+                if np.linalg.norm(err[:3]) < tol and np.linalg.norm(err[3:]) < _ROT_TOL:
+                    break
+                v = mink.solve_ik(
+                    conf,
+                    [self.task, self.posture],
+                    DT,
+                    solver="daqp",
+                    damping=1e-6,
+                    limits=self.limits,
+                    constraints=self.constraints,
+                )
+                conf.integrate_inplace(v, DT)
+            rows.append(conf.q.copy())
+            tool = conf.data.site(self.site).xpos
+            errors.append(float(np.linalg.norm(tool - p * MM)) / MM)
+        return PathSolution(np.array(rows), np.array(errors), time.perf_counter() - start)

@@ -1,0 +1,91 @@
+"""The Franka Emika Panda: a 7-DOF arm with a parallel gripper.
+
+The model comes from ``example-robot-data`` (a BSD package shipping Franka's
+Apache-2.0 Panda URDF with STL collision meshes), so it loads offline; its
+visual meshes are COLLADA, which MuJoCo cannot read, so only the collision
+meshes are used. If ``MENAGERIE_CACHE_DIR`` holds
+``franka_emika_panda/panda.xml`` it is not needed: the URDF is always used,
+so that every machine gets the same arm. Limits: Franka's datasheet.
+
+>>> PANDA.joints[0], PANDA.dofs
+('panda_joint1', 7)
+>>> [round(v, 4) for v in PANDA.upper[3:6]]
+[-0.0698, 2.8973, 3.7525]
+"""
+
+from __future__ import annotations
+
+import re
+from importlib import metadata
+from pathlib import Path
+
+import mujoco
+
+from knotloom.errors import KnotloomError
+from knotloom.robots.model import Robot
+
+__all__ = ["PANDA", "description_dir", "spec"]
+
+_LINKS = tuple(f"panda_link{k}" for k in range(1, 8))
+
+PANDA = Robot(
+    name="panda",
+    arm="panda",
+    arms=1,
+    joints=tuple(f"panda_joint{k}" for k in range(1, 8)),
+    prismatic=(False,) * 7,
+    lower=(-2.8973, -1.7628, -2.8973, -3.0718, -2.8973, -0.0175, -2.8973),
+    upper=(2.8973, 1.7628, 2.8973, -0.0698, 2.8973, 3.7525, 2.8973),
+    velocity=(2.175, 2.175, 2.175, 2.175, 2.61, 2.61, 2.61),
+    acceleration=(15.0, 7.5, 10.0, 12.5, 15.0, 20.0, 20.0),
+    jerk=(7500.0, 3750.0, 5000.0, 6250.0, 7500.0, 10000.0, 10000.0),
+    home=(0.0, -0.785, 0.0, -2.356, 0.0, 1.571, 0.785),
+    tool_site="tool",
+    finger_joints=("panda_finger_joint1", "panda_finger_joint2"),
+    gripper_open=0.04,
+    gripper_closed=0.002,
+    # link1 and link2 turn about the shoulder, far above the board
+    collision_geoms=tuple(f"{b}_col" for b in (*_LINKS[2:], "panda_hand")),
+    reach_mm=(550.0, 500.0, 600.0, 450.0, 650.0),
+)
+
+
+def description_dir() -> Path:
+    """Where ``example-robot-data`` keeps ``panda_description``."""
+    try:
+        dist = metadata.distribution("example-robot-data")
+    except metadata.PackageNotFoundError:
+        raise KnotloomError("the Panda needs the package example-robot-data") from None
+    path = Path(str(dist.locate_file("cmeel.prefix/share/example-robot-data/robots")))
+    return path / "panda_description"
+
+
+def spec() -> mujoco.MjSpec:
+    """The Panda as a spec: base at the origin, geoms named ``<body>_col``,
+    position actuators on the joints and the gripper, the site ``tool`` at
+    Franka's TCP (between the fingertips, z out of the hand)."""
+    root = description_dir()
+    urdf = (root / "urdf" / "panda.urdf").read_text()
+    ext = (
+        f'<mujoco><compiler meshdir="{root / "meshes" / "collision"}" strippath="true" '
+        'discardvisual="true" fusestatic="false"/></mujoco>'
+    )
+    urdf = re.sub(r"(<robot[^>]*>)", lambda m: m.group(1) + ext, urdf, count=1)
+    s = mujoco.MjSpec.from_string(urdf)
+    counts: dict[str, int] = {}
+    for g in s.geoms:
+        body = g.parent.name
+        k = counts[body] = counts.get(body, 0) + 1
+        g.name = f"{body}_col" if k == 1 else f"{body}_col{k}"
+    s.body("panda_hand_tcp").add_site(name="tool", size=[0.004, 0, 0])
+    s.add_exclude(bodyname1="panda_leftfinger", bodyname2="panda_rightfinger")
+    for k, name in enumerate(PANDA.joints):
+        a = s.add_actuator(name=name, target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT)
+        a.set_to_position(kp=400.0, kv=40.0)
+        a.ctrlrange = [PANDA.lower[k], PANDA.upper[k]]
+    a = s.add_actuator(
+        name="gripper", target="panda_finger_joint1", trntype=mujoco.mjtTrn.mjTRN_JOINT
+    )
+    a.set_to_position(kp=200.0, kv=10.0)
+    a.ctrlrange = [0.0, 0.04]
+    return s

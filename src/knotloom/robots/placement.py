@@ -1,0 +1,191 @@
+"""Where the arms stand: base poses from which every waypoint of the plan is
+reached with a margin from the joint limits.
+
+A point is *reached* when the IK (with collision avoidance) brings the tool
+within :data:`REACH_MM` of it, and *with margin* when every joint then stays
+:data:`MARGIN_DEG` degrees (or :data:`MARGIN_MM` mm for a sliding joint) from
+its limits. Placement tries bases facing the board's centre from each side
+at the robot's distances (``Robot.reach_mm``) and keeps the first that works;
+a pair of arms stands on opposite sides of the board. A user's bases are
+checked the same way. Which arm works which phase: :func:`assignments`.
+
+>>> assignments([{"kind": "weave"}, {"kind": "regrasp"}, {"kind": "weave"}], 2)
+[(0,), (0, 1), (1,)]
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from knotloom.errors import Unreachable
+from knotloom.geometry import densify
+from knotloom.robots.ik import Solver
+from knotloom.robots.model import Robot
+from knotloom.robots.workcell import Base, Workcell, workcell
+
+__all__ = [
+    "CHECK_STEP_MM",
+    "MARGIN_DEG",
+    "MARGIN_MM",
+    "REACH_MM",
+    "Check",
+    "assignments",
+    "check",
+    "phase_label",
+    "place",
+]
+
+Array = NDArray[np.float64]
+
+MARGIN_DEG = 5.0
+MARGIN_MM = 5.0
+REACH_MM = 1.0
+CHECK_STEP_MM = 20.0
+
+
+def phase_label(index: int, phase: Mapping[str, Any]) -> str:
+    """How a message names plan phase ``index`` (from 0): ``phase 4 (weave)``."""
+    return f"phase {index + 1} ({phase.get('kind', '?')})"
+
+
+def assignments(phases: Sequence[Mapping[str, Any]], arms: int) -> list[tuple[int, ...]]:
+    """The arms that work each phase: a lone arm works them all; a pair
+    starts with arm 0 and hands the string over at each ``regrasp``, where
+    the holding arm and then the other take part."""
+    arm, out = 0, list[tuple[int, ...]]()
+    for ph in phases:
+        if ph.get("kind") == "regrasp" and arms == 2:
+            out.append((arm, 1 - arm))
+            arm = 1 - arm
+        else:
+            out.append((arm,))
+    return out
+
+
+def _arm_points(phases: Sequence[Mapping[str, Any]], arms: int) -> list[list[tuple[int, Array]]]:
+    """For each arm, (phase index, points) of the paths it must reach."""
+    out: list[list[tuple[int, Array]]] = [[] for _ in range(arms)]
+    for k, (ph, who) in enumerate(zip(phases, assignments(phases, arms), strict=True)):
+        pts = np.asarray(ph["waypoints"], dtype=float).reshape(-1, 3)
+        if len(who) == 2:  # a hand-over: the holder at the first point, the taker at the last
+            out[who[0]].append((k, pts[:1]))
+            out[who[1]].append((k, pts[-1:]))
+        else:
+            out[who[0]].append((k, densify(pts, CHECK_STEP_MM) if len(pts) > 1 else pts))
+    return out
+
+
+@dataclass(frozen=True)
+class Check:
+    """The outcome of checking bases: ``ok``; the least joint margin, in units
+    of the margin (1.0 = exactly :data:`MARGIN_DEG`/:data:`MARGIN_MM`);
+    ``problem``: the one-line message for the first point that failed."""
+
+    ok: bool
+    margin: float
+    problem: str
+
+
+def _margin_ratio(r: Robot, q: Array) -> tuple[Array, Array]:
+    m = r.margins(q)
+    need = np.where(r.prismatic, MARGIN_MM, MARGIN_DEG)
+    return m, m / need
+
+
+def check(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Check:
+    """Whether ``r``'s arms at ``bases`` reach every waypoint of ``plan`` with margin."""
+    phases = plan.get("phases", [])
+    cell = workcell(plan, r, bases)
+    worst = math.inf
+    for arm, paths in enumerate(_arm_points(phases, r.arms)):
+        problem = _check_arm(cell, arm, paths, phases)
+        if isinstance(problem, str):
+            return Check(False, -math.inf, problem)
+        worst = min(worst, problem)
+    return Check(True, worst, "")
+
+
+def _check_arm(
+    cell: Workcell, arm: int, paths: list[tuple[int, Array]], phases: Sequence[Mapping[str, Any]]
+) -> str | float:
+    r = cell.robot
+    solver = Solver(cell, arm)
+    qpos = np.zeros(cell.model.nq)
+    for k in range(len(cell.bases)):
+        qpos[cell.qpos_index(k)] = r.home
+    idx = cell.qpos_index(arm)
+    worst = math.inf
+    base = cell.bases[arm]
+    side = "the" if r.arms == 1 else f"the {cell.prefixes[arm].rstrip('/')}"
+    arm_text = f"{side} {r.arm} arm at {base.text()}"
+    for k, pts in paths:
+        sol = solver.solve(pts, qpos)
+        margins, ratio = _margin_ratio(r, sol.qpos[:, idx])
+        for i, p in enumerate(pts):
+            x, y, z = p
+            where = f"{phase_label(k, phases[k])}: the point ({x:.1f}, {y:.1f}, {z:.1f}) mm"
+            if sol.error_mm[i] > REACH_MM:
+                return (
+                    f"{where} is out of reach of {arm_text}: "
+                    f"the tool stops {sol.error_mm[i]:.1f} mm short"
+                )
+            j = int(np.argmin(ratio[i]))
+            if ratio[i, j] < 1.0:
+                need = MARGIN_MM if r.prismatic[j] else MARGIN_DEG
+                return (
+                    f"{where} is reached by {arm_text} only {margins[i, j]:.1f} {r.unit(j)} from "
+                    f"the limit of {r.joints[j]} (margin {need:g} {r.unit(j)})"
+                )
+        worst = min(worst, float(ratio.min()))
+        qpos = sol.qpos[-1]
+    return worst
+
+
+def _candidates(plan: Mapping[str, Any], r: Robot) -> list[tuple[Base, ...]]:
+    pts = np.array([w for ph in plan.get("phases", []) for w in ph["waypoints"]], dtype=float)
+    pts = pts.reshape(-1, 3)
+    cx, cy = ((pts.min(0) + pts.max(0)) / 2)[:2] if len(pts) else (0.0, 0.0)
+    out: list[tuple[Base, ...]] = []
+    for d in r.reach_mm:
+        for yaw in (0.0, 90.0, 180.0, 270.0):
+            t = math.radians(yaw)
+            one = Base(cx - d * math.cos(t), cy - d * math.sin(t), yaw)
+            if r.arms == 1:
+                out.append((one,))
+            elif yaw < 180.0:
+                other = Base(cx + d * math.cos(t), cy + d * math.sin(t), yaw + 180.0)
+                out.append((one, other))
+    return out
+
+
+def place(
+    plan: Mapping[str, Any], r: Robot, bases: Sequence[Base] | None = None
+) -> tuple[tuple[Base, ...], float]:
+    """Bases for ``r`` by ``plan``'s board (or ``bases``, checked) and the
+    least joint margin there (in units of the margin asked for).
+
+    Raises :class:`~knotloom.errors.Unreachable` (one line: phase and point)
+    when the bases given, or all those tried, miss a point.
+    """
+    if bases is not None:
+        if len(bases) != r.arms:
+            from knotloom.errors import KnotInputError
+
+            raise KnotInputError(f"{r.name} needs {r.arms} --base, not {len(bases)}")
+        result = check(plan, r, bases)
+        if not result.ok:
+            raise Unreachable(result.problem)
+        return tuple(bases), result.margin
+    first = ""
+    for cand in _candidates(plan, r):
+        result = check(plan, r, cand)
+        if result.ok:
+            return cand, result.margin
+        first = first or result.problem
+    raise Unreachable(f"no base placement tried works; at the first, {first}")

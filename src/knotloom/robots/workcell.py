@@ -1,0 +1,122 @@
+"""The robot's world: the table, the plan's fixtures and the arms on their bases.
+
+The board's origin is the world's: plan coordinates (mm) are world
+coordinates, z = 0 is the table top. Rods are cylinders, supports boxes, as
+the simulator builds them from ``plan.json``'s ``fixtures``. Each arm is
+attached at its :class:`Base` with a name prefix (``arm/``, or ``left/`` and
+``right/`` for a pair), so joint ``j1`` of a lone SCARA is ``arm/j1`` in the
+scene.
+
+>>> Base(-400.0, 120.0, 0.0).text()
+'(-400, 120, 0 deg)'
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from knotloom.robots.model import Robot, arm_spec
+
+__all__ = ["MM", "TABLE_HALF_MM", "Base", "Workcell", "prefixes", "workcell"]
+
+MM = 1e-3
+TABLE_HALF_MM = 1500.0  # the table reaches past any base placement considers
+
+
+@dataclass(frozen=True)
+class Base:
+    """Where an arm stands: its base frame at (``x_mm``, ``y_mm``) on the table
+    top, turned ``yaw_deg`` about z from the board's x axis."""
+
+    x_mm: float
+    y_mm: float
+    yaw_deg: float
+
+    def text(self) -> str:
+        return f"({self.x_mm:.0f}, {self.y_mm:.0f}, {self.yaw_deg:.0f} deg)"
+
+    def to_json(self) -> dict[str, float]:
+        return {"x": round(self.x_mm, 3), "y": round(self.y_mm, 3), "yaw": round(self.yaw_deg, 3)}
+
+
+def prefixes(r: Robot) -> tuple[str, ...]:
+    """The name prefix of each arm in the scene."""
+    return ("arm/",) if r.arms == 1 else ("left/", "right/")
+
+
+@dataclass(frozen=True, eq=False)
+class Workcell:
+    """The compiled scene: ``model`` has the table (geom ``table``), fixtures
+    (``rod<k>``, ``support<k>``, numbered as in ``plan.json``) and the arms."""
+
+    robot: Robot
+    bases: tuple[Base, ...]
+    prefixes: tuple[str, ...]
+    model: mujoco.MjModel
+    obstacles: tuple[str, ...]
+
+    def joint_names(self, arm: int) -> tuple[str, ...]:
+        return tuple(self.prefixes[arm] + j for j in self.robot.joints)
+
+    def qpos_index(self, arm: int) -> np.ndarray:
+        """Where arm ``arm``'s joints sit in ``qpos``."""
+        m = self.model
+        return np.array([m.jnt_qposadr[m.joint(j).id] for j in self.joint_names(arm)])
+
+    def finger_index(self, arm: int) -> np.ndarray:
+        names = [self.prefixes[arm] + j for j in self.robot.finger_joints]
+        return np.array([self.model.jnt_qposadr[self.model.joint(j).id] for j in names])
+
+    def site(self, arm: int) -> str:
+        return self.prefixes[arm] + self.robot.tool_site
+
+    def arm_geoms(self, arm: int) -> tuple[str, ...]:
+        return tuple(self.prefixes[arm] + g for g in self.robot.collision_geoms)
+
+
+def _fixture_geoms(spec: mujoco.MjSpec, fixtures: Sequence[Mapping[str, Any]]) -> list[str]:
+    names = []
+    for k, f in enumerate(fixtures):
+        x, y = float(f["x"]) * MM, float(f["y"]) * MM
+        rad, h = float(f["radius"]) * MM, float(f["height"]) * MM
+        if f.get("kind") == "rod":
+            g = spec.worldbody.add_geom(
+                name=f"rod{k}", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[rad, h / 2, 0]
+            )
+        elif f.get("kind") == "support":
+            g = spec.worldbody.add_geom(
+                name=f"support{k}", type=mujoco.mjtGeom.mjGEOM_BOX, size=[rad, rad, h / 2]
+            )
+        else:
+            continue
+        g.pos = [x, y, h / 2]
+        g.rgba = [0.55, 0.6, 0.68, 1]
+        names.append(g.name)
+    return names
+
+
+def workcell(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Workcell:
+    """The scene of ``plan`` (a ``plan.json`` object) with ``r``'s arms at ``bases``."""
+    spec = mujoco.MjSpec()
+    spec.modelname = f"knotloom_{r.name}"
+    half = TABLE_HALF_MM * MM
+    table = spec.worldbody.add_geom(
+        name="table", type=mujoco.mjtGeom.mjGEOM_BOX, size=[half, half, 0.02], pos=[0, 0, -0.02]
+    )
+    table.rgba = [0.6, 0.5, 0.4, 1]
+    obstacles = ["table", *_fixture_geoms(spec, plan.get("fixtures", []))]
+    names = prefixes(r)
+    for base, prefix in zip(bases, names, strict=True):
+        yaw = math.radians(base.yaw_deg)
+        frame = spec.worldbody.add_frame(
+            pos=[base.x_mm * MM, base.y_mm * MM, 0.0],
+            quat=[math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)],
+        )
+        spec.attach(arm_spec(r), prefix=prefix, frame=frame)
+    return Workcell(r, tuple(bases), names, spec.compile(), tuple(obstacles))
