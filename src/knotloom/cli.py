@@ -105,6 +105,21 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--fps", type=_positive, default=10.0, help="frames per simulated second")
     p.set_defaults(run=_simulate)
 
+    p = sub.add_parser("trajectory", help="joint trajectories of real robot arms for a plan")
+    p.add_argument("dir", type=Path, metavar="DIR", help="a directory written by knotloom plan")
+    p.add_argument(
+        "--robot", required=True, choices=("scara", "panda", "panda-pair"), help="the arm(s)"
+    )
+    p.add_argument(
+        "--base",
+        type=_base,
+        action="append",
+        metavar="X,Y,YAW",
+        help="check this base (mm, mm, degrees) instead of placing one; twice for panda-pair",
+    )
+    p.add_argument("--rosbag", action="store_true", help="also write DIR/trajectory.bag/ (ROS 2)")
+    p.set_defaults(run=_trajectory)
+
     p = sub.add_parser("census", help="re-grasp measures for every knot of the table")
     p.add_argument("--max-crossings", type=int, default=13, metavar="N")
     p.add_argument("--jobs", type=int, default=1, metavar="J", help="worker processes")
@@ -180,6 +195,57 @@ def _positive(text: str) -> float:
     if not 0.1 <= value <= 1000:
         raise argparse.ArgumentTypeError(f"{text!r} must be between 0.1 and 1000 mm")
     return value
+
+
+def _base(text: str) -> tuple[float, float, float]:
+    parts = text.split(",")
+    try:
+        x, y, yaw = (float(v) for v in parts)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not x,y,yaw (mm, mm, degrees)") from None
+    if not all(abs(v) < 1e6 for v in (x, y, yaw)):
+        raise argparse.ArgumentTypeError(f"{text!r}: out of range")
+    return x, y, yaw
+
+
+def _trajectory(args: argparse.Namespace) -> int:
+    from knotloom import output
+    from knotloom.errors import Unreachable
+    from knotloom.robots import robot
+    from knotloom.robots.placement import place
+    from knotloom.robots.trajectory import trajectory
+    from knotloom.robots.workcell import Base
+
+    directory: Path = args.dir
+    plan_json = output.read_json(directory / "plan.json")
+    if plan_json.get("schema") != "knotloom.plan/1":
+        raise KnotInputError(f"{directory / 'plan.json'}: not a knotloom.plan/1 file")
+    r = robot(args.robot)
+    given = None if args.base is None else [Base(*b) for b in args.base]
+    try:
+        bases, _ = place(plan_json, r, given)
+        result = trajectory(plan_json, r, bases)
+    except Unreachable as error:
+        print(f"knotloom: error: {error}", file=sys.stderr)
+        return 1
+    output.write_trajectory(directory, result, rosbag=args.rosbag)
+    files = output.TRAJECTORY_FILES + (output.ROSBAG_FILES if args.rosbag else ())
+    doc = result.to_json()
+    margin, ik = doc["min_margin"], doc["ik"]
+    print(
+        "\n".join(
+            [
+                f"{result.knot}: {r.name}, bases {', '.join(b.text() for b in result.bases)}",
+                f"{len(result.phases)} arm phases, {result.samples} samples, "
+                f"{result.duration_s:.1f} s",
+                f"least joint margin {margin['value']:.1f} {margin['unit']} ({margin['joint']})",
+                f"IK {ik['points']} targets, {ik['ms_per_point']:.2f} ms each, "
+                f"worst {ik['max_error_mm']:.3f} mm; computed in {result.seconds:.2f} s",
+                f"wrote {_listing(files)} in {directory}",
+            ]
+        )
+    )
+    return 0
 
 
 def _writable_dir(out: Path) -> None:
@@ -525,7 +591,6 @@ def _summary_text(summary: Sequence[census.Summary]) -> str:
         line += "".join(f" {counts.get(m, 0):>6}" for m in ms)
         lines.append(line)
     return "\n".join(lines)
-
 
 
 def _listing(files: Sequence[str]) -> str:

@@ -306,6 +306,7 @@ def segment_distances_2d(p: Array, q: Array, r: Array, s: Array) -> Array:
     out: Array = np.where(proper, 0.0, d)
     return out
 
+
 __all__ = ["min_clearance", "point_segment_distances"]
 
 

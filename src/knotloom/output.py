@@ -34,17 +34,21 @@ from knotloom.pictures import (
 
 if TYPE_CHECKING:  # plan writing must not load MuJoCo
     from knotloom.planning import Plan, Untangle
+    from knotloom.robots.trajectory import Trajectory
     from knotloom.sim import Scene, Simulation
 
 __all__ = [
     "PLAN_FILES",
     "RENDER_FILES",
+    "ROSBAG_FILES",
     "SIM_FILES",
+    "TRAJECTORY_FILES",
     "UNTANGLE_FILES",
     "read_json",
     "remaining_knot",
     "write_plan",
     "write_simulation",
+    "write_trajectory",
     "write_untangle",
 ]
 
@@ -60,6 +64,8 @@ PLAN_FILES = (
 UNTANGLE_FILES = ("untangle.json", "steps/")
 SIM_FILES = ("scene.xml", "sim.json", "centreline.png")
 RENDER_FILES = ("frames/", "sim.gif")
+TRAJECTORY_FILES = ("trajectory.json", "trajectory.csv")
+ROSBAG_FILES = ("trajectory.bag/",)
 
 
 def remaining_knot(undo: Untangle) -> str:
@@ -110,6 +116,30 @@ def write_simulation(
     write_centreline(directory / "centreline.png", result, run)
     if frames is not None:
         frames.finish(directory / "sim.gif", fps=fps)
+
+
+def write_trajectory(directory: Path, result: Trajectory, rosbag: bool = False) -> None:
+    """Write :data:`TRAJECTORY_FILES` (and, with ``rosbag``, :data:`ROSBAG_FILES`:
+    a ROS 2 bag directory, replaced whole)."""
+    from knotloom.robots.trajectory import csv_text
+
+    _write_text(directory / "trajectory.json", json_text(result.to_json()) + "\n")
+    _write_text(directory / "trajectory.csv", csv_text(result))
+    if rosbag:
+        import shutil
+        import tempfile
+
+        from knotloom.robots.rosbag import write_rosbag
+
+        final = directory / "trajectory.bag"
+        with tempfile.TemporaryDirectory(dir=directory, prefix=".trajectory.bag.") as tmp:
+            staged = Path(tmp) / "bag"
+            write_rosbag(staged, result)  # the writer refuses an existing path
+            old = Path(tmp) / "old"
+            if final.exists():
+                final.rename(old)
+            staged.rename(final)
+            shutil.rmtree(old, ignore_errors=True)
 
 
 def read_json(path: Path) -> dict[str, Any]:

@@ -2,10 +2,10 @@
 
 Each file carries its name in ``"schema"``; the JSON Schema (draft 2020-12)
 that describes it lies in ``knotloom/schemas/`` (package data): ``plan.json``,
-``untangle.json``, ``weave.json`` and ``sim.json``. :func:`document` loads one,
+``untangle.json``, ``weave.json``, ``sim.json`` and ``trajectory.json``. :func:`document` loads one,
 :func:`validate` checks an object against the schema its ``"schema"`` names.
 The schemas refer to each other by ``$id`` (``https://knotloom.invalid/...``,
-never fetched): all four are registered together.
+never fetched): all are registered together.
 
 >>> PLAN
 'knotloom.plan/1'
@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from jsonschema import Draft202012Validator
     from referencing import Registry
 
-__all__ = ["PLAN", "SIM", "UNTANGLE", "WEAVE", "document", "validate"]
+__all__ = ["PLAN", "SIM", "TRAJECTORY", "UNTANGLE", "WEAVE", "document", "validate"]
 
 PLAN = "knotloom.plan/1"
 """``plan.json``: the weave, the 3D string, fixtures, phases and verification."""
@@ -46,8 +46,17 @@ WEAVE = "knotloom.weave/1"
 SIM = "knotloom.sim/1"
 """``sim.json``: a simulated tie or untangle and its verdict."""
 
-_FILES = {PLAN: "plan.json", UNTANGLE: "untangle.json", WEAVE: "weave.json", SIM: "sim.json"}
-_KINDS = {PLAN: "plan", UNTANGLE: "untangle", WEAVE: "weave", SIM: "sim"}
+TRAJECTORY = "knotloom.trajectory/1"
+"""``trajectory.json``: a robot's timed joint trajectory for a plan."""
+
+_FILES = {
+    PLAN: "plan.json",
+    UNTANGLE: "untangle.json",
+    WEAVE: "weave.json",
+    SIM: "sim.json",
+    TRAJECTORY: "trajectory.json",
+}
+_KINDS = {PLAN: "plan", UNTANGLE: "untangle", WEAVE: "weave", SIM: "sim", TRAJECTORY: "trajectory"}
 
 
 @cache

@@ -43,9 +43,7 @@ def lay_out(
     the one kept straight; ALIGN straightens the first sequence only.
     """
     if method not in get_args(Method):
-        raise KnotInputError(
-            f"unknown layout method {method!r}: {' or '.join(get_args(Method))}"
-        )
+        raise KnotInputError(f"unknown layout method {method!r}: {' or '.join(get_args(Method))}")
     w = toward_tip(w)
     if diagram is None:
         diagram = realise(w.code, closed=closed)

@@ -39,8 +39,6 @@ E, N, W, S = 0, 1, 2, 3
 STEP = {E: (1, 0), N: (0, 1), W: (-1, 0), S: (0, -1)}
 
 
-
-
 @dataclass(frozen=True)
 class OrthogonalDrawing:
     """A grid drawing of the string from S1 to the tip.

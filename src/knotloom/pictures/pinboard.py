@@ -19,7 +19,6 @@ from knotloom.planning.fixtures import Fixtures
 from knotloom.planning.motion import MotionPlan
 
 if TYPE_CHECKING:
-
     pass
 from knotloom.pictures.figures import STRING, WEFT, _draw_fixtures
 

@@ -12,7 +12,6 @@ from knotloom.planning.fixtures import Fixtures
 from knotloom.planning.motion import MotionPlan
 
 if TYPE_CHECKING:
-
     pass
 from knotloom.pictures.figures import ROD, STRING, SUPPORT, WEFT
 

@@ -33,8 +33,6 @@ __all__ = ["MAX_SLOPE", "Shape", "heights"]
 MAX_SLOPE = 0.5
 
 
-
-
 @dataclass(frozen=True)
 class Shape:
     """The layout with heights: ``points`` in mm, from S1 to the tip."""

@@ -46,8 +46,6 @@ FrameSink = Callable[[float, np.ndarray], None]
 STALL_STRETCH = 1.10  # the edge stretch at which a hand holding the string stops (a force limit)
 
 
-
-
 @dataclass(frozen=True)
 class CrossingGap:
     """A planned crossing after the run: where it is, the planned vertical

@@ -65,8 +65,6 @@ _REL_TOL = 1e-9  # geometric tolerance in the projection plane, relative to the 
 _CHUNK = 2_000_000  # pairs of segments tested at once
 
 
-
-
 # ---------------------------------------------------------------------------
 # Values
 

@@ -1,0 +1,350 @@
+"""Joint trajectories of a plan: what each arm does, phase by phase, timed.
+
+Each plan phase becomes arm phases. A lone arm: ``approach`` (from where it
+is, over the fixtures, down to the phase's first waypoint), ``grasp`` (the
+fingers close on the cord), ``follow`` (the tool along the waypoints),
+``release`` (the fingers open) and ``retreat`` (up, then home). A plan
+``regrasp`` is ``release``, ``reposition`` (the open hand along the plan's
+path over everything) and ``grasp``. After a ``weave`` pass the arm always
+lets go and goes home (Lemma 3: holding the tip, it is linked with the
+string). A pair hands over instead: at a ``regrasp`` the other arm grasps at
+the new point, then the holder releases and retreats.
+
+Times run from 0 at the first sample; ``positions`` and ``velocities`` hold
+every arm joint of the scene (``joint_names``, rad or m) at each time,
+``gripper`` each arm's finger joint (``gripper_names``, m; 0 is closed for
+the SCARA, 2 mm for the Panda: both hold the 4 mm cord).
+"""
+
+from __future__ import annotations
+
+import itertools
+import math
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any, Literal
+
+import numpy as np
+from numpy.typing import NDArray
+
+from knotloom import schema
+from knotloom.errors import Unreachable
+from knotloom.geometry import arc_lengths, densify
+from knotloom.robots.ik import Solver
+from knotloom.robots.model import Robot
+from knotloom.robots.placement import REACH_MM, assignments, phase_label
+from knotloom.robots.timing import SAMPLE_S, joint_move, path_move
+from knotloom.robots.workcell import Base, Workcell, workcell
+
+__all__ = [
+    "ABOVE_MM",
+    "GRIP_S",
+    "STEP_MM",
+    "ArmPhase",
+    "Kind",
+    "Trajectory",
+    "csv_text",
+    "trajectory",
+]
+
+Array = NDArray[np.float64]
+Kind = Literal["approach", "grasp", "follow", "release", "retreat", "reposition"]
+
+STEP_MM = 5.0  # IK targets along a path at most this far apart
+ABOVE_MM = 30.0  # approach and retreat pass this high over the tallest fixture
+GRIP_S = 0.5  # closing or opening the fingers
+_CORNER = math.radians(20)  # a turn sharper than this stops the tool
+
+
+@dataclass(frozen=True, eq=False)
+class ArmPhase:
+    """One arm phase: ``arm`` moves (or grips), the others hold still;
+    ``plan_phase`` is the plan phase (from 0) it serves."""
+
+    kind: Kind
+    arm: int
+    plan_phase: int
+    times: Array
+    positions: Array
+    velocities: Array
+    gripper: Array
+
+    def to_json(self, prefixes: Sequence[str]) -> dict[str, Any]:
+        return {
+            "kind": self.kind,
+            "arm": prefixes[self.arm].rstrip("/"),
+            "plan_phase": self.plan_phase + 1,
+            "times": _round(self.times),
+            "positions": _round(self.positions),
+            "velocities": _round(self.velocities),
+            "gripper": _round(self.gripper),
+        }
+
+
+def _round(a: Array) -> Any:
+    return np.round(a, 6).tolist()
+
+
+@dataclass(frozen=True, eq=False)
+class Trajectory:
+    """The robot's trajectory for one plan; ``ik_seconds`` / ``ik_points``:
+    the IK's wall time and how many targets it solved; ``error_mm``: the
+    worst distance of the tool from a target."""
+
+    knot: str
+    robot: Robot
+    bases: tuple[Base, ...]
+    prefixes: tuple[str, ...]
+    joint_names: tuple[str, ...]
+    gripper_names: tuple[str, ...]
+    lower: Array
+    upper: Array
+    velocity_limits: Array
+    phases: tuple[ArmPhase, ...]
+    ik_seconds: float
+    ik_points: int
+    error_mm: float
+    seconds: float
+
+    @property
+    def duration_s(self) -> float:
+        return float(self.phases[-1].times[-1]) if self.phases else 0.0
+
+    @property
+    def samples(self) -> int:
+        return sum(len(p.times) for p in self.phases)
+
+    def margins(self) -> Array:
+        """Each joint's least distance from its limits over every sample (deg or mm)."""
+        q = np.vstack([p.positions for p in self.phases])
+        per_arm = np.split(q, self.robot.arms, axis=1)
+        return np.array([self.robot.margins(a).min(axis=0) for a in per_arm]).ravel()
+
+    def to_json(self) -> dict[str, Any]:
+        """The ``knotloom.trajectory/1`` object."""
+        m = self.margins()
+        k = int(np.argmin(m))
+        return {
+            "schema": schema.TRAJECTORY,
+            "knot": self.knot,
+            "robot": self.robot.name,
+            "bases": [
+                {"arm": p.rstrip("/"), **b.to_json()}
+                for p, b in zip(self.prefixes, self.bases, strict=True)
+            ],
+            "joint_names": list(self.joint_names),
+            "gripper_names": list(self.gripper_names),
+            "limits": {
+                "lower": _round(self.lower),
+                "upper": _round(self.upper),
+                "velocity": _round(self.velocity_limits),
+            },
+            "sample_s": SAMPLE_S,
+            "duration_s": round(self.duration_s, 6),
+            "min_margin": {
+                "joint": self.joint_names[k],
+                "value": round(float(m[k]), 3),
+                "unit": self.robot.unit(k % self.robot.dofs),
+            },
+            "ik": {
+                "points": self.ik_points,
+                "ms_per_point": round(1e3 * self.ik_seconds / max(self.ik_points, 1), 4),
+                "max_error_mm": round(self.error_mm, 4),
+            },
+            "phases": [p.to_json(self.prefixes) for p in self.phases],
+        }
+
+
+def csv_text(t: Trajectory) -> str:
+    """One row per sample: phase number, kind, time, every joint, every gripper."""
+    head = ["phase", "kind", "time", *t.joint_names, *t.gripper_names]
+    lines = [",".join(head)]
+    for n, p in enumerate(t.phases, start=1):
+        for i, ti in enumerate(p.times):
+            values = [*p.positions[i], *p.gripper[i]]
+            lines.append(f"{n},{p.kind},{ti:.4f}," + ",".join(f"{v:.6f}" for v in values))
+    return "\n".join(lines) + "\n"
+
+
+class _Builder:
+    def __init__(self, cell: Workcell, phases: Sequence[Mapping[str, Any]]) -> None:
+        r = cell.robot
+        self.cell, self.r, self.plan_phases = cell, r, phases
+        self.solvers = [Solver(cell, a) for a in range(r.arms)]
+        self.idx = [cell.qpos_index(a) for a in range(r.arms)]
+        self.qpos = np.zeros(cell.model.nq)
+        for a in range(r.arms):
+            self.qpos[self.idx[a]] = r.home
+        self.arm_q = np.concatenate([self.qpos[i] for i in self.idx])
+        self.grip = np.full(r.arms, r.gripper_open)
+        self.t = 0.0
+        self.out: list[ArmPhase] = []
+        self.ik_seconds, self.ik_points, self.error_mm = 0.0, 0, 0.0
+        heights = [0.0]
+        self.clear_mm = max(heights) + ABOVE_MM
+
+    def _add(self, kind: Kind, arm: int, k: int, t: Array, q_arm: Array, v_arm: Array) -> None:
+        """Append samples where only ``arm`` moves (q_arm/v_arm: its joints)."""
+        n, d = len(t), self.r.dofs
+        pos = np.tile(self.arm_q, (n, 1))
+        vel = np.zeros_like(pos)
+        pos[:, arm * d : (arm + 1) * d] = q_arm
+        vel[:, arm * d : (arm + 1) * d] = v_arm
+        start = self.t + (SAMPLE_S if self.out else 0.0)
+        times = start + t
+        grip = np.tile(self.grip, (n, 1))
+        self.out.append(ArmPhase(kind, arm, k, times, pos, vel, grip))
+        self.t = float(times[-1])
+        self.arm_q = pos[-1].copy()
+        self.qpos[self.idx[arm]] = q_arm[-1]
+
+    def tool(self, arm: int) -> Array:
+        return self.solvers[arm].tool_mm(self.qpos)
+
+    def path(self, kind: Kind, arm: int, k: int, points: Array) -> None:
+        """The tool of ``arm`` along ``points`` (mm) from where it is, in straight lines."""
+        pts = np.vstack([self.tool(arm)[None, :], np.asarray(points, dtype=float)])
+        pts = pts[np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-6])]
+        if len(pts) < 2:
+            return
+        corners = _corners(pts)
+        dense, ends = [pts[:1]], [0]  # ends[c]: where pts[c] is in the dense path
+        for a in range(len(pts) - 1):
+            seg = densify(pts[a : a + 2], STEP_MM)[1:]
+            dense.append(seg)
+            ends.append(ends[-1] + len(seg))
+        dp = np.vstack(dense)
+        sol = self.solvers[arm].solve(dp, self.qpos)
+        self.ik_seconds += sol.seconds
+        self.ik_points += len(dp)
+        bad = np.flatnonzero(sol.error_mm > REACH_MM)
+        if len(bad):
+            p = dp[bad[0]]
+            raise Unreachable(
+                f"{phase_label(k, self.plan_phases[k])} ({kind}): the point "
+                f"({p[0]:.1f}, {p[1]:.1f}, {p[2]:.1f}) mm is out of reach of the "
+                f"{self.cell.prefixes[arm].rstrip('/')} {self.r.arm} at "
+                f"{self.cell.bases[arm].text()}: the tool stops {sol.error_mm[bad[0]]:.1f} mm short"
+            )
+        self.error_mm = max(self.error_mm, float(sol.error_mm.max()))
+        q = np.vstack([self.qpos[None, self.idx[arm]], sol.qpos[:, self.idx[arm]]])
+        s = arc_lengths(np.vstack([pts[:1], dp]))  # q[0] is where the arm is
+        stops = sorted({0, *(ends[c] + 1 for c in corners), len(dp)})
+        ts: list[Array] = []
+        qs: list[Array] = []
+        vs: list[Array] = []
+        offset = 0.0
+        for a, b in itertools.pairwise(stops):
+            t, qq, vv = path_move(s[a : b + 1], q[a : b + 1], np.asarray(self.r.velocity))
+            if ts:
+                t, qq, vv = t[1:], qq[1:], vv[1:]
+            ts.append(t + offset)
+            qs.append(qq)
+            vs.append(vv)
+            offset = float(ts[-1][-1]) if len(ts[-1]) else offset
+        self._add(kind, arm, k, np.concatenate(ts), np.vstack(qs), np.vstack(vs))
+
+    def home(self, kind: Kind, arm: int, k: int) -> None:
+        q0 = self.qpos[self.idx[arm]].copy()
+        t, q, v = joint_move(
+            q0, np.array(self.r.home), self.r.velocity, self.r.acceleration, self.r.jerk
+        )
+        self._add(kind, arm, k, t, q, v)
+
+    def gripper(self, kind: Kind, arm: int, k: int, closed: bool) -> None:
+        target = self.r.gripper_closed if closed else self.r.gripper_open
+        t = np.linspace(0.0, GRIP_S, round(GRIP_S / SAMPLE_S) + 1)
+        g0 = self.grip[arm]
+        q = np.tile(self.qpos[self.idx[arm]], (len(t), 1))
+        self._add(kind, arm, k, t, q, np.zeros_like(q))
+        u = t / GRIP_S
+        self.out[-1].gripper[:, arm] = g0 + (target - g0) * (3 * u**2 - 2 * u**3)
+        self.grip[arm] = target
+
+    def above(self, p: Array) -> Array:
+        return np.array([p[0], p[1], max(self.clear_mm, p[2] + ABOVE_MM)])
+
+    def approach(self, arm: int, k: int, p: Array) -> None:
+        self.path("approach", arm, k, np.array([self.above(p), p]))
+        self.gripper("grasp", arm, k, closed=True)
+
+    def leave(self, arm: int, k: int) -> None:
+        self.gripper("release", arm, k, closed=False)
+        here = self.tool(arm)
+        self.path("retreat", arm, k, self.above(here)[None, :])
+        self.home("retreat", arm, k)
+
+
+def _corners(pts: Array) -> set[int]:
+    """Indices of inner points where the polyline turns sharply."""
+    d = np.diff(pts, axis=0)
+    d /= np.linalg.norm(d, axis=1, keepdims=True)
+    cos = np.einsum("ij,ij->i", d[:-1], d[1:])
+    return {i + 1 for i, c in enumerate(cos) if c < math.cos(_CORNER)}
+
+
+def trajectory(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Trajectory:
+    """The timed joint trajectory of ``r`` at ``bases`` for ``plan`` (``plan.json``)."""
+    start = time.perf_counter()
+    phases = plan.get("phases", [])
+    cell = workcell(plan, r, bases)
+    b = _Builder(cell, phases)
+    heights = [float(f.get("height", 0.0)) for f in plan.get("fixtures", [])]
+    b.clear_mm = max([0.0, *heights]) + ABOVE_MM
+    holding: int | None = None
+    who = assignments(phases, r.arms)
+    for k, ph in enumerate(phases):
+        pts = np.asarray(ph["waypoints"], dtype=float).reshape(-1, 3)
+        kind = ph.get("kind")
+        if kind == "regrasp" and r.arms == 2:
+            new = who[k][1]
+            if holding is not None and np.linalg.norm(b.tool(holding) - pts[0]) > REACH_MM:
+                b.path("follow", holding, k, pts[:1])
+            b.approach(new, k, pts[-1])
+            if holding is not None:
+                b.leave(holding, k)
+            holding = new
+            continue
+        if kind == "regrasp":
+            if holding is not None:
+                b.gripper("release", 0, k, closed=False)
+                b.path("reposition", 0, k, pts)
+                b.gripper("grasp", 0, k, closed=True)
+            else:
+                b.approach(0, k, pts[-1])
+            holding = 0
+            continue
+        arm = who[k][0]
+        if holding is not None and (
+            holding != arm or np.linalg.norm(b.tool(holding) - pts[0]) > REACH_MM
+        ):
+            b.leave(holding, k)
+            holding = None
+        if holding is None:
+            b.approach(arm, k, pts[0])
+            holding = arm
+        b.path("follow", arm, k, pts)
+        if kind == "weave" or k == len(phases) - 1:
+            b.leave(arm, k)  # Lemma 3: after a pass the arm lets go and goes home
+            holding = None
+    if holding is not None:
+        b.leave(holding, len(phases) - 1)
+    names = tuple(n for a in range(r.arms) for n in cell.joint_names(a))
+    grips = tuple(cell.prefixes[a] + r.finger_joints[0] for a in range(r.arms))
+    return Trajectory(
+        knot=str(plan.get("knot", "")),
+        robot=r,
+        bases=tuple(bases),
+        prefixes=cell.prefixes,
+        joint_names=names,
+        gripper_names=grips,
+        lower=np.tile(r.lower, r.arms),
+        upper=np.tile(r.upper, r.arms),
+        velocity_limits=np.tile(r.velocity, r.arms),
+        phases=tuple(b.out),
+        ik_seconds=b.ik_seconds,
+        ik_points=b.ik_points,
+        error_mm=b.error_mm,
+        seconds=time.perf_counter() - start,
+    )
