@@ -1,7 +1,8 @@
 """The JSON Schemas in knotloom/schemas/ describe every file the commands write.
 
 The files come from the real command line (``knotloom.cli.main``); sim.json is
-checked in tests/sim/test_run.py, where the simulations already run.
+checked in tests/sim/test_run.py, where the simulations already run, and
+trajectory.json in tests/robots/test_robots.py.
 """
 
 from __future__ import annotations
@@ -26,6 +27,7 @@ NAMES = {
     "untangle.json": schema.UNTANGLE,
     "weave.json": schema.WEAVE,
     "sim.json": schema.SIM,
+    "trajectory.json": schema.TRAJECTORY,
 }
 
 
