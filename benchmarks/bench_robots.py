@@ -1,0 +1,48 @@
+"""IK time per waypoint and trajectory time per plan, for the SCARA and the Panda
+on the double coin (later also the simulation with arms against mocap hands).
+
+    PYTHONPATH=src python benchmarks/bench_robots.py
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from knotloom import plan, read_knot
+from knotloom.robots import robot
+from knotloom.robots.ik import Solver
+from knotloom.robots.placement import place
+from knotloom.robots.trajectory import trajectory
+from knotloom.robots.workcell import workcell
+
+
+def main() -> None:
+    plan_json = plan(read_knot("double-coin")).to_json()
+    points = np.array([w for ph in plan_json["phases"] for w in ph["waypoints"]], dtype=float)
+    print(f"double coin: {len(plan_json['phases'])} phases, {len(points)} plan waypoints")
+    for name in ("scara", "panda"):
+        r = robot(name)
+        start = time.perf_counter()
+        bases, _ = place(plan_json, r)
+        placing = time.perf_counter() - start
+        cell = workcell(plan_json, r, bases)
+        q0 = np.zeros(cell.model.nq)
+        q0[cell.qpos_index(0)] = r.home
+        solver = Solver(cell, 0)
+        sol = solver.solve(points, q0)
+        runs = [trajectory(plan_json, r, bases) for _ in range(3)]
+        best = min(runs, key=lambda t: t.seconds)
+        print(
+            f"{name:6s} base {bases[0].text()}: placement {placing * 1e3:.0f} ms; IK "
+            f"{sol.seconds / len(points) * 1e3:.2f} ms per plan waypoint (worst "
+            f"{sol.error_mm.max():.3f} mm), {best.ik_seconds / best.ik_points * 1e3:.2f} ms per "
+            f"dense target; trajectory {best.seconds * 1e3:.0f} ms per plan "
+            f"({best.ik_points} targets, {best.samples} samples, {best.duration_s:.1f} s); "
+            f"least margins {np.round(best.margins(), 1).tolist()}"
+        )
+
+
+if __name__ == "__main__":
+    main()
