@@ -7,6 +7,7 @@ the planner or the layout.
 
 from __future__ import annotations
 
-from knotloom.robots.model import ROBOTS, Robot, arm_spec, robot
+from knotloom.robots.arms import ROBOTS, arm_spec, robot
+from knotloom.robots.model import Robot
 
 __all__ = ["ROBOTS", "Robot", "arm_spec", "robot"]

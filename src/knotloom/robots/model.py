@@ -5,32 +5,17 @@ joints in its MJCF, their position limits (rad, or m for a prismatic joint),
 the velocity, acceleration and jerk limits the timing keeps, the site between
 the fingertips whose pose the IK drives (its z axis points out of the
 gripper), and the gripper's finger joint with its open and closed (on the
-cord) positions. :func:`robot` names one; ``panda-pair`` is two Pandas.
-
->>> ROBOTS
-('scara', 'panda', 'panda-pair')
->>> robot("panda-pair").arms
-2
+cord) positions. :func:`knotloom.robots.arms.robot` names one.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from knotloom.errors import KnotInputError
-
-if TYPE_CHECKING:
-    import mujoco
-
-__all__ = ["ROBOTS", "Robot", "arm_spec", "robot"]
-
-ROBOTS = ("scara", "panda", "panda-pair")
-"""The robots ``knotloom trajectory --robot`` knows."""
+__all__ = ["Robot"]
 
 
 @dataclass(frozen=True)
@@ -86,25 +71,3 @@ class Robot:
     def unit(self, joint: int) -> str:
         """``mm`` or ``deg``: the unit :meth:`margins` gives joint ``joint`` in."""
         return "mm" if self.prismatic[joint] else "deg"
-
-
-def _arms() -> dict[str, tuple[Robot, Callable[[], mujoco.MjSpec]]]:
-    from knotloom.robots import panda, scara
-
-    return {"scara": (scara.SCARA, scara.spec), "panda": (panda.PANDA, panda.spec)}
-
-
-def robot(name: str) -> Robot:
-    """The robot called ``name`` (one of :data:`ROBOTS`)."""
-    import dataclasses
-
-    if name not in ROBOTS:
-        raise KnotInputError(f"unknown robot {name!r}: known are {', '.join(ROBOTS)}")
-    if name == "panda-pair":
-        return dataclasses.replace(_arms()["panda"][0], name=name, arms=2)
-    return _arms()[name][0]
-
-
-def arm_spec(r: Robot) -> mujoco.MjSpec:
-    """A fresh :class:`mujoco.MjSpec` of one arm of ``r``, its base at the origin."""
-    return _arms()[r.arm][1]()

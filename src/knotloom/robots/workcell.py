@@ -21,7 +21,8 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from knotloom.robots.model import Robot, arm_spec
+from knotloom.robots.arms import arm_spec
+from knotloom.robots.model import Robot
 
 __all__ = ["MM", "TABLE_HALF_MM", "Base", "Workcell", "prefixes", "workcell"]
 
