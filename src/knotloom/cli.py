@@ -228,7 +228,7 @@ def _trajectory(args: argparse.Namespace) -> int:
     except Unreachable as error:
         print(f"knotloom: error: {error}", file=sys.stderr)
         return 1
-    output.write_trajectory(directory, result, rosbag=args.rosbag)
+    reach_s = output.write_trajectory(directory, plan_json, result, rosbag=args.rosbag)
     files = output.TRAJECTORY_FILES + (output.ROSBAG_FILES if args.rosbag else ())
     doc = result.to_json()
     margin, ik = doc["min_margin"], doc["ik"]
@@ -241,6 +241,7 @@ def _trajectory(args: argparse.Namespace) -> int:
                 f"least joint margin {margin['value']:.1f} {margin['unit']} ({margin['joint']})",
                 f"IK {ik['points']} targets, {ik['ms_per_point']:.2f} ms each, "
                 f"worst {ik['max_error_mm']:.3f} mm; computed in {result.seconds:.2f} s",
+                f"reach map in {reach_s:.2f} s",
                 f"wrote {_listing(files)} in {directory}",
             ]
         )

@@ -1,8 +1,10 @@
 """What a plan directory holds and how it is written.
 
 ``knotloom plan KNOT --out DIR`` writes :data:`PLAN_FILES`, ``knotloom
-untangle`` :data:`UNTANGLE_FILES` and ``knotloom simulate DIR``
-:data:`SIM_FILES` beside them (with ``--render`` also :data:`RENDER_FILES`).
+untangle`` :data:`UNTANGLE_FILES`, ``knotloom simulate DIR`` :data:`SIM_FILES`
+beside them (with ``--render`` also :data:`RENDER_FILES`) and ``knotloom
+trajectory DIR`` :data:`TRAJECTORY_FILES`, the reach map ``reach.png`` among
+them (with ``--rosbag`` also :data:`ROSBAG_FILES`).
 Every file is written atomically: a reader sees the old file or the whole new
 one, never half.
 
@@ -13,6 +15,7 @@ one, never half.
 from __future__ import annotations
 
 import json
+from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
@@ -64,7 +67,7 @@ PLAN_FILES = (
 UNTANGLE_FILES = ("untangle.json", "steps/")
 SIM_FILES = ("scene.xml", "sim.json", "centreline.png")
 RENDER_FILES = ("frames/", "sim.gif")
-TRAJECTORY_FILES = ("trajectory.json", "trajectory.csv")
+TRAJECTORY_FILES = ("trajectory.json", "trajectory.csv", "reach.png")
 ROSBAG_FILES = ("trajectory.bag/",)
 
 
@@ -118,13 +121,21 @@ def write_simulation(
         frames.finish(directory / "sim.gif", fps=fps)
 
 
-def write_trajectory(directory: Path, result: Trajectory, rosbag: bool = False) -> None:
-    """Write :data:`TRAJECTORY_FILES` (and, with ``rosbag``, :data:`ROSBAG_FILES`:
-    a ROS 2 bag directory, replaced whole)."""
+def write_trajectory(
+    directory: Path, plan: Mapping[str, Any], result: Trajectory, rosbag: bool = False
+) -> float:
+    """Write :data:`TRAJECTORY_FILES` for ``result``, the trajectory of ``plan``
+    (its ``plan.json`` object), and, with ``rosbag``, :data:`ROSBAG_FILES`: a
+    ROS 2 bag directory, replaced whole. Returns the reach map's seconds."""
+    from knotloom.pictures.reach import reach_map  # loads MuJoCo: not for plan writing
     from knotloom.robots.trajectory import csv_text
 
     _write_text(directory / "trajectory.json", json_text(result.to_json()) + "\n")
     _write_text(directory / "trajectory.csv", csv_text(result))
+    picture = reach_map(plan, result)
+    with atomic_path(directory / "reach.png") as tmp:
+        picture.figure.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
+    plt.close(picture.figure)
     if rosbag:
         import shutil
         import tempfile
@@ -140,6 +151,7 @@ def write_trajectory(directory: Path, result: Trajectory, rosbag: bool = False) 
                 final.rename(old)
             staged.rename(final)
             shutil.rmtree(old, ignore_errors=True)
+    return picture.seconds
 
 
 def read_json(path: Path) -> dict[str, Any]:
