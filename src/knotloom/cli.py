@@ -232,6 +232,16 @@ def _trajectory(args: argparse.Namespace) -> int:
     files = output.TRAJECTORY_FILES + (output.ROSBAG_FILES if args.rosbag else ())
     doc = result.to_json()
     margin, ik = doc["min_margin"], doc["ik"]
+    gap = []
+    if r.arms > 1:
+        import numpy as np
+
+        from knotloom.robots.clearance import arm_gap
+        from knotloom.robots.workcell import workcell
+
+        q = np.vstack([p.positions for p in result.phases])
+        g = arm_gap(workcell(plan_json, r, result.bases), q)
+        gap = [f"the arms come no closer than {g.mm:.1f} mm ({g.geoms[0]}, {g.geoms[1]})"]
     print(
         "\n".join(
             [
@@ -241,6 +251,7 @@ def _trajectory(args: argparse.Namespace) -> int:
                 f"least joint margin {margin['value']:.1f} {margin['unit']} ({margin['joint']})",
                 f"IK {ik['points']} targets, {ik['ms_per_point']:.2f} ms each, "
                 f"worst {ik['max_error_mm']:.3f} mm; computed in {result.seconds:.2f} s",
+                *gap,
                 f"reach map in {reach_s:.2f} s",
                 f"wrote {_listing(files)} in {directory}",
             ]

@@ -29,10 +29,14 @@ from knotloom.robots.workcell import MM, Workcell
 __all__ = [
     "CLEARANCE_MM",
     "DT",
+    "HANDOVER_TILTS_DEG",
     "MAX_ITERATIONS",
     "TOLERANCE_MM",
     "PathSolution",
     "Solver",
+    "handover_rotations",
+    "rotation_angle",
+    "slerp",
     "tool_rotation",
 ]
 
@@ -44,6 +48,7 @@ DT = 0.01  # mink's integration step (s) of one IK iteration
 MAX_ITERATIONS = 200
 TOLERANCE_MM = 0.05
 _ROT_TOL = 1e-3  # rad
+HANDOVER_TILTS_DEG = (40.0, 35.0, 45.0, 30.0)  # tried in turn; the first is the default
 
 
 def tool_rotation(yaw_deg: float) -> Array:
@@ -55,6 +60,61 @@ def tool_rotation(yaw_deg: float) -> Array:
     c, s = math.cos(math.radians(yaw_deg)), math.sin(math.radians(yaw_deg))
     rz = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
     return rz @ np.diag([1.0, -1.0, -1.0])
+
+
+def rotation_angle(a: Array, b: Array) -> float:
+    """The angle (rad) of the rotation from ``a`` to ``b``.
+
+    >>> round(rotation_angle(tool_rotation(0.0), tool_rotation(90.0)), 6) == round(math.pi / 2, 6)
+    True
+    """
+    c = (float(np.trace(a.T @ b)) - 1.0) / 2.0
+    return math.acos(max(-1.0, min(1.0, c)))
+
+
+def slerp(a: Array, b: Array, u: float) -> Array:
+    """The rotation ``u`` of the way from ``a`` to ``b`` (0 ≤ u ≤ 1)."""
+    ra, rb = mink.SO3.from_matrix(a), mink.SO3.from_matrix(b)
+    return np.asarray(ra.interpolate(rb, u).as_matrix(), dtype=float)
+
+
+def _axis_rotation(axis: Array, angle: float) -> Array:
+    k = axis / np.linalg.norm(axis)
+    cross = np.array([[0.0, -k[2], k[1]], [k[2], 0.0, -k[0]], [-k[1], k[0], 0.0]])
+    return np.eye(3) + math.sin(angle) * cross + (1 - math.cos(angle)) * cross @ cross
+
+
+def handover_rotations(
+    release_mm: Array,
+    grasp_mm: Array,
+    holder_yaw_deg: float,
+    taker_yaw_deg: float,
+    tilt_deg: float = HANDOVER_TILTS_DEG[0],
+) -> tuple[Array, Array]:
+    """The two tools' orientations for a hand-over: the holder's fingertips
+    at ``release_mm``, the taker's at ``grasp_mm``, a few cm apart along the
+    string. Each hand turns its narrow side (its x axis, 64 mm on the Panda
+    against 204 mm across the fingers) along the string, so its fingers
+    close across the cord, and leans ``tilt_deg`` away from the other about
+    the horizontal axis across the string: the fingertips stay where the
+    plan puts them and the hands above them part like a V. Of the two ways
+    to lay its x along the string, each takes the nearer its base's x.
+
+    >>> h, t = handover_rotations(np.zeros(3), np.array([0.0, 30.0, 0.0]), 0.0, 180.0, 30.0)
+    >>> (h[:, 2].round(3) + 0.0).tolist(), (t[:, 2].round(3) + 0.0).tolist()
+    ([0.0, 0.5, -0.866], [0.0, -0.5, -0.866])
+    """
+    d = np.asarray(grasp_mm, dtype=float)[:2] - np.asarray(release_mm, dtype=float)[:2]
+    n = float(np.linalg.norm(d))
+    u = np.array([d[0] / n, d[1] / n, 0.0]) if n > 1e-9 else np.array([1.0, 0.0, 0.0])
+    across = np.cross([0.0, 0.0, 1.0], u)
+    along = math.degrees(math.atan2(u[1], u[0]))
+    out = []
+    for yaw, sign in ((holder_yaw_deg, -1.0), (taker_yaw_deg, 1.0)):
+        turn = (along - yaw + 90.0) % 180.0 - 90.0  # the nearer of along, along + 180
+        base = tool_rotation(yaw + turn)
+        out.append(_axis_rotation(across, sign * math.radians(tilt_deg)) @ base)
+    return out[0], out[1]
 
 
 @dataclass(frozen=True, eq=False)
@@ -116,15 +176,21 @@ class Solver:
         return np.asarray(d.site(self.site).xpos, dtype=float) / MM
 
     def solve(
-        self, points_mm: Array, qpos: Array, max_iterations: int = MAX_ITERATIONS
+        self,
+        points_mm: Array,
+        qpos: Array,
+        max_iterations: int = MAX_ITERATIONS,
+        rotations: Array | None = None,
     ) -> PathSolution:
-        """Reach each point of ``points_mm`` in turn, starting from ``qpos``."""
+        """Reach each point of ``points_mm`` in turn, starting from ``qpos``;
+        ``rotations`` (one 3x3 per point) replaces the tool-down orientation."""
         conf = mink.Configuration(self.cell.model, qpos.copy())
         rows, errors = [], []
         tol = TOLERANCE_MM * MM
         start = time.perf_counter()
-        for p in np.asarray(points_mm, dtype=float):
-            self.task.set_target(mink.SE3.from_rotation_and_translation(self.rotation, p * MM))
+        for n, p in enumerate(np.asarray(points_mm, dtype=float)):
+            rot = self.rotation if rotations is None else mink.SO3.from_matrix(rotations[n])
+            self.task.set_target(mink.SE3.from_rotation_and_translation(rot, p * MM))
             for _ in range(max_iterations):
                 err = self.task.compute_error(conf)
                 if np.linalg.norm(err[:3]) < tol and np.linalg.norm(err[3:]) < _ROT_TOL:

@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from knotloom.errors import Unreachable
 from knotloom.geometry import densify
-from knotloom.robots.ik import Solver
+from knotloom.robots.ik import Solver, handover_rotations
 from knotloom.robots.model import Robot
 from knotloom.robots.workcell import Base, Workcell, workcell
 
@@ -68,16 +68,26 @@ def assignments(phases: Sequence[Mapping[str, Any]], arms: int) -> list[tuple[in
     return out
 
 
-def _arm_points(phases: Sequence[Mapping[str, Any]], arms: int) -> list[list[tuple[int, Array]]]:
-    """For each arm, (phase index, points) of the paths it must reach."""
-    out: list[list[tuple[int, Array]]] = [[] for _ in range(arms)]
+_Path = tuple[int, Array, Array | None]
+
+
+def _arm_points(phases: Sequence[Mapping[str, Any]], bases: Sequence[Base]) -> list[list[_Path]]:
+    """For each arm, (phase index, points, tool orientations or None for
+    straight down) of the paths it must reach."""
+    arms = len(bases)
+    out: list[list[_Path]] = [[] for _ in range(arms)]
     for k, (ph, who) in enumerate(zip(phases, assignments(phases, arms), strict=True)):
         pts = np.asarray(ph["waypoints"], dtype=float).reshape(-1, 3)
-        if len(who) == 2:  # a hand-over: the holder at the first point, the taker at the last
-            out[who[0]].append((k, pts[:1]))
-            out[who[1]].append((k, pts[-1:]))
+        if len(who) == 2:  # a hand-over: the holder at the first point, the taker at the last,
+            # their hands leaning apart as the trajectory has them
+            keep, take = handover_rotations(
+                pts[0], pts[-1], bases[who[0]].yaw_deg, bases[who[1]].yaw_deg
+            )
+            out[who[0]].append((k, pts[:1], keep[None]))
+            out[who[1]].append((k, pts[-1:], take[None]))
         else:
-            out[who[0]].append((k, densify(pts, CHECK_STEP_MM) if len(pts) > 1 else pts))
+            dense = densify(pts, CHECK_STEP_MM) if len(pts) > 1 else pts
+            out[who[0]].append((k, dense, None))
     return out
 
 
@@ -103,7 +113,7 @@ def check(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Check:
     phases = plan.get("phases", [])
     cell = workcell(plan, r, bases)
     worst = math.inf
-    for arm, paths in enumerate(_arm_points(phases, r.arms)):
+    for arm, paths in enumerate(_arm_points(phases, bases)):
         problem = _check_arm(cell, arm, paths, phases)
         if isinstance(problem, str):
             return Check(False, -math.inf, problem)
@@ -112,7 +122,7 @@ def check(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Check:
 
 
 def _check_arm(
-    cell: Workcell, arm: int, paths: list[tuple[int, Array]], phases: Sequence[Mapping[str, Any]]
+    cell: Workcell, arm: int, paths: list[_Path], phases: Sequence[Mapping[str, Any]]
 ) -> str | float:
     r = cell.robot
     solver = Solver(cell, arm)
@@ -124,8 +134,8 @@ def _check_arm(
     base = cell.bases[arm]
     side = "the" if r.arms == 1 else f"the {cell.prefixes[arm].rstrip('/')}"
     arm_text = f"{side} {r.arm} arm at {base.text()}"
-    for k, pts in paths:
-        sol = solver.solve(pts, qpos)
+    for k, pts, rots in paths:
+        sol = solver.solve(pts, qpos, rotations=rots)
         margins, ratio = _margin_ratio(r, sol.qpos[:, idx])
         for i, p in enumerate(pts):
             x, y, z = p

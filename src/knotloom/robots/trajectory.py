@@ -30,8 +30,14 @@ from numpy.typing import NDArray
 
 from knotloom import schema
 from knotloom.errors import Unreachable
-from knotloom.geometry import arc_lengths, densify
-from knotloom.robots.ik import Solver
+from knotloom.robots.ik import (
+    HANDOVER_TILTS_DEG,
+    Solver,
+    handover_rotations,
+    rotation_angle,
+    slerp,
+    tool_rotation,
+)
 from knotloom.robots.model import Robot
 from knotloom.robots.placement import REACH_MM, assignments, phase_label
 from knotloom.robots.timing import SAMPLE_S, joint_move, path_move
@@ -40,7 +46,9 @@ from knotloom.robots.workcell import Base, Workcell, workcell
 __all__ = [
     "ABOVE_MM",
     "GRIP_S",
+    "HANDOVER_BACK_MM",
     "STEP_MM",
+    "TURN_MM_PER_RAD",
     "ArmPhase",
     "Kind",
     "Trajectory",
@@ -54,6 +62,8 @@ Kind = Literal["approach", "grasp", "follow", "release", "retreat", "reposition"
 STEP_MM = 5.0  # IK targets along a path at most this far apart
 ABOVE_MM = 30.0  # approach and retreat pass this high over the tallest fixture
 GRIP_S = 0.5  # closing or opening the fingers
+HANDOVER_BACK_MM = 120.0  # a leaning hand comes and goes this far along its own axis
+TURN_MM_PER_RAD = 100.0  # a turn of the tool counts as this much travel (timing, IK steps)
 _CORNER = math.radians(20)  # a turn sharper than this stops the tool
 
 
@@ -183,6 +193,10 @@ class _Builder:
         self.ik_seconds, self.ik_points, self.error_mm = 0.0, 0, 0.0
         heights = [0.0]
         self.clear_mm = max(heights) + ABOVE_MM
+        # the tool's orientation now, and its usual one: down, x along the base's x
+        self.down = [tool_rotation(b.yaw_deg) for b in cell.bases]
+        self.rot = list(self.down)
+        self.home_tool = [self.tool(a) for a in range(r.arms)]
 
     def _add(self, kind: Kind, arm: int, k: int, t: Array, q_arm: Array, v_arm: Array) -> None:
         """Append samples where only ``arm`` moves (q_arm/v_arm: its joints)."""
@@ -202,20 +216,35 @@ class _Builder:
     def tool(self, arm: int) -> Array:
         return self.solvers[arm].tool_mm(self.qpos)
 
-    def path(self, kind: Kind, arm: int, k: int, points: Array) -> None:
-        """The tool of ``arm`` along ``points`` (mm) from where it is, in straight lines."""
+    def path(
+        self, kind: Kind, arm: int, k: int, points: Array, rotations: Sequence[Array] | None = None
+    ) -> None:
+        """The tool of ``arm`` along ``points`` (mm) from where it is, in straight
+        lines, its orientation turning evenly from what it is to ``rotations``
+        (one per point; by default pointing down, x along the base's x)."""
+        rots = [self.down[arm]] * len(points) if rotations is None else list(rotations)
         pts = np.vstack([self.tool(arm)[None, :], np.asarray(points, dtype=float)])
-        pts = pts[np.concatenate([[True], np.linalg.norm(np.diff(pts, axis=0), axis=1) > 1e-6])]
+        rs = [self.rot[arm], *rots]
+        keep = [0] + [
+            i
+            for i in range(1, len(pts))
+            if np.linalg.norm(pts[i] - pts[i - 1]) > 1e-6 or rotation_angle(rs[i], rs[i - 1]) > 1e-6
+        ]
+        pts, rs = pts[keep], [rs[i] for i in keep]
         if len(pts) < 2:
             return
         corners = _corners(pts)
-        dense, ends = [pts[:1]], [0]  # ends[c]: where pts[c] is in the dense path
+        dense, dense_r, ends = [pts[:1]], [rs[0]], [0]  # ends[c]: where pts[c] is in the dense path
         for a in range(len(pts) - 1):
-            seg = densify(pts[a : a + 2], STEP_MM)[1:]
-            dense.append(seg)
-            ends.append(ends[-1] + len(seg))
+            turn = rotation_angle(rs[a], rs[a + 1])
+            step = max(float(np.linalg.norm(pts[a + 1] - pts[a])), TURN_MM_PER_RAD * turn)
+            n = max(1, math.ceil(step / STEP_MM - 1e-9))
+            u = np.arange(1, n + 1) / n
+            dense.append(pts[a] + u[:, None] * (pts[a + 1] - pts[a]))
+            dense_r += [slerp(rs[a], rs[a + 1], float(x)) for x in u]
+            ends.append(ends[-1] + n)
         dp = np.vstack(dense)
-        sol = self.solvers[arm].solve(dp, self.qpos)
+        sol = self.solvers[arm].solve(dp, self.qpos, rotations=np.array(dense_r))
         self.ik_seconds += sol.seconds
         self.ik_points += len(dp)
         bad = np.flatnonzero(sol.error_mm > REACH_MM)
@@ -229,7 +258,12 @@ class _Builder:
             )
         self.error_mm = max(self.error_mm, float(sol.error_mm.max()))
         q = np.vstack([self.qpos[None, self.idx[arm]], sol.qpos[:, self.idx[arm]]])
-        s = arc_lengths(np.vstack([pts[:1], dp]))  # q[0] is where the arm is
+        # the timing's path length: the tool's travel, and its turning at TURN_MM_PER_RAD
+        travel = np.linalg.norm(np.diff(np.vstack([pts[:1], dp]), axis=0), axis=1)
+        turning = [0.0] + [rotation_angle(a, b) for a, b in itertools.pairwise(dense_r)]
+        s = np.concatenate(
+            [[0.0], np.cumsum(np.maximum(travel, TURN_MM_PER_RAD * np.array(turning)))]
+        )
         stops = sorted({0, *(ends[c] + 1 for c in corners), len(dp)})
         ts: list[Array] = []
         qs: list[Array] = []
@@ -244,6 +278,7 @@ class _Builder:
             vs.append(vv)
             offset = float(ts[-1][-1]) if len(ts[-1]) else offset
         self._add(kind, arm, k, np.concatenate(ts), np.vstack(qs), np.vstack(vs))
+        self.rot[arm] = rs[-1]
 
     def home(self, kind: Kind, arm: int, k: int) -> None:
         q0 = self.qpos[self.idx[arm]].copy()
@@ -251,6 +286,7 @@ class _Builder:
             q0, np.array(self.r.home), self.r.velocity, self.r.acceleration, self.r.jerk
         )
         self._add(kind, arm, k, t, q, v)
+        self.rot[arm] = self.down[arm]
 
     def gripper(self, kind: Kind, arm: int, k: int, closed: bool) -> None:
         target = self.r.gripper_closed if closed else self.r.gripper_open
@@ -265,15 +301,65 @@ class _Builder:
     def above(self, p: Array) -> Array:
         return np.array([p[0], p[1], max(self.clear_mm, p[2] + ABOVE_MM)])
 
-    def approach(self, arm: int, k: int, p: Array) -> None:
-        self.path("approach", arm, k, np.array([self.above(p), p]))
+    def approach(self, arm: int, k: int, p: Array, rotation: Array | None = None) -> None:
+        """Down onto ``p`` and grasp; a tilted tool comes in along its own axis."""
+        if rotation is None:
+            self.path("approach", arm, k, np.array([self.above(p), p]))
+        else:  # from well back on its own side, clear of the other arm's forearm
+            back = p - HANDOVER_BACK_MM * rotation[:, 2]
+            self.path("approach", arm, k, np.array([back, p]), [rotation] * 2)
         self.gripper("grasp", arm, k, closed=True)
 
     def leave(self, arm: int, k: int) -> None:
+        """Let go, back off (along a tilted tool's axis, then up) and go home."""
         self.gripper("release", arm, k, closed=False)
-        here = self.tool(arm)
-        self.path("retreat", arm, k, self.above(here)[None, :])
+        here, rot = self.tool(arm), self.rot[arm]
+        if rotation_angle(rot, self.down[arm]) < 1e-6:
+            self.path("retreat", arm, k, self.above(here)[None, :])
+        else:
+            # then, under the IK's collision limits, to where home puts the tool: a
+            # joint move from over the board could sweep through the other arm
+            back = here - HANDOVER_BACK_MM * rot[:, 2]
+            rest = self.home_tool[arm]
+            self.path("retreat", arm, k, np.array([back, rest]), [rot, self.down[arm]])
         self.home("retreat", arm, k)
+
+    def handover(self, k: int, pts: Array, arms: tuple[int, ...], held: bool) -> None:
+        """Plan phase ``k``, a ``regrasp``, by a pair: the holder (``arms[0]``,
+        holding when ``held``) goes to the release point, the taker comes to the
+        new grasp and closes, the holder lets go and leaves. The hands lean away
+        from each other (:func:`~knotloom.robots.ik.handover_rotations`) by the
+        first tilt of :data:`~knotloom.robots.ik.HANDOVER_TILTS_DEG` that works."""
+        old, new = arms
+        saved = self._state()
+        first: Unreachable | None = None
+        for tilt in HANDOVER_TILTS_DEG:
+            keep, take = handover_rotations(
+                pts[0], pts[-1], self.cell.bases[old].yaw_deg, self.cell.bases[new].yaw_deg, tilt
+            )
+            try:
+                if held:
+                    self.path("follow", old, k, pts[:1], [keep])
+                self.approach(new, k, pts[-1], take)
+                if held:
+                    self.leave(old, k)
+                return
+            except Unreachable as error:
+                first = first or error
+                self._restore(saved)
+        assert first is not None
+        raise first
+
+    def _state(self) -> tuple[Any, ...]:
+        return (
+            len(self.out), self.qpos.copy(), self.arm_q.copy(), self.grip.copy(), self.t,
+            list(self.rot), self.ik_seconds, self.ik_points, self.error_mm,
+        )  # fmt: skip
+
+    def _restore(self, s: tuple[Any, ...]) -> None:
+        del self.out[s[0] :]
+        self.qpos, self.arm_q, self.grip, self.t = s[1].copy(), s[2].copy(), s[3].copy(), s[4]
+        self.rot, self.ik_seconds, self.ik_points, self.error_mm = list(s[5]), s[6], s[7], s[8]
 
 
 def _corners(pts: Array) -> set[int]:
@@ -298,13 +384,8 @@ def trajectory(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Traj
         pts = np.asarray(ph["waypoints"], dtype=float).reshape(-1, 3)
         kind = ph.get("kind")
         if kind == "regrasp" and r.arms == 2:
-            new = who[k][1]
-            if holding is not None and np.linalg.norm(b.tool(holding) - pts[0]) > REACH_MM:
-                b.path("follow", holding, k, pts[:1])
-            b.approach(new, k, pts[-1])
-            if holding is not None:
-                b.leave(holding, k)
-            holding = new
+            b.handover(k, pts, who[k], holding is not None)
+            holding = who[k][1]
             continue
         if kind == "regrasp":
             if holding is not None:

@@ -1,0 +1,95 @@
+"""A pair of Pandas hands the string over: at each ``regrasp`` the hands lean
+apart, every waypoint is reached, the joints stay in their limits and the
+arms keep clear of each other."""
+
+from __future__ import annotations
+
+import json
+from typing import Any
+
+import mujoco
+import numpy as np
+import pytest
+
+from knotloom.cli import main
+from knotloom.robots import robot
+from knotloom.robots.clearance import arm_gap
+from knotloom.robots.ik import CLEARANCE_MM, handover_rotations, rotation_angle
+from knotloom.robots.placement import place
+from knotloom.robots.trajectory import Trajectory, trajectory
+from knotloom.robots.workcell import workcell
+
+
+def _plan(tmp_path_factory: pytest.TempPathFactory, knot: str) -> dict[str, Any]:
+    d = tmp_path_factory.mktemp(knot.replace("-", "_"))
+    assert main(["plan", knot, "--out", str(d)]) == 0
+    value: dict[str, Any] = json.loads((d / "plan.json").read_text())
+    return value
+
+
+@pytest.fixture(scope="module", params=["double-coin", "3_1"])
+def pair(
+    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+) -> tuple[dict[str, Any], Trajectory]:
+    plan = _plan(tmp_path_factory, request.param)
+    r = robot("panda-pair")
+    bases, _ = place(plan, r)
+    return plan, trajectory(plan, r, bases)
+
+
+def test_the_hands_lean_apart_with_the_fingertips_on_the_string() -> None:
+    release, grasp = np.array([120.0, 46.0, 8.0]), np.array([120.0, 75.0, 14.0])
+    keep, take = handover_rotations(release, grasp, 0.0, 180.0, 40.0)
+    for rot in (keep, take):
+        assert np.allclose(rot.T @ rot, np.eye(3)) and np.isclose(np.linalg.det(rot), 1.0)
+        assert np.isclose(-rot[2, 2], np.cos(np.radians(40.0)))  # 40 deg off straight down
+        assert abs(rot[0, 0]) < 1e-9  # the narrow side (x) lies along the string (y) ...
+    # ... and the hands (up the tool's -z) part: the holder's toward -y, the taker's toward +y
+    assert -keep[1, 2] < 0 < -take[1, 2]
+    assert rotation_angle(keep, take) > np.radians(79)
+
+
+def test_a_pair_hands_over_within_the_limits(pair: tuple[dict[str, Any], Trajectory]) -> None:
+    plan, t = pair
+    assert any(p["kind"] == "regrasp" for p in plan["phases"])
+    q = np.vstack([p.positions for p in t.phases])
+    v = np.vstack([p.velocities for p in t.phases])
+    assert (q >= t.lower - 1e-9).all() and (q <= t.upper + 1e-9).all()
+    assert (np.abs(v) <= t.velocity_limits + 1e-9).all()
+    assert t.margins().min() > 5.0  # degrees, at every sample of both arms
+    assert {p.arm for p in t.phases if p.kind == "grasp"} == {0, 1}  # both arms take the string
+
+
+def test_a_pair_reaches_every_waypoint_within_1_mm(
+    pair: tuple[dict[str, Any], Trajectory],
+) -> None:
+    plan, t = pair
+    r = t.robot
+    cell = workcell(plan, r, t.bases)
+    d = mujoco.MjData(cell.model)
+    idx = [cell.qpos_index(a) for a in range(r.arms)]
+    tools: list[np.ndarray] = []
+    for row in np.vstack([p.positions for p in t.phases]):
+        for a in range(r.arms):
+            d.qpos[idx[a]] = row[a * r.dofs : (a + 1) * r.dofs]
+        mujoco.mj_kinematics(cell.model, d)
+        tools += [d.site(cell.site(a)).xpos * 1000 for a in range(r.arms)]
+    tool_mm = np.array(tools)
+    for ph in plan["phases"]:
+        # a hand-over is the release point and the new grasp; the points between
+        # are a lone hand's way over the top, which no hand of a pair travels
+        ws = ph["waypoints"]
+        if ph["kind"] == "regrasp":
+            ws = [ws[0], ws[-1]]
+        for w in ws:
+            assert np.linalg.norm(tool_mm - w, axis=1).min() < 1.0, (ph["kind"], w)
+
+
+def test_the_arms_never_touch(pair: tuple[dict[str, Any], Trajectory]) -> None:
+    plan, t = pair
+    cell = workcell(plan, t.robot, t.bases)
+    q = np.vstack([p.positions for p in t.phases])
+    every = arm_gap(cell, q)  # fingers included: the IK does not steer them
+    assert every.mm > 3.0, every
+    kept = arm_gap(cell, q, collision_only=True)  # the links and hands the IK keeps apart
+    assert kept.mm > CLEARANCE_MM - 0.5, kept
