@@ -90,6 +90,7 @@ def handover_rotations(
     holder_yaw_deg: float,
     taker_yaw_deg: float,
     tilt_deg: float = HANDOVER_TILTS_DEG[0],
+    flips: tuple[bool, bool] = (False, False),
 ) -> tuple[Array, Array]:
     """The two tools' orientations for a hand-over: the holder's fingertips
     at ``release_mm``, the taker's at ``grasp_mm``, a few cm apart along the
@@ -98,7 +99,8 @@ def handover_rotations(
     close across the cord, and leans ``tilt_deg`` away from the other about
     the horizontal axis across the string: the fingertips stay where the
     plan puts them and the hands above them part like a V. Of the two ways
-    to lay its x along the string, each takes the nearer its base's x.
+    to lay its x along the string, each takes the nearer its base's x, or
+    the other where ``flips`` says so (joint 7 may need it).
 
     >>> h, t = handover_rotations(np.zeros(3), np.array([0.0, 30.0, 0.0]), 0.0, 180.0, 30.0)
     >>> (h[:, 2].round(3) + 0.0).tolist(), (t[:, 2].round(3) + 0.0).tolist()
@@ -110,9 +112,9 @@ def handover_rotations(
     across = np.cross([0.0, 0.0, 1.0], u)
     along = math.degrees(math.atan2(u[1], u[0]))
     out = []
-    for yaw, sign in ((holder_yaw_deg, -1.0), (taker_yaw_deg, 1.0)):
+    for yaw, sign, flip in ((holder_yaw_deg, -1.0, flips[0]), (taker_yaw_deg, 1.0, flips[1])):
         turn = (along - yaw + 90.0) % 180.0 - 90.0  # the nearer of along, along + 180
-        base = tool_rotation(yaw + turn)
+        base = tool_rotation(yaw + turn + (180.0 if flip else 0.0))
         out.append(_axis_rotation(across, sign * math.radians(tilt_deg)) @ base)
     return out[0], out[1]
 

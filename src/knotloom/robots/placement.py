@@ -25,7 +25,7 @@ from numpy.typing import NDArray
 
 from knotloom.errors import Unreachable
 from knotloom.geometry import densify
-from knotloom.robots.ik import Solver, handover_rotations
+from knotloom.robots.ik import PathSolution, Solver, handover_rotations
 from knotloom.robots.model import Robot
 from knotloom.robots.workcell import Base, Workcell, workcell
 
@@ -68,26 +68,25 @@ def assignments(phases: Sequence[Mapping[str, Any]], arms: int) -> list[tuple[in
     return out
 
 
-_Path = tuple[int, Array, Array | None]
+_Path = tuple[int, Array, list[Array | None]]
 
 
 def _arm_points(phases: Sequence[Mapping[str, Any]], bases: Sequence[Base]) -> list[list[_Path]]:
-    """For each arm, (phase index, points, tool orientations or None for
-    straight down) of the paths it must reach."""
+    """For each arm, (phase index, points, the tool orientations to try, or
+    None for straight down) of the paths it must reach."""
     arms = len(bases)
     out: list[list[_Path]] = [[] for _ in range(arms)]
     for k, (ph, who) in enumerate(zip(phases, assignments(phases, arms), strict=True)):
         pts = np.asarray(ph["waypoints"], dtype=float).reshape(-1, 3)
         if len(who) == 2:  # a hand-over: the holder at the first point, the taker at the last,
             # their hands leaning apart as the trajectory has them
-            keep, take = handover_rotations(
-                pts[0], pts[-1], bases[who[0]].yaw_deg, bases[who[1]].yaw_deg
-            )
-            out[who[0]].append((k, pts[:1], keep[None]))
-            out[who[1]].append((k, pts[-1:], take[None]))
+            yaws = bases[who[0]].yaw_deg, bases[who[1]].yaw_deg
+            ways = [handover_rotations(pts[0], pts[-1], *yaws, flips=(f, f)) for f in (False, True)]
+            out[who[0]].append((k, pts[:1], [w[0][None] for w in ways]))
+            out[who[1]].append((k, pts[-1:], [w[1][None] for w in ways]))
         else:
             dense = densify(pts, CHECK_STEP_MM) if len(pts) > 1 else pts
-            out[who[0]].append((k, dense, None))
+            out[who[0]].append((k, dense, [None]))
     return out
 
 
@@ -134,27 +133,39 @@ def _check_arm(
     base = cell.bases[arm]
     side = "the" if r.arms == 1 else f"the {cell.prefixes[arm].rstrip('/')}"
     arm_text = f"{side} {r.arm} arm at {base.text()}"
-    for k, pts, rots in paths:
-        sol = solver.solve(pts, qpos, rotations=rots)
-        margins, ratio = _margin_ratio(r, sol.qpos[:, idx])
-        for i, p in enumerate(pts):
-            x, y, z = p
-            where = f"{phase_label(k, phases[k])}: the point ({x:.1f}, {y:.1f}, {z:.1f}) mm"
-            if sol.error_mm[i] > REACH_MM:
-                return (
-                    f"{where} is out of reach of {arm_text}: "
-                    f"the tool stops {sol.error_mm[i]:.1f} mm short"
-                )
-            j = int(np.argmin(ratio[i]))
-            if ratio[i, j] < 1.0:
-                need = MARGIN_MM if r.prismatic[j] else MARGIN_DEG
-                return (
-                    f"{where} is reached by {arm_text} only {margins[i, j]:.1f} {r.unit(j)} from "
-                    f"the limit of {r.joints[j]} (margin {need:g} {r.unit(j)})"
-                )
-        worst = min(worst, float(ratio.min()))
+    for k, pts, options in paths:
+        first = ""
+        for rots in options:  # the first orientation that works
+            sol = solver.solve(pts, qpos, rotations=rots)
+            problem = _problem(r, sol, pts, idx, f"{phase_label(k, phases[k])}", arm_text)
+            if not problem:
+                break
+            first = first or problem
+        else:
+            return first
+        worst = min(worst, float(_margin_ratio(r, sol.qpos[:, idx])[1].min()))
         qpos = sol.qpos[-1]
     return worst
+
+
+def _problem(r: Robot, sol: PathSolution, pts: Array, idx: Array, phase: str, arm: str) -> str:
+    """The message for the first point of ``pts`` that ``sol`` misses, or ''."""
+    margins, ratio = _margin_ratio(r, sol.qpos[:, idx])
+    for i, p in enumerate(pts):
+        x, y, z = p
+        where = f"{phase}: the point ({x:.1f}, {y:.1f}, {z:.1f}) mm"
+        if sol.error_mm[i] > REACH_MM:
+            return (
+                f"{where} is out of reach of {arm}: the tool stops {sol.error_mm[i]:.1f} mm short"
+            )
+        j = int(np.argmin(ratio[i]))
+        if ratio[i, j] < 1.0:
+            need = MARGIN_MM if r.prismatic[j] else MARGIN_DEG
+            return (
+                f"{where} is reached by {arm} only {margins[i, j]:.1f} {r.unit(j)} from "
+                f"the limit of {r.joints[j]} (margin {need:g} {r.unit(j)})"
+            )
+    return ""
 
 
 def _candidates(plan: Mapping[str, Any], r: Robot) -> list[tuple[Base, ...]]:

@@ -39,7 +39,7 @@ from knotloom.robots.ik import (
     tool_rotation,
 )
 from knotloom.robots.model import Robot
-from knotloom.robots.placement import REACH_MM, assignments, phase_label
+from knotloom.robots.placement import MARGIN_DEG, MARGIN_MM, REACH_MM, assignments, phase_label
 from knotloom.robots.timing import SAMPLE_S, joint_move, path_move
 from knotloom.robots.workcell import Base, Workcell, workcell
 
@@ -64,6 +64,7 @@ ABOVE_MM = 30.0  # approach and retreat pass this high over the tallest fixture
 GRIP_S = 0.5  # closing or opening the fingers
 HANDOVER_BACK_MM = 120.0  # a leaning hand comes and goes this far along its own axis
 TURN_MM_PER_RAD = 100.0  # a turn of the tool counts as this much travel (timing, IK steps)
+_FLIPS = ((False, False), (True, False), (False, True), (True, True))
 _CORNER = math.radians(20)  # a turn sharper than this stops the tool
 
 
@@ -329,35 +330,51 @@ class _Builder:
         holding when ``held``) goes to the release point, the taker comes to the
         new grasp and closes, the holder lets go and leaves. The hands lean away
         from each other (:func:`~knotloom.robots.ik.handover_rotations`) by the
-        first tilt of :data:`~knotloom.robots.ik.HANDOVER_TILTS_DEG` that works."""
+        first tilt of :data:`~knotloom.robots.ik.HANDOVER_TILTS_DEG` (and way
+        round of each hand) that keeps every joint the placement's margin from
+        its limits, or else the one that keeps most."""
         old, new = arms
         saved = self._state()
         first: Unreachable | None = None
-        for tilt in HANDOVER_TILTS_DEG:
-            keep, take = handover_rotations(
-                pts[0], pts[-1], self.cell.bases[old].yaw_deg, self.cell.bases[new].yaw_deg, tilt
-            )
+        best: tuple[float, tuple[Any, ...]] | None = None
+        yaws = self.cell.bases[old].yaw_deg, self.cell.bases[new].yaw_deg
+        need = np.where(self.r.prismatic, MARGIN_MM, MARGIN_DEG)
+        for tilt, flips in itertools.product(HANDOVER_TILTS_DEG, _FLIPS):
+            keep, take = handover_rotations(pts[0], pts[-1], *yaws, tilt, flips)
             try:
                 if held:
                     self.path("follow", old, k, pts[:1], [keep])
                 self.approach(new, k, pts[-1], take)
                 if held:
                     self.leave(old, k)
-                return
             except Unreachable as error:
                 first = first or error
                 self._restore(saved)
+                continue
+            q = np.vstack([p.positions for p in self.out[len(saved[0]) :]])
+            d = self.r.dofs
+            ratio = min(
+                float((self.r.margins(q[:, a * d : (a + 1) * d]) / need).min()) for a in arms
+            )
+            if ratio >= 1.0:
+                return
+            if best is None or ratio > best[0]:
+                best = (ratio, self._state())
+            self._restore(saved)
+        if best is not None:
+            self._restore(best[1])
+            return
         assert first is not None
         raise first
 
     def _state(self) -> tuple[Any, ...]:
         return (
-            len(self.out), self.qpos.copy(), self.arm_q.copy(), self.grip.copy(), self.t,
+            list(self.out), self.qpos.copy(), self.arm_q.copy(), self.grip.copy(), self.t,
             list(self.rot), self.ik_seconds, self.ik_points, self.error_mm,
         )  # fmt: skip
 
     def _restore(self, s: tuple[Any, ...]) -> None:
-        del self.out[s[0] :]
+        self.out = list(s[0])
         self.qpos, self.arm_q, self.grip, self.t = s[1].copy(), s[2].copy(), s[3].copy(), s[4]
         self.rot, self.ik_seconds, self.ik_points, self.error_mm = list(s[5]), s[6], s[7], s[8]
 
