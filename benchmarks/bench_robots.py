@@ -1,5 +1,7 @@
 """IK time per waypoint and trajectory time per plan, for the SCARA and the Panda
-on the double coin (later also the simulation with arms against mocap hands).
+on the double coin, the panda-pair's trajectory with its hand-over and how close
+its arms come, and the reach map's time for each (later also the simulation
+with arms against mocap hands).
 
     PYTHONPATH=src python benchmarks/bench_robots.py
 """
@@ -11,7 +13,9 @@ import time
 import numpy as np
 
 from knotloom import plan, read_knot
+from knotloom.pictures.reach import reach_map
 from knotloom.robots import robot
+from knotloom.robots.clearance import arm_gap
 from knotloom.robots.ik import Solver
 from knotloom.robots.placement import place
 from knotloom.robots.trajectory import trajectory
@@ -40,8 +44,22 @@ def main() -> None:
             f"{sol.error_mm.max():.3f} mm), {best.ik_seconds / best.ik_points * 1e3:.2f} ms per "
             f"dense target; trajectory {best.seconds * 1e3:.0f} ms per plan "
             f"({best.ik_points} targets, {best.samples} samples, {best.duration_s:.1f} s); "
-            f"least margins {np.round(best.margins(), 1).tolist()}"
+            f"least margins {np.round(best.margins(), 1).tolist()}; "
+            f"reach map {reach_map(plan_json, best).seconds * 1e3:.0f} ms"
         )
+    r = robot("panda-pair")
+    bases, _ = place(plan_json, r)
+    runs = [trajectory(plan_json, r, bases) for _ in range(3)]
+    best = min(runs, key=lambda t: t.seconds)
+    q = np.vstack([p.positions for p in best.phases])
+    gap = arm_gap(workcell(plan_json, r, bases), q)
+    print(
+        f"panda-pair bases {', '.join(b.text() for b in bases)}: trajectory "
+        f"{best.seconds * 1e3:.0f} ms ({best.ik_points} targets, worst {best.error_mm:.3f} mm); "
+        f"least margin {best.margins().min():.1f} deg; arms at least {gap.mm:.1f} mm apart "
+        f"({gap.geoms[0]}, {gap.geoms[1]}); "
+        f"reach map {reach_map(plan_json, best).seconds * 1e3:.0f} ms"
+    )
 
 
 if __name__ == "__main__":

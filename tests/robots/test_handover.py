@@ -5,6 +5,7 @@ arms keep clear of each other."""
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from typing import Any
 
 import mujoco
@@ -93,3 +94,16 @@ def test_the_arms_never_touch(pair: tuple[dict[str, Any], Trajectory]) -> None:
     assert every.mm > 3.0, every
     kept = arm_gap(cell, q, collision_only=True)  # the links and hands the IK keeps apart
     assert kept.mm > CLEARANCE_MM - 0.5, kept
+
+
+def test_the_command_says_how_close_the_arms_come(
+    pair: tuple[dict[str, Any], Trajectory], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    plan, _ = pair
+    if plan["knot"] != "3_1":
+        pytest.skip("once is enough")
+    (tmp_path / "plan.json").write_text(json.dumps(plan))
+    assert main(["trajectory", str(tmp_path), "--robot", "panda-pair"]) == 0
+    out = capsys.readouterr().out
+    assert "the arms come no closer than" in out and "reach.png" in out
+    assert (tmp_path / "reach.png").stat().st_size > 20_000
