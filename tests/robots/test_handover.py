@@ -107,3 +107,23 @@ def test_the_command_says_how_close_the_arms_come(
     out = capsys.readouterr().out
     assert "the arms come no closer than" in out and "reach.png" in out
     assert (tmp_path / "reach.png").stat().st_size > 20_000
+
+
+def test_a_regrasp_of_one_point_is_done_by_the_holding_arm(
+    pair: tuple[dict[str, Any], Trajectory],
+) -> None:
+    plan, _ = pair
+    if plan["knot"] != "8_18":
+        pytest.skip("once is enough")
+    phases = list(plan["phases"])
+    k = next(i for i, p in enumerate(phases) if p["kind"] == "regrasp")
+    end = phases[k - 1]["waypoints"][-1]
+    phases.insert(k, {"kind": "regrasp", "waypoints": [end]})
+    changed = {**plan, "phases": phases}
+    r = robot("panda-pair")
+    bases, _ = place(changed, r)
+    t = trajectory(changed, r, bases)
+    kinds = [(p.kind, p.arm) for p in t.phases if p.plan_phase == k]
+    assert kinds[0] == ("release", 0) and kinds[-1] == ("grasp", 0)
+    assert {a for _, a in kinds} == {0}
+    assert t.margins().min() > 5.0

@@ -11,6 +11,8 @@ checked the same way. Which arm works which phase: :func:`assignments`.
 
 >>> assignments([{"kind": "weave"}, {"kind": "regrasp"}, {"kind": "weave"}], 2)
 [(0,), (0, 1), (1,)]
+>>> assignments([{"kind": "regrasp", "waypoints": [[0, 0, 0]]}, {"kind": "weave"}], 2)
+[(0,), (0,)]
 """
 
 from __future__ import annotations
@@ -57,10 +59,13 @@ def phase_label(index: int, phase: Mapping[str, Any]) -> str:
 def assignments(phases: Sequence[Mapping[str, Any]], arms: int) -> list[tuple[int, ...]]:
     """The arms that work each phase: a lone arm works them all; a pair
     starts with arm 0 and hands the string over at each ``regrasp``, where
-    the holding arm and then the other take part."""
+    the holding arm and then the other take part. A ``regrasp`` of one point
+    (let go and grasp the same point again) is no hand-over: the holding arm
+    does it alone, as a lone arm would."""
     arm, out = 0, list[tuple[int, ...]]()
     for ph in phases:
-        if ph.get("kind") == "regrasp" and arms == 2:
+        one_point = len(ph.get("waypoints") or [[], []]) == 1
+        if ph.get("kind") == "regrasp" and arms == 2 and not one_point:
             out.append((arm, 1 - arm))
             arm = 1 - arm
         else:

@@ -8,7 +8,9 @@ fingers close on the cord), ``follow`` (the tool along the waypoints),
 path over everything) and ``grasp``. After a ``weave`` pass the arm always
 lets go and goes home (Lemma 3: holding the tip, it is linked with the
 string). A pair hands over instead: at a ``regrasp`` the other arm grasps at
-the new point, then the holder releases and retreats.
+the new point, then the holder releases and retreats, the two hands leaning
+apart (:meth:`_Builder.handover`); a ``regrasp`` of one point is done by the
+holding arm alone.
 
 Times run from 0 at the first sample; ``positions`` and ``velocities`` hold
 every arm joint of the scene (``joint_names``, rad or m) at each time,
@@ -400,18 +402,22 @@ def trajectory(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Traj
     for k, ph in enumerate(phases):
         pts = np.asarray(ph["waypoints"], dtype=float).reshape(-1, 3)
         kind = ph.get("kind")
-        if kind == "regrasp" and r.arms == 2:
+        if kind == "regrasp" and len(who[k]) == 2:
             b.handover(k, pts, who[k], holding is not None)
             holding = who[k][1]
             continue
-        if kind == "regrasp":
+        if kind == "regrasp":  # one arm lets go and grasps again
+            arm = who[k][0]
+            if holding is not None and holding != arm:
+                b.leave(holding, k)
+                holding = None
             if holding is not None:
-                b.gripper("release", 0, k, closed=False)
-                b.path("reposition", 0, k, pts)
-                b.gripper("grasp", 0, k, closed=True)
+                b.gripper("release", arm, k, closed=False)
+                b.path("reposition", arm, k, pts)
+                b.gripper("grasp", arm, k, closed=True)
             else:
-                b.approach(0, k, pts[-1])
-            holding = 0
+                b.approach(arm, k, pts[-1])
+            holding = arm
             continue
         arm = who[k][0]
         if holding is not None and (
