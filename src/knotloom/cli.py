@@ -212,8 +212,7 @@ def _trajectory(args: argparse.Namespace) -> int:
     from knotloom import output
     from knotloom.errors import Unreachable
     from knotloom.robots import robot
-    from knotloom.robots.placement import place
-    from knotloom.robots.trajectory import trajectory
+    from knotloom.robots.trajectory import placed_trajectory
     from knotloom.robots.workcell import Base
 
     directory: Path = args.dir
@@ -223,8 +222,7 @@ def _trajectory(args: argparse.Namespace) -> int:
     r = robot(args.robot)
     given = None if args.base is None else [Base(*b) for b in args.base]
     try:
-        bases, _ = place(plan_json, r, given)
-        result = trajectory(plan_json, r, bases)
+        result = placed_trajectory(plan_json, r, given)
     except Unreachable as error:
         print(f"knotloom: error: {error}", file=sys.stderr)
         return 1

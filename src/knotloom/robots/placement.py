@@ -18,7 +18,7 @@ checked the same way. Which arm works which phase: :func:`assignments`.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -191,10 +191,16 @@ def _candidates(plan: Mapping[str, Any], r: Robot) -> list[tuple[Base, ...]]:
 
 
 def place(
-    plan: Mapping[str, Any], r: Robot, bases: Sequence[Base] | None = None
+    plan: Mapping[str, Any],
+    r: Robot,
+    bases: Sequence[Base] | None = None,
+    accept: Callable[[tuple[Base, ...]], str] | None = None,
 ) -> tuple[tuple[Base, ...], float]:
     """Bases for ``r`` by ``plan``'s board (or ``bases``, checked) and the
-    least joint margin there (in units of the margin asked for).
+    least joint margin there (in units of the margin asked for). ``accept``,
+    when given, has the last word on bases that pass: it returns the one-line
+    problem with them, or ``''`` (the trajectory uses it: a hand-over may
+    fail where each arm alone reaches its points).
 
     Raises :class:`~knotloom.errors.Unreachable` (one line: phase and point)
     when the bases given, or all those tried, miss a point.
@@ -205,13 +211,15 @@ def place(
 
             raise KnotInputError(f"{r.name} needs {r.arms} --base, not {len(bases)}")
         result = check(plan, r, bases)
-        if not result.ok:
-            raise Unreachable(result.problem)
+        problem = result.problem if not result.ok else accept(tuple(bases)) if accept else ""
+        if problem:
+            raise Unreachable(problem)
         return tuple(bases), result.margin
     first = ""
     for cand in _candidates(plan, r):
         result = check(plan, r, cand)
-        if result.ok:
+        problem = result.problem if not result.ok else accept(cand) if accept else ""
+        if not problem:
             return cand, result.margin
-        first = first or result.problem
+        first = first or problem
     raise Unreachable(f"no base placement tried works; at the first, {first}")

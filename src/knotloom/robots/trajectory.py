@@ -41,7 +41,14 @@ from knotloom.robots.ik import (
     tool_rotation,
 )
 from knotloom.robots.model import Robot
-from knotloom.robots.placement import MARGIN_DEG, MARGIN_MM, REACH_MM, assignments, phase_label
+from knotloom.robots.placement import (
+    MARGIN_DEG,
+    MARGIN_MM,
+    REACH_MM,
+    assignments,
+    phase_label,
+    place,
+)
 from knotloom.robots.timing import SAMPLE_S, joint_move, path_move
 from knotloom.robots.workcell import Base, Workcell, workcell
 
@@ -55,6 +62,7 @@ __all__ = [
     "Kind",
     "Trajectory",
     "csv_text",
+    "placed_trajectory",
     "trajectory",
 ]
 
@@ -452,3 +460,25 @@ def trajectory(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Traj
         error_mm=b.error_mm,
         seconds=time.perf_counter() - start,
     )
+
+
+def placed_trajectory(
+    plan: Mapping[str, Any], r: Robot, bases: Sequence[Base] | None = None
+) -> Trajectory:
+    """The trajectory of ``r`` for ``plan`` from ``bases`` or, without them,
+    from the first placement (:func:`~knotloom.robots.placement.place`) where
+    both the reach check and the whole trajectory work.
+
+    Raises :class:`~knotloom.errors.Unreachable` (one line) otherwise.
+    """
+    made: list[Trajectory] = []
+
+    def build(cand: tuple[Base, ...]) -> str:
+        try:
+            made.append(trajectory(plan, r, cand))
+        except Unreachable as error:
+            return str(error)
+        return ""
+
+    place(plan, r, bases, accept=build)
+    return made[-1]
