@@ -6,7 +6,8 @@ pointing down (:func:`knotloom.robots.reach.reach_area`; shaded darker
 where every joint keeps the placement's margin), the board's fixtures and
 the string. The board: the same, closer, with every plan waypoint coloured
 by the least joint margin of the arm at it in the trajectory (degrees, or
-mm for a sliding joint, as :meth:`Robot.margins` gives), the least marked.
+mm for a sliding joint, as :meth:`Robot.margins` gives), the least marked,
+and each re-grasp's two ends (a pair's hand-over) ringed.
 
 Imported on its own (not from :mod:`knotloom.pictures`): it loads MuJoCo.
 """
@@ -151,6 +152,13 @@ def reach_map(plan: Mapping[str, Any], t: Trajectory) -> ReachMap:
         wp[:, 0], wp[:, 1], c=margin, cmap="viridis", vmin=0.0, vmax=vmax, s=22,
         edgecolors="black", linewidths=0.3, zorder=7,
     )  # fmt: skip
+    regrasps = [ph["waypoints"] for ph in plan.get("phases", []) if ph.get("kind") == "regrasp"]
+    ends = np.array([p for w in regrasps for p in (w[0], w[-1])], dtype=float).reshape(-1, 3)
+    if len(ends):  # where the string is let go and grasped again (handed over, for a pair)
+        board.scatter(
+            ends[:, 0], ends[:, 1], s=150, facecolors="none", edgecolors="#e4572e",
+            linewidths=1.4, zorder=6,
+        )  # fmt: skip
     bar = fig.colorbar(sc, ax=board, shrink=0.85, pad=0.02)
     bar.set_label(f"least joint margin at the waypoint ({unit})")
     least, least_unit = math.inf, "deg"
@@ -159,12 +167,13 @@ def reach_map(plan: Mapping[str, Any], t: Trajectory) -> ReachMap:
         least = float(margin[k])
         j = int(np.argmin(joints[k]))
         least_unit = r.unit(j)
-        board.annotate(
-            f"least: {least:.1f} {least_unit}\n({arm_text(names[int(arm_of[k])])}, {r.joints[j]})",
-            (wp[k, 0], wp[k, 1]), xytext=(12, 12), textcoords="offset points", fontsize=8,
-            arrowprops={"arrowstyle": "->", "lw": 0.8}, zorder=8,
-            bbox={"boxstyle": "round", "fc": "white", "alpha": 0.85},
-        )  # fmt: skip
+        board.plot(wp[k, 0], wp[k, 1], "o", ms=14, mfc="none", mec="black", mew=1.4, zorder=8)
+        board.set_title(
+            "the board (dashed box): waypoints by joint margin\n"
+            f"least {least:.1f} {least_unit} (black ring: {arm_text(names[int(arm_of[k])])}, "
+            f"{r.joints[j]} at ({wp[k, 0]:.0f}, {wp[k, 1]:.0f}, {wp[k, 2]:.0f}) mm)",
+            fontsize=10,
+        )
     handles: list[Any] = []
     for name, colour in zip(names, _ARM_COLOURS, strict=False):
         handles += [
@@ -175,7 +184,11 @@ def reach_map(plan: Mapping[str, Any], t: Trajectory) -> ReachMap:
         Line2D([], [], color=_STRING, lw=1.2, label="the string's planned path"),
         Line2D([], [], ls="", marker="o", color=_FIXTURE, label="rods and supports"),
         Line2D([], [], ls="", marker="s", color="grey", mec="black", label="base (arrow: its x)"),
-    ]
+        Line2D(
+            [], [], ls="", marker="o", ms=10, mfc="none", mec="#e4572e",
+            label="re-grasp: let go, grasp again" + (" (hand-over)" if r.arms > 1 else ""),
+        ),
+    ]  # fmt: skip
     fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.11, 1, 0.95))
     return ReachMap(fig, time.perf_counter() - start, least, least_unit)
