@@ -183,9 +183,12 @@ class Solver:
         qpos: Array,
         max_iterations: int = MAX_ITERATIONS,
         rotations: Array | None = None,
+        give_up_mm: float | None = None,
     ) -> PathSolution:
         """Reach each point of ``points_mm`` in turn, starting from ``qpos``;
-        ``rotations`` (one 3x3 per point) replaces the tool-down orientation."""
+        ``rotations`` (one 3x3 per point) replaces the tool-down orientation.
+        With ``give_up_mm``, stop at the first point missed by more: the
+        solution then ends there."""
         conf = mink.Configuration(self.cell.model, qpos.copy())
         rows, errors = [], []
         tol = TOLERANCE_MM * MM
@@ -210,4 +213,6 @@ class Solver:
             rows.append(conf.q.copy())
             tool = conf.data.site(self.site).xpos
             errors.append(float(np.linalg.norm(tool - p * MM)) / MM)
+            if give_up_mm is not None and errors[-1] > give_up_mm:
+                break
         return PathSolution(np.array(rows), np.array(errors), time.perf_counter() - start)

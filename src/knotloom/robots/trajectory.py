@@ -255,7 +255,9 @@ class _Builder:
             dense_r += [slerp(rs[a], rs[a + 1], float(x)) for x in u]
             ends.append(ends[-1] + n)
         dp = np.vstack(dense)
-        sol = self.solvers[arm].solve(dp, self.qpos, rotations=np.array(dense_r))
+        sol = self.solvers[arm].solve(
+            dp, self.qpos, rotations=np.array(dense_r), give_up_mm=REACH_MM
+        )
         self.ik_seconds += sol.seconds
         self.ik_points += len(dp)
         bad = np.flatnonzero(sol.error_mm > REACH_MM)
