@@ -212,8 +212,7 @@ def _trajectory(args: argparse.Namespace) -> int:
     from knotloom import output
     from knotloom.errors import Unreachable
     from knotloom.robots import robot
-    from knotloom.robots.placement import place
-    from knotloom.robots.trajectory import trajectory
+    from knotloom.robots.trajectory import placed_trajectory
     from knotloom.robots.workcell import Base
 
     directory: Path = args.dir
@@ -223,15 +222,24 @@ def _trajectory(args: argparse.Namespace) -> int:
     r = robot(args.robot)
     given = None if args.base is None else [Base(*b) for b in args.base]
     try:
-        bases, _ = place(plan_json, r, given)
-        result = trajectory(plan_json, r, bases)
+        result = placed_trajectory(plan_json, r, given)
     except Unreachable as error:
         print(f"knotloom: error: {error}", file=sys.stderr)
         return 1
-    output.write_trajectory(directory, result, rosbag=args.rosbag)
+    reach_s = output.write_trajectory(directory, plan_json, result, rosbag=args.rosbag)
     files = output.TRAJECTORY_FILES + (output.ROSBAG_FILES if args.rosbag else ())
     doc = result.to_json()
     margin, ik = doc["min_margin"], doc["ik"]
+    gap = []
+    if r.arms > 1:
+        import numpy as np
+
+        from knotloom.robots.clearance import arm_gap
+        from knotloom.robots.workcell import workcell
+
+        q = np.vstack([p.positions for p in result.phases])
+        g = arm_gap(workcell(plan_json, r, result.bases), q)
+        gap = [f"the arms come no closer than {g.mm:.1f} mm ({g.geoms[0]}, {g.geoms[1]})"]
     print(
         "\n".join(
             [
@@ -241,6 +249,8 @@ def _trajectory(args: argparse.Namespace) -> int:
                 f"least joint margin {margin['value']:.1f} {margin['unit']} ({margin['joint']})",
                 f"IK {ik['points']} targets, {ik['ms_per_point']:.2f} ms each, "
                 f"worst {ik['max_error_mm']:.3f} mm; computed in {result.seconds:.2f} s",
+                *gap,
+                f"reach map in {reach_s:.2f} s",
                 f"wrote {_listing(files)} in {directory}",
             ]
         )

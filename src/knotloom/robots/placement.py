@@ -11,12 +11,14 @@ checked the same way. Which arm works which phase: :func:`assignments`.
 
 >>> assignments([{"kind": "weave"}, {"kind": "regrasp"}, {"kind": "weave"}], 2)
 [(0,), (0, 1), (1,)]
+>>> assignments([{"kind": "regrasp", "waypoints": [[0, 0, 0]]}, {"kind": "weave"}], 2)
+[(0,), (0,)]
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -25,7 +27,7 @@ from numpy.typing import NDArray
 
 from knotloom.errors import Unreachable
 from knotloom.geometry import densify
-from knotloom.robots.ik import Solver
+from knotloom.robots.ik import PathSolution, Solver, handover_rotations
 from knotloom.robots.model import Robot
 from knotloom.robots.workcell import Base, Workcell, workcell
 
@@ -57,10 +59,13 @@ def phase_label(index: int, phase: Mapping[str, Any]) -> str:
 def assignments(phases: Sequence[Mapping[str, Any]], arms: int) -> list[tuple[int, ...]]:
     """The arms that work each phase: a lone arm works them all; a pair
     starts with arm 0 and hands the string over at each ``regrasp``, where
-    the holding arm and then the other take part."""
+    the holding arm and then the other take part. A ``regrasp`` of one point
+    (let go and grasp the same point again) is no hand-over: the holding arm
+    does it alone, as a lone arm would."""
     arm, out = 0, list[tuple[int, ...]]()
     for ph in phases:
-        if ph.get("kind") == "regrasp" and arms == 2:
+        one_point = len(ph.get("waypoints") or [[], []]) == 1
+        if ph.get("kind") == "regrasp" and arms == 2 and not one_point:
             out.append((arm, 1 - arm))
             arm = 1 - arm
         else:
@@ -68,16 +73,25 @@ def assignments(phases: Sequence[Mapping[str, Any]], arms: int) -> list[tuple[in
     return out
 
 
-def _arm_points(phases: Sequence[Mapping[str, Any]], arms: int) -> list[list[tuple[int, Array]]]:
-    """For each arm, (phase index, points) of the paths it must reach."""
-    out: list[list[tuple[int, Array]]] = [[] for _ in range(arms)]
+_Path = tuple[int, Array, list[Array | None]]
+
+
+def _arm_points(phases: Sequence[Mapping[str, Any]], bases: Sequence[Base]) -> list[list[_Path]]:
+    """For each arm, (phase index, points, the tool orientations to try, or
+    None for straight down) of the paths it must reach."""
+    arms = len(bases)
+    out: list[list[_Path]] = [[] for _ in range(arms)]
     for k, (ph, who) in enumerate(zip(phases, assignments(phases, arms), strict=True)):
         pts = np.asarray(ph["waypoints"], dtype=float).reshape(-1, 3)
-        if len(who) == 2:  # a hand-over: the holder at the first point, the taker at the last
-            out[who[0]].append((k, pts[:1]))
-            out[who[1]].append((k, pts[-1:]))
+        if len(who) == 2:  # a hand-over: the holder at the first point, the taker at the last,
+            # their hands leaning apart as the trajectory has them
+            yaws = bases[who[0]].yaw_deg, bases[who[1]].yaw_deg
+            ways = [handover_rotations(pts[0], pts[-1], *yaws, flips=(f, f)) for f in (False, True)]
+            out[who[0]].append((k, pts[:1], [w[0][None] for w in ways]))
+            out[who[1]].append((k, pts[-1:], [w[1][None] for w in ways]))
         else:
-            out[who[0]].append((k, densify(pts, CHECK_STEP_MM) if len(pts) > 1 else pts))
+            dense = densify(pts, CHECK_STEP_MM) if len(pts) > 1 else pts
+            out[who[0]].append((k, dense, [None]))
     return out
 
 
@@ -103,7 +117,7 @@ def check(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Check:
     phases = plan.get("phases", [])
     cell = workcell(plan, r, bases)
     worst = math.inf
-    for arm, paths in enumerate(_arm_points(phases, r.arms)):
+    for arm, paths in enumerate(_arm_points(phases, bases)):
         problem = _check_arm(cell, arm, paths, phases)
         if isinstance(problem, str):
             return Check(False, -math.inf, problem)
@@ -112,7 +126,7 @@ def check(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Check:
 
 
 def _check_arm(
-    cell: Workcell, arm: int, paths: list[tuple[int, Array]], phases: Sequence[Mapping[str, Any]]
+    cell: Workcell, arm: int, paths: list[_Path], phases: Sequence[Mapping[str, Any]]
 ) -> str | float:
     r = cell.robot
     solver = Solver(cell, arm)
@@ -124,27 +138,39 @@ def _check_arm(
     base = cell.bases[arm]
     side = "the" if r.arms == 1 else f"the {cell.prefixes[arm].rstrip('/')}"
     arm_text = f"{side} {r.arm} arm at {base.text()}"
-    for k, pts in paths:
-        sol = solver.solve(pts, qpos)
-        margins, ratio = _margin_ratio(r, sol.qpos[:, idx])
-        for i, p in enumerate(pts):
-            x, y, z = p
-            where = f"{phase_label(k, phases[k])}: the point ({x:.1f}, {y:.1f}, {z:.1f}) mm"
-            if sol.error_mm[i] > REACH_MM:
-                return (
-                    f"{where} is out of reach of {arm_text}: "
-                    f"the tool stops {sol.error_mm[i]:.1f} mm short"
-                )
-            j = int(np.argmin(ratio[i]))
-            if ratio[i, j] < 1.0:
-                need = MARGIN_MM if r.prismatic[j] else MARGIN_DEG
-                return (
-                    f"{where} is reached by {arm_text} only {margins[i, j]:.1f} {r.unit(j)} from "
-                    f"the limit of {r.joints[j]} (margin {need:g} {r.unit(j)})"
-                )
-        worst = min(worst, float(ratio.min()))
+    for k, pts, options in paths:
+        first = ""
+        for rots in options:  # the first orientation that works
+            sol = solver.solve(pts, qpos, rotations=rots)
+            problem = _problem(r, sol, pts, idx, f"{phase_label(k, phases[k])}", arm_text)
+            if not problem:
+                break
+            first = first or problem
+        else:
+            return first
+        worst = min(worst, float(_margin_ratio(r, sol.qpos[:, idx])[1].min()))
         qpos = sol.qpos[-1]
     return worst
+
+
+def _problem(r: Robot, sol: PathSolution, pts: Array, idx: Array, phase: str, arm: str) -> str:
+    """The message for the first point of ``pts`` that ``sol`` misses, or ''."""
+    margins, ratio = _margin_ratio(r, sol.qpos[:, idx])
+    for i, p in enumerate(pts):
+        x, y, z = p
+        where = f"{phase}: the point ({x:.1f}, {y:.1f}, {z:.1f}) mm"
+        if sol.error_mm[i] > REACH_MM:
+            return (
+                f"{where} is out of reach of {arm}: the tool stops {sol.error_mm[i]:.1f} mm short"
+            )
+        j = int(np.argmin(ratio[i]))
+        if ratio[i, j] < 1.0:
+            need = MARGIN_MM if r.prismatic[j] else MARGIN_DEG
+            return (
+                f"{where} is reached by {arm} only {margins[i, j]:.1f} {r.unit(j)} from "
+                f"the limit of {r.joints[j]} (margin {need:g} {r.unit(j)})"
+            )
+    return ""
 
 
 def _candidates(plan: Mapping[str, Any], r: Robot) -> list[tuple[Base, ...]]:
@@ -165,10 +191,16 @@ def _candidates(plan: Mapping[str, Any], r: Robot) -> list[tuple[Base, ...]]:
 
 
 def place(
-    plan: Mapping[str, Any], r: Robot, bases: Sequence[Base] | None = None
+    plan: Mapping[str, Any],
+    r: Robot,
+    bases: Sequence[Base] | None = None,
+    accept: Callable[[tuple[Base, ...]], str] | None = None,
 ) -> tuple[tuple[Base, ...], float]:
     """Bases for ``r`` by ``plan``'s board (or ``bases``, checked) and the
-    least joint margin there (in units of the margin asked for).
+    least joint margin there (in units of the margin asked for). ``accept``,
+    when given, has the last word on bases that pass: it returns the one-line
+    problem with them, or ``''`` (the trajectory uses it: a hand-over may
+    fail where each arm alone reaches its points).
 
     Raises :class:`~knotloom.errors.Unreachable` (one line: phase and point)
     when the bases given, or all those tried, miss a point.
@@ -179,13 +211,15 @@ def place(
 
             raise KnotInputError(f"{r.name} needs {r.arms} --base, not {len(bases)}")
         result = check(plan, r, bases)
-        if not result.ok:
-            raise Unreachable(result.problem)
+        problem = result.problem if not result.ok else accept(tuple(bases)) if accept else ""
+        if problem:
+            raise Unreachable(problem)
         return tuple(bases), result.margin
     first = ""
     for cand in _candidates(plan, r):
         result = check(plan, r, cand)
-        if result.ok:
+        problem = result.problem if not result.ok else accept(cand) if accept else ""
+        if not problem:
             return cand, result.margin
-        first = first or result.problem
+        first = first or problem
     raise Unreachable(f"no base placement tried works; at the first, {first}")
