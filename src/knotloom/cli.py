@@ -103,6 +103,23 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument("--untangle", action="store_true", help="run untangle.json from the tied knot")
     p.add_argument("--render", action="store_true", help="also write frames/ and sim.gif")
     p.add_argument("--fps", type=_positive, default=10.0, help="frames per simulated second")
+    p.add_argument(
+        "--robot",
+        choices=("none", "scara", "panda", "panda-pair"),
+        default="none",
+        help="tie with robot arms instead of the mocap hands (none, the default)",
+    )
+    p.add_argument(
+        "--tool-yaw",
+        choices=("base", "travel"),
+        default="base",
+        help="with --robot: the gripper's yaw along the base's x axis, or along each move",
+    )
+    p.add_argument(
+        "--ghost",
+        action="store_true",
+        help="with --robot, a diagnosis: the hand and fingers collide with nothing",
+    )
     p.set_defaults(run=_simulate)
 
     p = sub.add_parser("trajectory", help="joint trajectories of real robot arms for a plan")
@@ -516,13 +533,46 @@ def _simulate(args: argparse.Namespace) -> int:
     from knotloom.sim import scene, simulate
 
     directory: Path = args.dir
+    if args.robot != "none" and args.untangle:
+        raise KnotInputError("simulate --untangle with --robot is not supported yet")
+    if args.robot == "panda-pair":
+        raise KnotInputError(
+            "simulate --robot panda-pair is not supported yet: the hand-over between two "
+            "simulated arms is not built (use panda or scara)"
+        )
+    if args.robot == "none" and (args.ghost or args.tool_yaw != "base"):
+        raise KnotInputError("--ghost and --tool-yaw need --robot")
     plan_json = output.read_json(directory / "plan.json")
     undo_json = output.read_json(directory / "untangle.json") if args.untangle else None
-    run = scene(plan_json, "untangle" if args.untangle else "tie", undo_json)
+    arms = None
+    if args.robot == "none":
+        run = scene(plan_json, "untangle" if args.untangle else "tie", undo_json)
+    else:
+        from knotloom.errors import Unreachable
+        from knotloom.sim.arms import arm_scene
+
+        try:
+            arms = arm_scene(plan_json, args.robot)
+        except Unreachable as error:
+            print(f"knotloom: error: {error}", file=sys.stderr)
+            return 1
+        run = dataclasses.replace(arms.scene, xml=arms.xml)
     _writable_dir(directory)
     frames = FrameWriter(directory / "frames") if args.render else None
     try:
-        result = simulate(run, progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps)
+        if arms is None:
+            result = simulate(run, progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps)
+        else:
+            from knotloom.sim.drive import simulate_arms
+
+            result = simulate_arms(
+                arms,
+                progress=sys.stderr.isatty(),
+                on_frame=frames,
+                fps=args.fps,
+                yaw=args.tool_yaw,
+                ghost=args.ghost,
+            )
     except RenderError as error:
         if frames is not None:
             frames.discard()
@@ -554,6 +604,18 @@ def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:
         f"simulated {result.sim_time_s:.2f} s in {result.wall_time_s:.2f} s wall "
         f"({result.real_time_factor:.2f}x real time)"
     )
+    if result.robot != "none":
+        on_string = max((c.max_force_n for c in result.arm_contacts), default=0.0)
+        fixture = max(result.fixture_contacts, key=lambda c: c.max_force_n, default=None)
+        hit = (
+            f"{fixture.max_force_n:.1f} N ({fixture.geom} on {fixture.other}, {fixture.move})"
+            if fixture is not None
+            else "none"
+        )
+        lines.append(
+            f"robot {result.robot}: {result.regrasps_executed} of {result.regrasps_planned} "
+            f"re-grasps; arm on string at most {on_string:.2f} N; arm on fixtures at most {hit}"
+        )
     lines.append(f"wrote {', '.join(files)} in {directory}")
     return "\n".join(lines)
 

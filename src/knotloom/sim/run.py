@@ -10,6 +10,7 @@ solver diverges, or when it is interrupted; the result says where.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import sys
@@ -32,11 +33,13 @@ from knotloom.verify.verdict import verify_curve
 
 __all__ = [
     "STALL_STRETCH",
+    "Contact",
     "CrossingGap",
     "FrameSink",
     "Overlap",
     "Simulation",
     "load",
+    "planned_regrasps",
     "segment_distances",
     "simulate",
     "vertical_gaps",
@@ -58,6 +61,27 @@ class CrossingGap:
     y: float
     planned_mm: float
     simulated_mm: float | None
+
+
+@dataclass(frozen=True)
+class Contact:
+    """The hardest an arm's geom ``geom`` pressed on ``other`` (``string`` or a
+    fixture's geom) during a run: the peak normal force, when, in which move."""
+
+    geom: str
+    other: str
+    max_force_n: float
+    time_s: float
+    move: str
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "geom": self.geom,
+            "other": self.other,
+            "max_force_n": round(self.max_force_n, 3),
+            "time_s": round(self.time_s, 3),
+            "move": self.move,
+        }
 
 
 @dataclass(frozen=True)
@@ -92,6 +116,11 @@ class Simulation:
     events: tuple[str, ...]  # what the run did that the moves did not say, such as a stalled pull
     vertices: int
     spacing_mm: float
+    robot: str = "none"  # "none": the mocap hands
+    regrasps_planned: int = 0
+    regrasps_executed: int = 0
+    arm_contacts: tuple[Contact, ...] = ()  # arm geoms against the string
+    fixture_contacts: tuple[Contact, ...] = ()  # arm geoms against rods, supports, table
 
     @property
     def max_overlap_mm(self) -> float:
@@ -134,6 +163,11 @@ class Simulation:
             "real_time_factor": round(self.real_time_factor, 3),
             "interrupted": self.interrupted,
             "events": list(self.events),
+            "robot": self.robot,
+            "regrasps_planned": self.regrasps_planned,
+            "regrasps_executed": self.regrasps_executed,
+            "arm_contacts": [c.to_json() for c in self.arm_contacts],
+            "fixture_contacts": [c.to_json() for c in self.fixture_contacts],
             "vertices": self.vertices,
             "spacing_mm": round(self.spacing_mm, 3),
             "final_points": [[round(v, 3) for v in p] for p in self.final_points],
@@ -198,6 +232,7 @@ def simulate(
             ) from None
         camera = _camera(mujoco, scene)
     next_frame = 0.0
+    handovers = 0  # regrasp moves run to their end: the mocap hands' hand-overs
     total = sum(max(1, round(mv.duration_s / dt)) for mv in scene.moves)
     bar = tqdm(total=total, unit="step", disable=not progress, leave=False, file=sys.stderr)
     wall = time.perf_counter()
@@ -250,6 +285,7 @@ def simulate(
                     bar.set_postfix_str(f"t = {d.time:.1f} s", refresh=False)
             if failure:
                 break
+            handovers += move.kind == "regrasp"
     except KeyboardInterrupt:
         interrupted = True
         failure = f"interrupted at t = {d.time:.2f} s"
@@ -259,9 +295,17 @@ def simulate(
             renderer.close()
     wall = time.perf_counter() - wall
     final = rope.points(d) / MM
-    return _judge(
+    result = _judge(
         scene, final, worst, stretch, float(d.time), wall, failure, interrupted, planned, stalls
     )
+    return dataclasses.replace(
+        result, regrasps_planned=planned_regrasps(scene), regrasps_executed=handovers
+    )
+
+
+def planned_regrasps(scene: Scene) -> int:
+    """The re-grasps the plan orders in this run: its ``regrasp`` moves."""
+    return sum(move.kind == "regrasp" for move in scene.moves)
 
 
 def _hand_names(scene: Scene) -> list[str]:

@@ -142,15 +142,23 @@ class Scene:
 
 
 def scene(
-    plan: Mapping[str, Any], mode: Mode = "tie", undo: Mapping[str, Any] | None = None
+    plan: Mapping[str, Any],
+    mode: Mode = "tie",
+    undo: Mapping[str, Any] | None = None,
+    *,
+    hands: bool = True,
 ) -> Scene:
     """The scene of a ``knotloom.plan/1`` object (and, to untangle, its
     ``knotloom.untangle/1`` object). Raises :class:`KnotInputError` when the
-    files are not such objects or ask for what the simulator cannot run."""
+    files are not such objects or ask for what the simulator cannot run.
+
+    ``hands=False`` leaves the mocap hands, their ``<connect>`` equalities
+    and the start keyframe out of the MJCF (the moves and ``grasp_vertex``
+    stay): :mod:`knotloom.sim.arms` attaches robot arms there instead."""
     if mode not in ("tie", "untangle"):
         raise KnotInputError(f"mode is 'tie' or 'untangle', not {mode!r}")
     try:
-        return _scene(plan, mode, undo)
+        return _scene(plan, mode, undo, hands)
     except KnotInputError:
         raise
     except (KeyError, TypeError, ValueError, IndexError, StopIteration, ArithmeticError) as error:
@@ -159,7 +167,9 @@ def scene(
         ) from None
 
 
-def _scene(plan: Mapping[str, Any], mode: Mode, undo: Mapping[str, Any] | None) -> Scene:
+def _scene(
+    plan: Mapping[str, Any], mode: Mode, undo: Mapping[str, Any] | None, hands: bool = True
+) -> Scene:
     _check_schema(plan, schema.PLAN)
     path = np.asarray(plan["string"]["points"], dtype=float)
     diameter = float(plan["string"]["diameter"])
@@ -190,11 +200,11 @@ def _scene(plan: Mapping[str, Any], mode: Mode, undo: Mapping[str, Any] | None) 
         start = chord_resample(path, spacing, count)
         moves, grasp, pins = _untangling(start, list(undo.get("pulls", [])), path)
         target, shown = None, pins
-    xml = mjcf(start, spacing, diameter, shown, grasp, knot)
+    xml = mjcf(start, spacing, diameter, shown, grasp if hands else (), knot)
     built = Scene(
         mode, knot, xml, _points(start), spacing, diameter, tuple(moves), target, grasp, labels
     )
-    return _with_keyframe(built)
+    return _with_keyframe(built, key=hands)
 
 
 def _with_direction(f: Mapping[str, Any], path: np.ndarray) -> dict[str, Any]:
@@ -564,10 +574,10 @@ class Rope:
                 d.qpos[a : a + 3] = x[i] - m.body_pos[b]
 
 
-def _with_keyframe(scene: Scene, clearance_mm: float = 0.2) -> Scene:
+def _with_keyframe(scene: Scene, clearance_mm: float = 0.2, key: bool = True) -> Scene:
     """The scene with its start shape pushed clear of fixtures, table and itself
     (the plan's string touches its rods exactly and its chords cut into them)
-    and written into the MJCF as the keyframe ``start``."""
+    and, with ``key``, written into the MJCF as the keyframe ``start``."""
     m = mujoco.MjModel.from_xml_string(scene.xml)
     d = mujoco.MjData(m)
     rope = Rope(m, mujoco)
@@ -594,14 +604,16 @@ def _with_keyframe(scene: Scene, clearance_mm: float = 0.2) -> Scene:
         push[0] = 0  # S1 is pinned
         x = _keep_lengths(x + push / np.maximum(hits, 1)[:, None], rest)
     rope.set_points(m, d, x)
+    start = tuple((float(a), float(b), float(c)) for a, b, c in x / MM)
+    if not key:
+        return dataclasses.replace(scene, start=start)
     for hand, vertex in scene.grasp_vertex:
         d.mocap_pos[m.body(hand).mocapid[0]] = x[vertex]
     mujoco.mj_forward(m, d)
     qpos = " ".join(f"{q:.8g}" for q in d.qpos)
     mpos = " ".join(f"{q:.8g}" for q in d.mocap_pos.ravel())
-    key = f'  <keyframe><key name="start" qpos="{qpos}" mpos="{mpos}"/></keyframe>\n</mujoco>'
-    xml = scene.xml.replace("</mujoco>", key)
-    start = tuple((float(a), float(b), float(c)) for a, b, c in x / MM)
+    keyframe = f'  <keyframe><key name="start" qpos="{qpos}" mpos="{mpos}"/></keyframe>\n</mujoco>'
+    xml = scene.xml.replace("</mujoco>", keyframe)
     return dataclasses.replace(scene, xml=xml, start=start)
 
 

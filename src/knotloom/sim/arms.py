@@ -1,0 +1,174 @@
+"""The tying scene with robot arms in place of the mocap hands.
+
+The scene is :func:`knotloom.sim.scene.scene` built without its hands
+(``hands=False``: no mocap body, no ``<connect>``, no keyframe), with the
+arms of :mod:`knotloom.robots` attached at their bases (placed by
+:func:`knotloom.robots.placement.place`, or given) under the prefixes of
+:func:`knotloom.robots.workcell.prefixes` (``arm/`` for one arm), so joint
+names match ``knotloom trajectory``'s. For the simulation each arm is
+gravity-compensated, its links do not collide with each other, its joints
+get a rotor inertia (armature) and stiff position servos, and a grasp
+equality (``<prefix>grasp``: a ``<connect>`` between the string's tip vertex
+and the tool) is compiled inactive; :mod:`knotloom.sim.drive` switches it on
+only while the fingers are closed on the string.
+
+The IK runs on the robots' own work cell (table, fixtures and arms, no
+string): :func:`knotloom.robots.workcell.workcell`.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from typing import Any
+
+import mujoco
+import numpy as np
+
+from knotloom.errors import KnotInputError
+from knotloom.robots.arms import ROBOTS, arm_spec, robot
+from knotloom.robots.model import Robot
+from knotloom.robots.placement import place
+from knotloom.robots.workcell import Base, Workcell, prefixes, workcell
+from knotloom.sim.scene import DAMPING, MM, TIMESTEP_S, Scene, scene
+
+__all__ = [
+    "ARMATURE",
+    "GRASP_SOLREF",
+    "SIM_ROBOTS",
+    "ArmScene",
+    "Servo",
+    "arm_scene",
+    "closed_fingers",
+    "joint_addresses",
+    "servos",
+]
+
+SIM_ROBOTS = ("none", *ROBOTS)
+"""What ``knotloom simulate --robot`` takes: ``none`` is the mocap hands."""
+
+ARMATURE = 0.1  # rotor inertia on each arm joint (kg m2): keeps the stiff servos stable at 2 ms
+GRASP_SOLREF = (2 * TIMESTEP_S, 1.0)
+
+
+@dataclass(frozen=True)
+class Servo:
+    """Position-servo gains: ``kp`` per arm joint, ``kv`` per arm joint, the
+    gripper's, and the finger position closed on the string (per finger, m)."""
+
+    kp: tuple[float, ...]
+    kv: tuple[float, ...]
+    gripper_kp: float
+    gripper_kv: float
+    closed: float
+
+
+def servos(r: Robot) -> Servo | None:
+    """The simulation's servo gains for ``r``'s arm; ``None`` keeps its MJCF's
+    (the SCARA's). The Panda's: stiff enough that the tool tracks the IK
+    within a few mm at the pass speed, with velocity feed-forward."""
+    if r.arm == "panda":
+        return Servo(
+            kp=(4500.0,) * 4 + (2000.0,) * 3,
+            kv=(450.0,) * 4 + (200.0,) * 3,
+            gripper_kp=300.0,
+            gripper_kv=10.0,
+            closed=0.0025,  # 5 mm apart on the 4 mm cord
+        )
+    return None
+
+
+def closed_fingers(r: Robot) -> float:
+    s = servos(r)
+    return s.closed if s is not None else r.gripper_closed
+
+
+@dataclass(frozen=True, eq=False)
+class ArmScene:
+    """The tying scene with ``robot``'s arms at ``bases``: ``model`` (with the
+    vertex damping set), ``xml`` (for ``DIR/scene.xml``), ``cell`` (the IK's
+    work cell), and the string's tip vertex each arm's grasp holds."""
+
+    scene: Scene
+    robot: Robot
+    bases: tuple[Base, ...]
+    prefixes: tuple[str, ...]
+    model: mujoco.MjModel
+    xml: str
+    cell: Workcell
+    tip_vertex: int
+
+    def grasp(self, arm: int) -> int:
+        """The id of arm ``arm``'s grasp equality."""
+        return int(self.model.equality(self.prefixes[arm] + "grasp").id)
+
+
+def _tuned(r: Robot) -> mujoco.MjSpec:
+    """``r``'s arm for the simulation: gravity-compensated, no self-collisions,
+    armature and the servo gains of :func:`servos`."""
+    s = arm_spec(r)
+    bodies = [b for b in s.bodies if b.name and b.name != "world"]
+    for b in bodies:
+        b.gravcomp = 1.0
+    for i, a in enumerate(bodies):
+        for b in bodies[i + 1 :]:
+            s.add_exclude(bodyname1=a.name, bodyname2=b.name)
+    for j in s.joints:
+        if j.name in r.joints:
+            j.armature = max(float(j.armature), ARMATURE)
+    gains = servos(r)
+    if gains is not None:
+        for a in s.actuators:
+            if a.name in r.joints:
+                k = r.joints.index(a.name)
+                a.set_to_position(kp=gains.kp[k], kv=gains.kv[k])
+            elif a.name == "gripper":
+                a.set_to_position(kp=gains.gripper_kp, kv=gains.gripper_kv)
+    return s
+
+
+def arm_scene(plan: Mapping[str, Any], name: str, bases: Sequence[Base] | None = None) -> ArmScene:
+    """The tying scene of ``plan`` (a ``knotloom.plan/1`` object) with robot
+    ``name``'s arms (placed as ``knotloom trajectory`` places them unless
+    ``bases`` are given). Raises :class:`~knotloom.errors.Unreachable` when no
+    base reaches every waypoint."""
+    if name not in ROBOTS:
+        raise KnotInputError(f"unknown robot {name!r}: known are {', '.join(SIM_ROBOTS)}")
+    r = robot(name)
+    base = scene(plan, "tie", hands=False)
+    placed, _ = place(plan, r, bases)
+    names = prefixes(r)
+    spec = mujoco.MjSpec.from_string(base.xml)
+    spec.modelname = f"knotloom {base.knot} {r.name}"
+    tip = dict(base.grasp_vertex)["tip"]
+    for b, prefix in zip(placed, names, strict=True):
+        yaw = math.radians(b.yaw_deg)
+        frame = spec.worldbody.add_frame(
+            pos=[b.x_mm * MM, b.y_mm * MM, 0.0],
+            quat=[math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)],
+        )
+        spec.attach(_tuned(r), prefix=prefix, frame=frame)
+        holder = spec.site(prefix + r.tool_site).parent.name
+        e = spec.add_equality(
+            name=prefix + "grasp",
+            type=mujoco.mjtEq.mjEQ_CONNECT,
+            objtype=mujoco.mjtObj.mjOBJ_BODY,
+            name1=f"rope_{tip}",
+            name2=holder,
+        )
+        e.solref = list(GRASP_SOLREF)
+        e.active = False
+    model = spec.compile()
+    xml = spec.to_xml()
+    rope_bodies = set(model.flex_vertbodyid.tolist())
+    for j in range(model.njnt):  # the scene's vertex damping, on the string only
+        if int(model.jnt_bodyid[j]) in rope_bodies:
+            model.dof_damping[model.jnt_dofadr[j]] = DAMPING
+    cell = workcell(plan, r, placed)
+    return ArmScene(base, r, tuple(placed), names, model, xml, cell, tip)
+
+
+def joint_addresses(model: Any, names: Sequence[str]) -> np.ndarray:
+    """Where joints ``names`` sit in ``model``'s ``qpos``."""
+    return np.array([model.jnt_qposadr[model.joint(n).id] for n in names], dtype=int)
