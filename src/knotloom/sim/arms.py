@@ -21,6 +21,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any
 
 import mujoco
@@ -108,6 +109,10 @@ def _tuned(r: Robot) -> mujoco.MjSpec:
     """``r``'s arm for the simulation: gravity-compensated, no self-collisions,
     armature and the servo gains of :func:`servos`."""
     s = arm_spec(r)
+    if s.meshdir:  # absolute mesh files: scene.xml is written elsewhere
+        for mesh in s.meshes:
+            if mesh.file and not Path(mesh.file).is_absolute():
+                mesh.file = str(Path(s.meshdir) / mesh.file)
     bodies = [b for b in s.bodies if b.name and b.name != "world"]
     for b in bodies:
         b.gravcomp = 1.0

@@ -66,6 +66,7 @@ Yaw = Literal["base", "travel"]
 travel (the fingers then open across the strand they carry)."""
 
 Array = np.ndarray
+_KIND = {"final": "release"}  # the step's move as sim.json names it (regrasp:lift is regrasp)
 
 
 def _min_jerk(u: float) -> float:
@@ -309,7 +310,8 @@ def simulate_arms(
             if depth > state["worst"].depth_mm:
                 w = np.asarray(where) / MM
                 p = (float(w[0]), float(w[1]), float(w[2]))
-                state["worst"] = Overlap(depth, float(d.time), p, label, _run._nearest(planned, p))
+                kind = _KIND.get(label.split(":")[0], label.split(":")[0])
+                state["worst"] = Overlap(depth, float(d.time), p, kind, _run._nearest(planned, p))
             if renderer is not None and on_frame is not None and d.time >= frame_at[0] - 1e-9:
                 renderer.update_scene(d, camera=camera)
                 on_frame(float(d.time), renderer.render())
