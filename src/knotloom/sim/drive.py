@@ -50,6 +50,7 @@ __all__ = [
     "GRASP_TOLERANCE_MM",
     "IK_ITERATIONS",
     "LIFT_MM",
+    "OPEN_MARGIN_MM",
     "Yaw",
     "simulate_arms",
 ]
@@ -57,6 +58,7 @@ __all__ = [
 CONTROL_STEPS = 5  # the IK and the servo targets are updated every 10 ms
 IK_ITERATIONS = 8
 LIFT_MM = 50.0  # how far the tool rises after letting go, and waits above a grasp
+OPEN_MARGIN_MM = 8.0  # each finger opens this far beyond closed on the cord (16 mm more gap)
 GRASP_TOLERANCE_MM = 4.0  # between the fingers: the tip vertex this near the tool across them
 GRASP_PAD_MM = 10.0  # and this near along the pads' width
 GRASP_DEPTH_MM = 15.0  # and along the fingers: a tip on the table lies below the tool
@@ -97,7 +99,8 @@ class _Arm:
         self.eq = a.grasp(arm)
         self.fingers = [int(m.jnt_bodyid[m.joint(prefix + j).id]) for j in r.finger_joints]
         self.closed = closed_fingers(r)
-        self.opened = r.gripper_open
+        # open only as wide as a grasp needs: wide-open fingers land on the rods nearby
+        self.opened = min(r.gripper_open, self.closed + OPEN_MARGIN_MM * MM)
         self.q_prev = self.q.copy()
         self.yaw = float(a.bases[arm].yaw_deg)
         self.base_yaw = self.yaw
@@ -220,8 +223,11 @@ def simulate_arms(
     mujoco.mj_forward(m, d)
 
     def grasp_on() -> None:
+        """Take hold of the tip vertex where it lies between the fingers now."""
+        body = int(m.site_bodyid[arm.site])
+        rot = d.xmat[body].reshape(3, 3)
         m.eq_data[arm.eq, :3] = 0.0
-        m.eq_data[arm.eq, 3:6] = m.site_pos[arm.site]
+        m.eq_data[arm.eq, 3:6] = rot.T @ (rope.points(d)[tip] - d.xpos[body])
         d.eq_active[arm.eq] = 1
 
     grasp_on()
@@ -345,11 +351,10 @@ def simulate_arms(
         """From home: above the tip where it lies, down with the fingers open,
         close, take hold. False (with ``failure`` set) when the tip is missed."""
         nonlocal executed, failure
-        p = rope.points(d)[tip] / MM
-        if yaw == "travel" and next_way is not None:
-            arm.set_yaw(_travel_yaw(p, next_way, arm.yaw))
-        elif yaw == "base":
-            arm.set_yaw(arm.base_yaw)
+        x = rope.points(d) / MM
+        p = x[tip]
+        # the fingers open across the strand: it lies in the gap, along the pads
+        arm.set_yaw(_travel_yaw(x[tip - 1], x[tip][None], arm.yaw))
         q_home = arm.q
         for _ in range(5):
             if arm.solve(p + np.array([0.0, 0.0, LIFT_MM]), 200) < 0.05:
@@ -359,14 +364,16 @@ def simulate_arms(
         step_to(
             lambda u: q_home + (q_above - q_home) * _min_jerk(u), secs(1.5), label=label + ":over"
         )
-        p = rope.points(d)[tip] / MM
         start = arm.tool_mm()
-        step_to(
-            None,
-            secs(0.6),
-            tip_of_u=lambda u: start + (p - start) * _min_jerk(u),
-            label=label + ":descend",
-        )
+
+        def down(u: float) -> Array:  # onto the tip where it is now: it may still slide
+            now: Array = rope.points(d)[tip] / MM
+            return start + (now - start) * _min_jerk(u)
+
+        step_to(None, secs(0.6), tip_of_u=down, label=label + ":descend")
+        p = rope.points(d)[tip] / MM
+        reach = float(np.linalg.norm(arm.tool_mm() - p))
+        slip = float(np.linalg.norm(rope.points(d)[tip] / MM - p))
         d.ctrl[arm.grip] = arm.closed
         hold(label + ":close", 0.25)
         off = (rope.points(d)[tip] - d.site_xpos[arm.site]) / MM
@@ -376,7 +383,8 @@ def simulate_arms(
         across, depth = float(abs(off @ axis)), float(abs(off @ z))
         pad = float(np.sqrt(max(0.0, off @ off - across**2 - depth**2)))
         where = (
-            f"{across:.1f} mm across the fingers, {pad:.1f} mm along the pads, {depth:.1f} mm deep"
+            f"{across:.1f} mm across the fingers, {pad:.1f} mm along the pads, {depth:.1f} mm deep;"
+            f" the IK's tool {reach:.1f} mm from the target, the tip moved {slip:.1f} mm"
         )
         if across > GRASP_TOLERANCE_MM or pad > GRASP_PAD_MM or depth > GRASP_DEPTH_MM:
             failure = f"the gripper missed the tip ({where}) at t = {d.time:.2f} s ({label})"
@@ -384,6 +392,8 @@ def simulate_arms(
         events.append(f"{label}: the fingers closed on the tip ({where}) at t = {d.time:.2f} s")
         grasp_on()
         executed += 1
+        if yaw == "travel" and next_way is not None:
+            arm.set_yaw(_travel_yaw(p, next_way, arm.yaw))
         return True
 
     wall = time.perf_counter()
