@@ -221,6 +221,28 @@ def simulate_arms(
     d.ctrl[arm.grip] = arm.closed
     arm.q_prev = arm.q
     mujoco.mj_forward(m, d)
+    # the fingers' opening axis, seen from above, against the tool's x axis (the yaw)
+    spread = d.xpos[arm.fingers[0]] - d.xpos[arm.fingers[1]]
+    tool_x = d.site_xmat[arm.site].reshape(3, 3)[:, 0]
+    phi = math.degrees(math.atan2(spread[1], spread[0]) - math.atan2(tool_x[1], tool_x[0]))
+    reach_mm = (arm.opened - arm.closed) / MM + float(np.linalg.norm(spread)) / MM / 2 + 8.0
+    posts = _posts(m)
+
+    def grasp_yaw(before: Array, at: Array) -> float:
+        """The tool yaw for a grasp at ``at`` of the strand coming from ``before``."""
+        strand = math.degrees(math.atan2(at[1] - before[1], at[0] - before[0]))
+        best: tuple[float, float] | None = None
+        for delta in (0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0, 60.0, -60.0):
+            theta = math.radians(strand + 90.0 + delta)
+            axis = np.array([math.cos(theta), math.sin(theta)])
+            tips = np.array([at[:2] + reach_mm * axis, at[:2] - reach_mm * axis])
+            gap = np.linalg.norm(tips[:, None, :] - posts[None, :, :2], axis=2) - posts[None, :, 2]
+            clear = min(float(gap.min(initial=1e9)), 6.0)  # 6 mm clear is clear enough
+            if best is None or clear > best[0] + 0.5:
+                best = (clear, strand + 90.0 + delta - phi)
+        assert best is not None
+        return _travel_yaw(np.zeros(3), np.array([[math.cos(math.radians(best[1])),
+                           math.sin(math.radians(best[1])), 0.0]]), arm.yaw)  # fmt: skip
 
     def grasp_on() -> None:
         """Take hold of the tip vertex where it lies between the fingers now."""
@@ -353,8 +375,9 @@ def simulate_arms(
         nonlocal executed, failure
         x = rope.points(d) / MM
         p = x[tip]
-        # the fingers open across the strand: it lies in the gap, along the pads
-        arm.set_yaw(_travel_yaw(x[tip - 1], x[tip][None], arm.yaw))
+        # the fingers open across the strand (it lies in the gap, along the pads),
+        # turned up to 60 degrees from that where it keeps them clearer of the fixtures
+        arm.set_yaw(grasp_yaw(x[tip - 1], p))
         q_home = arm.q
         for _ in range(5):
             if arm.solve(p + np.array([0.0, 0.0, LIFT_MM]), 200) < 0.05:
@@ -461,6 +484,17 @@ def simulate_arms(
         arm_contacts=tuple(c for c in contacts if c.other == "string"),
         fixture_contacts=tuple(c for c in contacts if c.other != "string"),
     )
+
+
+def _posts(m: Any) -> Array:
+    """The rods and supports seen from above: rows of x, y, radius (mm)."""
+    rows = []
+    for g in range(m.ngeom):
+        name = m.geom(g).name or ""
+        if name.startswith(("rod", "support")) and "_" not in name:
+            radius = float(m.geom_size[g][0]) * (math.sqrt(2) if name.startswith("s") else 1.0)
+            rows.append([m.geom_pos[g][0] / MM, m.geom_pos[g][1] / MM, radius / MM])
+    return np.array(rows, dtype=float).reshape(-1, 3)
 
 
 def _camera(a: ArmScene) -> Any:
