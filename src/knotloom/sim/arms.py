@@ -43,6 +43,7 @@ __all__ = [
     "arm_scene",
     "closed_fingers",
     "joint_addresses",
+    "open_fingers",
     "servos",
 ]
 
@@ -63,6 +64,7 @@ class Servo:
     gripper_kp: float
     gripper_kv: float
     closed: float
+    opened: float | None = None  # how far each finger opens to grasp; None: closed + 8 mm
 
 
 def servos(r: Robot) -> Servo | None:
@@ -76,6 +78,7 @@ def servos(r: Robot) -> Servo | None:
             gripper_kp=300.0,
             gripper_kv=10.0,
             closed=0.0025,  # 5 mm apart on the 4 mm cord
+            opened=0.04,  # wide open: half open, its fingers closed off-centre on the cord
         )
     return None
 
@@ -83,6 +86,15 @@ def servos(r: Robot) -> Servo | None:
 def closed_fingers(r: Robot) -> float:
     s = servos(r)
     return s.closed if s is not None else r.gripper_closed
+
+
+def open_fingers(r: Robot, margin_mm: float) -> float:
+    """How far each finger opens for a grasp: only ``margin_mm`` beyond closed
+    (wide-open fingers land on the rods nearby) unless :func:`servos` says."""
+    s = servos(r)
+    if s is not None and s.opened is not None:
+        return s.opened
+    return min(r.gripper_open, closed_fingers(r) + margin_mm * MM)
 
 
 @dataclass(frozen=True, eq=False)

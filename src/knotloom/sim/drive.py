@@ -39,7 +39,7 @@ from tqdm import tqdm
 from knotloom.errors import KnotInputError, RenderError
 from knotloom.robots.ik import Solver, tool_rotation
 from knotloom.sim import run as _run
-from knotloom.sim.arms import ArmScene, closed_fingers, joint_addresses
+from knotloom.sim.arms import ArmScene, closed_fingers, joint_addresses, open_fingers
 from knotloom.sim.run import Contact, FrameSink, Overlap, Simulation
 from knotloom.sim.scene import MM, Rope
 
@@ -48,9 +48,11 @@ __all__ = [
     "GRASP_DEPTH_MM",
     "GRASP_PAD_MM",
     "GRASP_TOLERANCE_MM",
+    "GRASP_TRIES",
     "IK_ITERATIONS",
     "LIFT_MM",
     "OPEN_MARGIN_MM",
+    "PAD_HALF_MM",
     "Yaw",
     "simulate_arms",
 ]
@@ -58,6 +60,8 @@ __all__ = [
 CONTROL_STEPS = 5  # the IK and the servo targets are updated every 10 ms
 IK_ITERATIONS = 8
 LIFT_MM = 50.0  # how far the tool rises after letting go, and waits above a grasp
+PAD_HALF_MM = 10.0  # half the width of a finger's pad, for keeping grasps clear of fixtures
+GRASP_TRIES = 3  # yaws tried before a re-grasp gives up
 OPEN_MARGIN_MM = 8.0  # each finger opens this far beyond closed on the cord (16 mm more gap)
 GRASP_TOLERANCE_MM = 4.0  # between the fingers: the tip vertex this near the tool across them
 GRASP_PAD_MM = 10.0  # and this near along the pads' width
@@ -100,7 +104,7 @@ class _Arm:
         self.fingers = [int(m.jnt_bodyid[m.joint(prefix + j).id]) for j in r.finger_joints]
         self.closed = closed_fingers(r)
         # open only as wide as a grasp needs: wide-open fingers land on the rods nearby
-        self.opened = min(r.gripper_open, self.closed + OPEN_MARGIN_MM * MM)
+        self.opened = open_fingers(r, OPEN_MARGIN_MM)
         self.q_prev = self.q.copy()
         self.yaw = float(a.bases[arm].yaw_deg)
         self.base_yaw = self.yaw
@@ -125,6 +129,10 @@ class _Arm:
 
     def tool_mm(self) -> Array:
         return self.solver.tool_mm(self.cell_q)
+
+
+def _joint_line(a: Array, b: Array) -> Callable[[float], Array]:
+    return lambda u: a + (b - a) * _min_jerk(u)
 
 
 def _segment(a: Array, b: Array) -> Callable[[float], Array]:
@@ -225,24 +233,43 @@ def simulate_arms(
     spread = d.xpos[arm.fingers[0]] - d.xpos[arm.fingers[1]]
     tool_x = d.site_xmat[arm.site].reshape(3, 3)[:, 0]
     phi = math.degrees(math.atan2(spread[1], spread[0]) - math.atan2(tool_x[1], tool_x[0]))
-    reach_mm = (arm.opened - arm.closed) / MM + float(np.linalg.norm(spread)) / MM / 2 + 8.0
+    reach_mm = (arm.opened - arm.closed) / MM + float(np.linalg.norm(spread)) / MM / 2 + 4.0
     posts = _posts(m)
 
-    def grasp_yaw(before: Array, at: Array) -> float:
-        """The tool yaw for a grasp at ``at`` of the strand coming from ``before``."""
+    def grasp_yaws(before: Array, at: Array) -> list[float]:
+        """The tool yaw for a grasp at ``at`` of the strand coming from ``before``:
+        the fingers open and close along the strand (they lie along it, and
+        their footprint across it is narrow), unless another yaw (up to 90
+        degrees off) keeps their footprint clearly farther from the fixtures."""
         strand = math.degrees(math.atan2(at[1] - before[1], at[0] - before[0]))
-        best: tuple[float, float] | None = None
-        for delta in (0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0, 60.0, -60.0):
-            theta = math.radians(strand + 90.0 + delta)
+        scored = []
+        for delta in (0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0, 60.0, -60.0, 75.0, -75.0, 90.0):
+            theta = math.radians(strand + delta)  # the fingers' opening axis
             axis = np.array([math.cos(theta), math.sin(theta)])
-            tips = np.array([at[:2] + reach_mm * axis, at[:2] - reach_mm * axis])
+            pad = np.array([-axis[1], axis[0]])
+            tips = np.array(
+                [
+                    at[:2] + side * out * axis + w * pad
+                    for side in (-1.0, 1.0)
+                    for out in (reach_mm - 8.0, reach_mm)
+                    for w in (-PAD_HALF_MM, 0.0, PAD_HALF_MM)
+                ]
+            )
             gap = np.linalg.norm(tips[:, None, :] - posts[None, :, :2], axis=2) - posts[None, :, 2]
-            clear = min(float(gap.min(initial=1e9)), 6.0)  # 6 mm clear is clear enough
-            if best is None or clear > best[0] + 0.5:
-                best = (clear, strand + 90.0 + delta - phi)
-        assert best is not None
-        return _travel_yaw(np.zeros(3), np.array([[math.cos(math.radians(best[1])),
-                           math.sin(math.radians(best[1])), 0.0]]), arm.yaw)  # fmt: skip
+            scored.append((min(float(gap.min(initial=1e9)), 6.0), strand + delta - phi))
+        clear, turned = max(scored, key=lambda c: c[0])
+        first = turned if clear > scored[0][0] + 3.0 else scored[0][1]
+        out = [first, scored[0][1], scored[-1][1], turned]  # along, across the strand
+        chosen: list[float] = []
+        for y in out:
+            near = _travel_yaw(
+                np.zeros(3),
+                np.array([[math.cos(math.radians(y)), math.sin(math.radians(y)), 0.0]]),
+                arm.yaw,
+            )
+            if all(abs(near - c) > 10.0 for c in chosen):
+                chosen.append(near)
+        return chosen
 
     def grasp_on() -> None:
         """Take hold of the tip vertex where it lies between the fingers now."""
@@ -371,53 +398,71 @@ def simulate_arms(
 
     def approach_and_grasp(label: str, next_way: Array | None) -> bool:
         """From home: above the tip where it lies, down with the fingers open,
-        close, take hold. False (with ``failure`` set) when the tip is missed."""
+        close, take hold; a miss opens, lifts and tries the next yaw of
+        :func:`grasp_yaws`. False (with ``failure`` set) when every try missed."""
         nonlocal executed, failure
         x = rope.points(d) / MM
         p = x[tip]
-        # the fingers open across the strand (it lies in the gap, along the pads),
-        # turned up to 60 degrees from that where it keeps them clearer of the fixtures
-        arm.set_yaw(grasp_yaw(x[tip - 1], p))
-        q_home = arm.q
-        for _ in range(5):
-            if arm.solve(p + np.array([0.0, 0.0, LIFT_MM]), 200) < 0.05:
-                break
-        q_above = arm.q
-        arm.set_q(q_home)
-        step_to(
-            lambda u: q_home + (q_above - q_home) * _min_jerk(u), secs(1.5), label=label + ":over"
-        )
-        start = arm.tool_mm()
+        yaws = grasp_yaws(x[tip - 1], p)
+        misses: list[str] = []
+        for attempt, turn in enumerate(yaws[:GRASP_TRIES]):
+            arm.set_yaw(turn)
+            q_from = arm.q
+            for _ in range(5):
+                if arm.solve(p + np.array([0.0, 0.0, LIFT_MM]), 200) < 0.05:
+                    break
+            q_above = arm.q
+            arm.set_q(q_from)
+            step_to(
+                _joint_line(q_from, q_above),
+                secs(1.5 if attempt == 0 else 0.8),
+                label=label + ":over",
+            )
+            start = arm.tool_mm()
 
-        def down(u: float) -> Array:  # onto the tip where it is now: it may still slide
-            now: Array = rope.points(d)[tip] / MM
-            return start + (now - start) * _min_jerk(u)
+            def down(u: float, start: Array = start) -> Array:  # onto the tip where it is now
+                now: Array = rope.points(d)[tip] / MM
+                return start + (now - start) * _min_jerk(u)
 
-        step_to(None, secs(0.6), tip_of_u=down, label=label + ":descend")
-        p = rope.points(d)[tip] / MM
-        reach = float(np.linalg.norm(arm.tool_mm() - p))
-        slip = float(np.linalg.norm(rope.points(d)[tip] / MM - p))
-        d.ctrl[arm.grip] = arm.closed
-        hold(label + ":close", 0.25)
-        off = (rope.points(d)[tip] - d.site_xpos[arm.site]) / MM
-        axis = d.xpos[arm.fingers[0]] - d.xpos[arm.fingers[1]]
-        axis /= np.linalg.norm(axis)
-        z = d.site_xmat[arm.site].reshape(3, 3)[:, 2]
-        across, depth = float(abs(off @ axis)), float(abs(off @ z))
-        pad = float(np.sqrt(max(0.0, off @ off - across**2 - depth**2)))
-        where = (
-            f"{across:.1f} mm across the fingers, {pad:.1f} mm along the pads, {depth:.1f} mm deep;"
-            f" the IK's tool {reach:.1f} mm from the target, the tip moved {slip:.1f} mm"
+            step_to(None, secs(0.6), tip_of_u=down, label=label + ":descend")
+            d.ctrl[arm.grip] = arm.closed
+            hold(label + ":close", 0.25)
+            off = (rope.points(d)[tip] - d.site_xpos[arm.site]) / MM
+            axis = d.xpos[arm.fingers[0]] - d.xpos[arm.fingers[1]]
+            axis /= np.linalg.norm(axis)
+            z = d.site_xmat[arm.site].reshape(3, 3)[:, 2]
+            across, depth = float(abs(off @ axis)), float(abs(off @ z))
+            pad = float(np.sqrt(max(0.0, off @ off - across**2 - depth**2)))
+            where = (
+                f"{across:.1f} mm across the fingers, {pad:.1f} mm along the pads, "
+                f"{depth:.1f} mm deep, tool yaw {turn % 360:.0f} deg"
+            )
+            if across <= GRASP_TOLERANCE_MM and pad <= GRASP_PAD_MM and depth <= GRASP_DEPTH_MM:
+                events.append(
+                    f"{label}: the fingers closed on the tip ({where}) at t = {d.time:.2f} s"
+                )
+                grasp_on()
+                executed += 1
+                if yaw == "travel" and next_way is not None:
+                    arm.set_yaw(_travel_yaw(p, next_way, arm.yaw))
+                return True
+            misses.append(where)
+            events.append(f"{label}: missed the tip ({where}) at t = {d.time:.2f} s; open and lift")
+            d.ctrl[arm.grip] = arm.opened
+            hold(label + ":open", 0.25)
+            here = arm.tool_mm()
+            step_to(
+                None,
+                secs(0.5),
+                tip_of_u=_segment(here, here + np.array([0.0, 0.0, LIFT_MM])),
+                label=label + ":lift",
+            )
+            p = rope.points(d)[tip] / MM
+        failure = (
+            f"the gripper missed the tip {len(misses)} times ({misses[0]}) "
+            f"by t = {d.time:.2f} s ({label})"
         )
-        if across > GRASP_TOLERANCE_MM or pad > GRASP_PAD_MM or depth > GRASP_DEPTH_MM:
-            failure = f"the gripper missed the tip ({where}) at t = {d.time:.2f} s ({label})"
-            return False
-        events.append(f"{label}: the fingers closed on the tip ({where}) at t = {d.time:.2f} s")
-        grasp_on()
-        executed += 1
-        if yaw == "travel" and next_way is not None:
-            arm.set_yaw(_travel_yaw(p, next_way, arm.yaw))
-        return True
+        return False
 
     wall = time.perf_counter()
     held = None
