@@ -111,9 +111,10 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument(
         "--tool-yaw",
-        choices=("base", "travel"),
-        default="base",
-        help="with --robot: the gripper's yaw along the base's x axis, or along each move",
+        choices=("auto", "base", "travel"),
+        default="auto",
+        help="with --robot: the gripper's yaw along the base's x axis, along each move, "
+        "or what ties most for the arm (auto: travel for scara, base for panda)",
     )
     p.add_argument(
         "--ghost",
@@ -540,7 +541,7 @@ def _simulate(args: argparse.Namespace) -> int:
             "simulate --robot panda-pair is not supported yet: the hand-over between two "
             "simulated arms is not built (use panda or scara)"
         )
-    if args.robot == "none" and (args.ghost or args.tool_yaw != "base"):
+    if args.robot == "none" and (args.ghost or args.tool_yaw != "auto"):
         raise KnotInputError("--ghost and --tool-yaw need --robot")
     plan_json = output.read_json(directory / "plan.json")
     undo_json = output.read_json(directory / "untangle.json") if args.untangle else None

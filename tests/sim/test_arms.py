@@ -63,3 +63,15 @@ def test_what_the_arms_cannot_do_yet_is_one_line_and_exit_2(
     assert main(["simulate", str(trefoil_dir), "--ghost"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 3 and all("not supported yet" in e or "need --robot" in e for e in err)
+
+
+@pytest.mark.slow
+def test_the_scara_ties_the_double_coin_with_its_fingers_colliding(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["plan", "double-coin", "--out", str(tmp_path)]) == 0
+    assert main(["simulate", str(tmp_path), "--robot", "scara"]) == 0
+    j = _sim(tmp_path)
+    assert j["success"] and j["robot"] == "scara" and j["knot"] == "8_18"
+    assert j["regrasps_planned"] == j["regrasps_executed"] == 1
+    assert not any("ghost" in e for e in j["events"])

@@ -3,7 +3,10 @@
 :func:`scene` (:mod:`~knotloom.sim.scene`) turns ``plan.json`` (and
 ``untangle.json``) into a MuJoCo scene and its moves; :func:`simulate`
 (:mod:`~knotloom.sim.run`) runs it and judges the final string with
-:mod:`knotloom.verify`. It imports neither :mod:`knotloom.layout` nor
+:mod:`knotloom.verify`. With robot arms instead of the mocap hands,
+:func:`knotloom.sim.arms.arm_scene` builds the scene and
+:func:`knotloom.sim.drive.simulate_arms` runs it (loaded on use: they pull in
+:mod:`knotloom.robots` and mink). It imports neither :mod:`knotloom.layout` nor
 :mod:`knotloom.planning` (a contract CI checks).
 """
 

@@ -44,6 +44,7 @@ from knotloom.sim.run import Contact, FrameSink, Overlap, Simulation
 from knotloom.sim.scene import MM, Rope
 
 __all__ = [
+    "BEST_YAW",
     "CONTROL_STEPS",
     "GRASP_DEPTH_MM",
     "GRASP_PAD_MM",
@@ -67,9 +68,12 @@ GRASP_TOLERANCE_MM = 4.0  # between the fingers: the tip vertex this near the to
 GRASP_PAD_MM = 10.0  # and this near along the pads' width
 GRASP_DEPTH_MM = 15.0  # and along the fingers: a tip on the table lies below the tool
 
-Yaw = Literal["base", "travel"]
-"""The tool's yaw: along the base's x axis, or along each move's direction of
-travel (the fingers then open across the strand they carry)."""
+Yaw = Literal["auto", "base", "travel"]
+"""The tool's yaw while it carries the tip: along the base's x axis, or along
+each move's direction of travel; ``auto`` is what ties most for the arm
+(measured: ``travel`` for the SCARA, ``base`` for the Panda)."""
+
+BEST_YAW: dict[str, Yaw] = {"scara": "travel", "panda": "base"}
 
 Array = np.ndarray
 _KIND = {"final": "release"}  # the step's move as sim.json names it (regrasp:lift is regrasp)
@@ -162,7 +166,7 @@ def simulate_arms(
     on_frame: FrameSink | None = None,
     fps: float = 10.0,
     frame_size: tuple[int, int] = (640, 480),
-    yaw: Yaw = "base",
+    yaw: Yaw = "auto",
     ghost: bool = False,
     restore: bool = True,
 ) -> Simulation:
@@ -180,6 +184,8 @@ def simulate_arms(
         )
     if on_frame is not None and "mujoco" not in sys.modules:
         os.environ.setdefault("MUJOCO_GL", "egl")
+    if yaw == "auto":
+        yaw = BEST_YAW.get(a.robot.arm, "base")
     s = a.scene
     m = a.model
     d = mujoco.MjData(m)
@@ -237,10 +243,10 @@ def simulate_arms(
     posts = _posts(m)
 
     def grasp_yaws(before: Array, at: Array) -> list[float]:
-        """The tool yaw for a grasp at ``at`` of the strand coming from ``before``:
-        the fingers open and close along the strand (they lie along it, and
-        their footprint across it is narrow), unless another yaw (up to 90
-        degrees off) keeps their footprint clearly farther from the fixtures."""
+        """The tool yaws to try, in turn, for a grasp at ``at`` of the strand
+        coming from ``before``. First the one with the fingers opening along
+        the strand, unless another (up to 90 degrees off) keeps their footprint
+        clearly farther from the fixtures; then along, across and that one."""
         strand = math.degrees(math.atan2(at[1] - before[1], at[0] - before[0]))
         scored = []
         for delta in (0.0, 15.0, -15.0, 30.0, -30.0, 45.0, -45.0, 60.0, -60.0, 75.0, -75.0, 90.0):
