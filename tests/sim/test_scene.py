@@ -84,3 +84,15 @@ def test_chord_resample_keeps_every_chord() -> None:
     square = np.array([[0.0, 0, 0], [10, 0, 0], [10, 10, 0], [0, 10, 0]])
     pts = chord_resample(square, 3.0, 12)
     assert np.allclose(np.linalg.norm(np.diff(pts, axis=0), axis=1), 3.0)
+
+
+def test_without_hands_the_scene_has_no_mocap_body_and_no_keyframe(
+    trefoil: tuple[dict, dict],
+) -> None:
+    with_hands, bare = scene(trefoil[0]), scene(trefoil[0], hands=False)
+    m = mujoco.MjModel.from_xml_string(bare.xml)
+    assert m.nmocap == 0 and m.nkey == 0
+    assert not (m.eq_type == mujoco.mjtEq.mjEQ_CONNECT).any()  # the rope's edges are equalities
+    assert mujoco.MjModel.from_xml_string(with_hands.xml).nmocap == 1
+    assert bare.moves == with_hands.moves and bare.grasp_vertex == with_hands.grasp_vertex
+    assert bare.start == with_hands.start
