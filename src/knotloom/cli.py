@@ -121,6 +121,13 @@ def _build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="with --robot, a diagnosis: the hand and fingers collide with nothing",
     )
+    p.add_argument(
+        "--base",
+        type=_base,
+        action="append",
+        metavar="X,Y,YAW",
+        help="with --robot: the arm's base (mm, mm, degrees), checked as trajectory does",
+    )
     p.set_defaults(run=_simulate)
 
     p = sub.add_parser("trajectory", help="joint trajectories of real robot arms for a plan")
@@ -541,8 +548,8 @@ def _simulate(args: argparse.Namespace) -> int:
             "simulate --robot panda-pair is not supported yet: the hand-over between two "
             "simulated arms is not built (use panda or scara)"
         )
-    if args.robot == "none" and (args.ghost or args.tool_yaw != "auto"):
-        raise KnotInputError("--ghost and --tool-yaw need --robot")
+    if args.robot == "none" and (args.ghost or args.tool_yaw != "auto" or args.base):
+        raise KnotInputError("--ghost, --tool-yaw and --base need --robot")
     plan_json = output.read_json(directory / "plan.json")
     undo_json = output.read_json(directory / "untangle.json") if args.untangle else None
     arms = None
@@ -550,10 +557,12 @@ def _simulate(args: argparse.Namespace) -> int:
         run = scene(plan_json, "untangle" if args.untangle else "tie", undo_json)
     else:
         from knotloom.errors import Unreachable
+        from knotloom.robots.workcell import Base
         from knotloom.sim.arms import arm_scene
 
+        given = None if args.base is None else [Base(*b) for b in args.base]
         try:
-            arms = arm_scene(plan_json, args.robot)
+            arms = arm_scene(plan_json, args.robot, given)
         except Unreachable as error:
             print(f"knotloom: error: {error}", file=sys.stderr)
             return 1
