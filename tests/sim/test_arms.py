@@ -75,3 +75,12 @@ def test_the_scara_ties_the_double_coin_with_its_fingers_colliding(
     assert j["success"] and j["robot"] == "scara" and j["knot"] == "8_18"
     assert j["regrasps_planned"] == j["regrasps_executed"] == 1
     assert not any("ghost" in e for e in j["events"])
+
+
+@pytest.mark.slow
+def test_the_panda_ties_the_double_coin_from_the_boards_minus_y_side(tmp_path: Path) -> None:
+    assert main(["plan", "double-coin", "--out", str(tmp_path)]) == 0
+    assert main(["simulate", str(tmp_path), "--robot", "panda", "--base=120,-430,90"]) == 0
+    j = _sim(tmp_path)
+    assert j["success"] and j["robot"] == "panda"
+    assert j["regrasps_planned"] == j["regrasps_executed"] == 1
