@@ -112,6 +112,7 @@ class _Arm:
         self.q_prev = self.q.copy()
         self.yaw = float(a.bases[arm].yaw_deg)
         self.base_yaw = self.yaw
+        self.ik_calls, self.ik_seconds = 0, 0.0
         geoms = [g for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name.startswith(prefix)]
         self.geoms = set(geoms)
 
@@ -128,6 +129,8 @@ class _Arm:
 
     def solve(self, p_mm: Array, iterations: int = IK_ITERATIONS) -> float:
         sol = self.solver.solve(np.asarray(p_mm, dtype=float)[None], self.cell_q, iterations)
+        self.ik_calls += 1
+        self.ik_seconds += sol.seconds
         self.cell_q = np.array(sol.qpos[-1])
         return float(sol.error_mm[-1])
 
@@ -521,6 +524,10 @@ def simulate_arms(
     if ghost:
         events.append("ghost: the hand and fingers collided with nothing (a diagnosis)")
     events.append(f"worst tool tracking error {track:.1f} mm")
+    if arm.ik_calls:
+        events.append(
+            f"IK: {arm.ik_calls} solves, {1e3 * arm.ik_seconds / arm.ik_calls:.2f} ms each"
+        )
     final = rope.points(d) / MM
     result = _run._judge(
         s, final, state["worst"], stretch, float(d.time), wall, failure, interrupted, planned,
