@@ -24,7 +24,7 @@ import numpy as np
 from knotloom.robots.arms import arm_spec
 from knotloom.robots.model import Robot
 
-__all__ = ["MM", "TABLE_HALF_MM", "Base", "Workcell", "prefixes", "workcell"]
+__all__ = ["MM", "TABLE_HALF_MM", "Base", "Workcell", "attach_arm", "prefixes", "workcell"]
 
 MM = 1e-3
 TABLE_HALF_MM = 1500.0  # the table reaches past any base placement considers
@@ -114,10 +114,16 @@ def workcell(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Workce
     obstacles = ["table", *_fixture_geoms(spec, plan.get("fixtures", []))]
     names = prefixes(r)
     for base, prefix in zip(bases, names, strict=True):
-        yaw = math.radians(base.yaw_deg)
-        frame = spec.worldbody.add_frame(
-            pos=[base.x_mm * MM, base.y_mm * MM, 0.0],
-            quat=[math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)],
-        )
-        spec.attach(arm_spec(r), prefix=prefix, frame=frame)
+        attach_arm(spec, arm_spec(r), base, prefix)
     return Workcell(r, tuple(bases), names, spec.compile(), tuple(obstacles))
+
+
+def attach_arm(spec: mujoco.MjSpec, arm: mujoco.MjSpec, base: Base, prefix: str) -> None:
+    """Attach ``arm`` to ``spec``'s world at ``base`` (on the table, turned by its
+    yaw about z), its names prefixed by ``prefix``."""
+    yaw = math.radians(base.yaw_deg)
+    frame = spec.worldbody.add_frame(
+        pos=[base.x_mm * MM, base.y_mm * MM, 0.0],
+        quat=[math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)],
+    )
+    spec.attach(arm, prefix=prefix, frame=frame)

@@ -18,7 +18,6 @@ string): :func:`knotloom.robots.workcell.workcell`.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -31,7 +30,7 @@ from knotloom.errors import KnotInputError
 from knotloom.robots.arms import ROBOTS, arm_spec, robot
 from knotloom.robots.model import Robot
 from knotloom.robots.placement import place
-from knotloom.robots.workcell import Base, Workcell, prefixes, workcell
+from knotloom.robots.workcell import Base, Workcell, attach_arm, prefixes, workcell
 from knotloom.sim.scene import DAMPING, MM, TIMESTEP_S, Scene, scene
 
 __all__ = [
@@ -160,12 +159,7 @@ def arm_scene(plan: Mapping[str, Any], name: str, bases: Sequence[Base] | None =
     spec.modelname = f"knotloom {base.knot} {r.name}"
     tip = dict(base.grasp_vertex)["tip"]
     for b, prefix in zip(placed, names, strict=True):
-        yaw = math.radians(b.yaw_deg)
-        frame = spec.worldbody.add_frame(
-            pos=[b.x_mm * MM, b.y_mm * MM, 0.0],
-            quat=[math.cos(yaw / 2), 0.0, 0.0, math.sin(yaw / 2)],
-        )
-        spec.attach(_tuned(r), prefix=prefix, frame=frame)
+        attach_arm(spec, _tuned(r), b, prefix)
         holder = spec.site(prefix + r.tool_site).parent.name
         e = spec.add_equality(
             name=prefix + "grasp",
