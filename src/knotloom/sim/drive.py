@@ -390,18 +390,22 @@ def simulate_arms(
         q = arm.q
         step_to(lambda u: q, secs(seconds), label=label)
 
-    def release_and_retreat(label: str) -> None:
-        """Let go (equality off, then the fingers open), lift, go home."""
-        d.eq_active[arm.eq] = 0
+    def open_and_lift(label: str, seconds: float) -> None:
+        """Open the fingers, then lift the tool straight up by ``LIFT_MM``."""
         d.ctrl[arm.grip] = arm.opened
         hold(label + ":open", 0.25)
         here = arm.tool_mm()
         step_to(
             None,
-            secs(0.6),
-            tip_of_u=lambda u: here + np.array([0.0, 0.0, LIFT_MM * _min_jerk(u)]),
+            secs(seconds),
+            tip_of_u=_segment(here, here + np.array([0.0, 0.0, LIFT_MM])),
             label=label + ":lift",
         )
+
+    def release_and_retreat(label: str) -> None:
+        """Let go (equality off, then the fingers open), lift, go home."""
+        d.eq_active[arm.eq] = 0
+        open_and_lift(label, 0.6)
         q_up, home = arm.q, np.array(arm.robot.home)
         step_to(lambda u: q_up + (home - q_up) * _min_jerk(u), secs(1.5), label=label + ":home")
 
@@ -457,15 +461,7 @@ def simulate_arms(
                 return True
             misses.append(where)
             events.append(f"{label}: missed the tip ({where}) at t = {d.time:.2f} s; open and lift")
-            d.ctrl[arm.grip] = arm.opened
-            hold(label + ":open", 0.25)
-            here = arm.tool_mm()
-            step_to(
-                None,
-                secs(0.5),
-                tip_of_u=_segment(here, here + np.array([0.0, 0.0, LIFT_MM])),
-                label=label + ":lift",
-            )
+            open_and_lift(label, 0.5)
             p = rope.points(d)[tip] / MM
         failure = (
             f"the gripper missed the tip {len(misses)} times ({misses[0]}) "
