@@ -24,7 +24,16 @@ import mujoco
 from knotloom.errors import KnotloomError
 from knotloom.robots.model import Robot
 
-__all__ = ["PANDA", "description_dir", "spec"]
+__all__ = ["PANDA", "SLIM_FINGER_MM", "description_dir", "spec"]
+
+MM = 1e-3
+SLIM_FINGER_MM = (12.0, 8.0)
+"""The fingers' width and thickness: straight boxes as long as Franka's
+fingers. Franka's are 17.6-22 mm wide, their pads 15.2 mm thick, and they
+flare out to 26 mm from the centre above the pads; in a shed of rods 30 mm
+apart they press on the rods (78.7 N on a rod of 4_1, measured). These are
+as slim as the SCARA's, as printed fingers on a Franka Hand are. The inner
+faces stay where they were, so the finger positions mean what they meant."""
 
 _LINKS = tuple(f"panda_link{k}" for k in range(1, 8))
 
@@ -77,6 +86,15 @@ def spec() -> mujoco.MjSpec:
         body = g.parent.name
         k = counts[body] = counts.get(body, 0) + 1
         g.name = f"{body}_col" if k == 1 else f"{body}_col{k}"
+    for side in ("left", "right"):  # straight slim fingers: see SLIM_FINGER_MM
+        for part in ("", "2", "3"):
+            s.delete(s.geom(f"panda_{side}finger_col{part}"))
+        pad = s.geom(f"panda_{side}finger_col4")
+        top = float(pad.pos[2] + pad.size[2])  # the fingertip, 9.4 mm past the TCP
+        half_y = SLIM_FINGER_MM[1] / 2 * MM
+        pad.size = [SLIM_FINGER_MM[0] / 2 * MM, half_y, top / 2]
+        pad.pos = [0.0, half_y if side == "left" else -half_y, top / 2]
+        pad.name = f"panda_{side}finger_col"
     s.body("panda_hand_tcp").add_site(name="tool", size=[0.004, 0, 0])
     s.add_exclude(bodyname1="panda_leftfinger", bodyname2="panda_rightfinger")
     for k, name in enumerate(PANDA.joints):
