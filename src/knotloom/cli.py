@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import os
 import sys
 from collections.abc import Sequence
@@ -157,6 +158,12 @@ def _build_parser() -> argparse.ArgumentParser:
         "--simulate",
         action="store_true",
         help="also tie and untangle every plan in MuJoCo (success rates, failures)",
+    )
+    p.add_argument(
+        "--robot",
+        default="none",
+        choices=("none", "scara", "panda", "panda-pair"),
+        help="with --simulate: the mocap hands (none) or these arms hold the string",
     )
     p.add_argument(
         "--out", type=Path, metavar="FILE", help="write the rows to FILE.csv or FILE.parquet"
@@ -475,6 +482,8 @@ def _census(args: argparse.Namespace) -> None:
         raise KnotInputError("--max-crossings must be at least 3: the table starts at 3_1")
     if args.jobs < 1:
         raise KnotInputError("--jobs must be at least 1")
+    if args.robot != "none" and not args.simulate:
+        raise KnotInputError("--robot needs --simulate")
     if out is not None:
         _writable_dir(out.parent)
     total = sum(1 for k in table.knots() if k.crossings <= args.max_crossings)
@@ -503,7 +512,7 @@ def _census(args: argparse.Namespace) -> None:
                 jobs=args.jobs,
                 chunk=4,
                 progress=bar.update,
-                work=census.sim_rows,
+                work=functools.partial(census.sim_rows, robot=args.robot),
             )
         columns += census.SIM_COLUMNS[1:]
         tuples = [t + dataclasses.astuple(s)[1:] for t, s in zip(tuples, sims, strict=True)]
@@ -530,7 +539,8 @@ def _sim_summary_text(sims: list[SimRow]) -> str:
     untied = sum(s.untangle_success for s in sims)
     sim, wall = sum(s.sim_seconds for s in sims), sum(s.wall_seconds for s in sims)
     lines = [
-        f"simulation: tied {tied} of {n} ({100 * tied / n:.1f} %), untangled {untied} of {n} "
+        f"simulation with robot {sims[0].robot}: tied {tied} of {n} ({100 * tied / n:.1f} %), "
+        f"untangled {untied} of {n} "
         f"({100 * untied / n:.1f} %); {sim:.0f} s simulated in {wall:.0f} s "
         f"({sim / max(wall, 1e-9):.2f}x real time)"
     ]
@@ -551,13 +561,6 @@ def _simulate(args: argparse.Namespace) -> int:
     from knotloom.sim import scene, simulate
 
     directory: Path = args.dir
-    if args.robot != "none" and args.untangle:
-        raise KnotInputError("simulate --untangle with --robot is not supported yet")
-    if args.robot == "panda-pair":
-        raise KnotInputError(
-            "simulate --robot panda-pair is not supported yet: the hand-over between two "
-            "simulated arms is not built (use panda or scara)"
-        )
     if args.robot == "none" and (args.ghost or args.tool_yaw != "auto" or args.base):
         raise KnotInputError("--ghost, --tool-yaw and --base need --robot")
     plan_json = output.read_json(directory / "plan.json")
@@ -572,7 +575,7 @@ def _simulate(args: argparse.Namespace) -> int:
 
         given = None if args.base is None else [Base(*b) for b in args.base]
         try:
-            arms = arm_scene(plan_json, args.robot, given)
+            arms = arm_scene(plan_json, args.robot, given, undo_json)
         except Unreachable as error:
             print(f"knotloom: error: {error}", file=sys.stderr)
             return 1
@@ -634,7 +637,8 @@ def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:
         )
         lines.append(
             f"robot {result.robot}: {result.regrasps_executed} of {result.regrasps_planned} "
-            f"re-grasps; arm on string at most {on_string:.2f} N; arm on fixtures at most {hit}"
+            f"{'re-grasps' if result.mode == 'tie' else 'grasps'}; arm on string at most "
+            f"{on_string:.2f} N; arm on fixtures at most {hit}"
         )
     lines.append(f"wrote {', '.join(files)} in {directory}")
     return "\n".join(lines)

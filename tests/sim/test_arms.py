@@ -28,7 +28,7 @@ def _sim(d: Path) -> dict[str, Any]:
     return value
 
 
-@pytest.mark.parametrize("robot", ["panda", "scara"])
+@pytest.mark.parametrize("robot", ["panda-pair", "scara"])
 def test_an_arm_ties_the_trefoil_and_lets_go_before_the_verdict(
     trefoil_dir: Path, robot: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -42,10 +42,13 @@ def test_an_arm_ties_the_trefoil_and_lets_go_before_the_verdict(
     assert any("while the arm still held the tip" in e for e in j["events"])
     assert all(c["other"] == "string" for c in j["arm_contacts"])
     assert all(c["other"] != "string" for c in j["fixture_contacts"])
-    # the arm really moved along: the scene written has its joints and its grasp
+    # the arms really moved along: the scene written has their joints and grasps
     m = mujoco.MjModel.from_xml_path(str(trefoil_dir / "scene.xml"))
-    assert m.equality("arm/grasp").id >= 0
-    assert any(m.joint(i).name.startswith("arm/") for i in range(m.njnt))
+    for prefix in ("left/", "right/") if robot == "panda-pair" else ("arm/",):
+        assert m.equality(prefix + "grasp").id >= 0
+        assert any(m.joint(i).name.startswith(prefix) for i in range(m.njnt))
+    if robot == "panda-pair":  # the other arm took the tip
+        assert any("the right arm's fingers closed" in e for e in j["events"])
 
 
 def test_a_mocap_run_says_robot_none_and_counts_its_hand_overs(trefoil_dir: Path) -> None:
@@ -55,32 +58,40 @@ def test_a_mocap_run_says_robot_none_and_counts_its_hand_overs(trefoil_dir: Path
     assert j["regrasps_planned"] == j["regrasps_executed"] == 1
 
 
-def test_what_the_arms_cannot_do_yet_is_one_line_and_exit_2(
+def test_ghost_without_a_robot_is_one_line_and_exit_2(
     trefoil_dir: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert main(["simulate", str(trefoil_dir), "--untangle", "--robot", "panda"]) == 2
-    assert main(["simulate", str(trefoil_dir), "--robot", "panda-pair"]) == 2
     assert main(["simulate", str(trefoil_dir), "--ghost"]) == 2
     err = capsys.readouterr().err.strip().splitlines()
-    assert len(err) == 3 and all("not supported yet" in e or "need --robot" in e for e in err)
+    assert len(err) == 1 and "need --robot" in err[0]
 
 
-@pytest.mark.slow
-def test_the_scara_ties_the_double_coin_with_its_fingers_colliding(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+@pytest.mark.parametrize("robot", ["scara", "panda-pair"])
+def test_an_arm_untangles_the_trefoil_with_the_rod_as_its_tool(
+    trefoil_dir: Path, robot: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    assert main(["plan", "double-coin", "--out", str(tmp_path)]) == 0
-    assert main(["simulate", str(tmp_path), "--robot", "scara"]) == 0
-    j = _sim(tmp_path)
-    assert j["success"] and j["robot"] == "scara" and j["knot"] == "8_18"
+    assert main(["simulate", str(trefoil_dir), "--untangle", "--robot", robot]) == 0
+    out = capsys.readouterr().out
+    assert "3_1 untangle: success" in out and f"robot {robot}: 1 of 1 grasps" in out
+    j = _sim(trefoil_dir)
+    assert j["success"] and j["mode"] == "untangle" and j["final_knot"] == "0_1"
     assert j["regrasps_planned"] == j["regrasps_executed"] == 1
-    assert not any("ghost" in e for e in j["events"])
+    rod = [e for e in j["events"] if "rod" in e]
+    # the rod was left standing in its cell for the pull and taken out after it
+    assert "stands in its last cell" in rod[0] and "took the rod" in rod[-1]
+    m = mujoco.MjModel.from_xml_path(str(trefoil_dir / "scene.xml"))
+    assert m.body("untangling_rod").id >= 0
+    assert not any(m.body(i).name.startswith("pin") for i in range(m.nbody))
 
 
 @pytest.mark.slow
-def test_the_panda_ties_the_double_coin_from_the_boards_minus_y_side(tmp_path: Path) -> None:
-    assert main(["plan", "double-coin", "--out", str(tmp_path)]) == 0
-    assert main(["simulate", str(tmp_path), "--robot", "panda", "--base=120,-430,90"]) == 0
-    j = _sim(tmp_path)
-    assert j["success"] and j["robot"] == "panda"
-    assert j["regrasps_planned"] == j["regrasps_executed"] == 1
+@pytest.mark.parametrize("robot", ["scara", "panda-pair"])
+@pytest.mark.parametrize("knot", ["4_1", "7_1", "double-coin"])
+def test_the_arms_tie_and_untangle_the_issues_knots(tmp_path: Path, robot: str, knot: str) -> None:
+    assert main(["plan", knot, "--out", str(tmp_path)]) == 0
+    for mode in ([], ["--untangle"]):
+        assert main(["simulate", str(tmp_path), "--robot", robot, *mode]) == 0
+        j = _sim(tmp_path)
+        assert j["success"] and j["robot"] == robot
+        assert j["regrasps_planned"] == j["regrasps_executed"] == 1
+        assert not any("ghost" in e for e in j["events"])

@@ -13,6 +13,8 @@ checked the same way. Which arm works which phase: :func:`assignments`.
 [(0,), (0, 1), (1,)]
 >>> assignments([{"kind": "regrasp", "waypoints": [[0, 0, 0]]}, {"kind": "weave"}], 2)
 [(0,), (0,)]
+>>> assignments([{"kind": "push", "arm": 0}, {"kind": "pull", "arm": 1}], 2)
+[(0,), (1,)]
 """
 
 from __future__ import annotations
@@ -61,9 +63,13 @@ def assignments(phases: Sequence[Mapping[str, Any]], arms: int) -> list[tuple[in
     starts with arm 0 and hands the string over at each ``regrasp``, where
     the holding arm and then the other take part. A ``regrasp`` of one point
     (let go and grasp the same point again) is no hand-over: the holding arm
-    does it alone, as a lone arm would."""
+    does it alone, as a lone arm would. A phase that names its ``arm`` is
+    that arm's (the untangling's rod and pulls)."""
     arm, out = 0, list[tuple[int, ...]]()
     for ph in phases:
+        if "arm" in ph:
+            out.append((int(ph["arm"]) % arms,))
+            continue
         one_point = len(ph.get("waypoints") or [[], []]) == 1
         if ph.get("kind") == "regrasp" and arms == 2 and not one_point:
             out.append((arm, 1 - arm))

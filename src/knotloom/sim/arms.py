@@ -12,6 +12,12 @@ equality (``<prefix>grasp``: a ``<connect>`` between the string's tip vertex
 and the tool) is compiled inactive; :mod:`knotloom.sim.drive` switches it on
 only while the fingers are closed on the string.
 
+To untangle, the plan's pins give way to the untangling rod
+(``untangling_rod``, a capsule :data:`ROD_LENGTH_MM` long) that the first
+arm carries, held :data:`ROD_GRIP_MM` deep between its fingers; its
+placement must reach the rod's cells and each pull's line
+(:func:`untangle_phases`), and the fixtures are gone.
+
 The IK runs on the robots' own work cell (table, fixtures and arms, no
 string): :func:`knotloom.robots.workcell.workcell`.
 """
@@ -31,11 +37,14 @@ from knotloom.robots.arms import ROBOTS, arm_spec, robot
 from knotloom.robots.model import Robot
 from knotloom.robots.placement import place
 from knotloom.robots.workcell import Base, Workcell, attach_arm, prefixes, workcell
-from knotloom.sim.scene import DAMPING, MM, TIMESTEP_S, Scene, scene
+from knotloom.sim.scene import DAMPING, MM, PIN_LENGTH_MM, PIN_RADIUS_MM, TIMESTEP_S, Scene, scene
 
 __all__ = [
     "ARMATURE",
     "GRASP_SOLREF",
+    "ROD_GRIP_MM",
+    "ROD_LENGTH_MM",
+    "ROD_RADIUS_MM",
     "SIM_ROBOTS",
     "ArmScene",
     "Servo",
@@ -44,6 +53,7 @@ __all__ = [
     "joint_addresses",
     "open_fingers",
     "servos",
+    "untangle_phases",
 ]
 
 SIM_ROBOTS = ("none", *ROBOTS)
@@ -51,6 +61,9 @@ SIM_ROBOTS = ("none", *ROBOTS)
 
 ARMATURE = 0.1  # rotor inertia on each arm joint (kg m2): keeps the stiff servos stable at 2 ms
 GRASP_SOLREF = (2 * TIMESTEP_S, 1.0)
+ROD_LENGTH_MM = 80.0
+ROD_GRIP_MM = 20.0  # how much of the rod is between the fingers
+ROD_RADIUS_MM = PIN_RADIUS_MM
 
 
 @dataclass(frozen=True)
@@ -77,7 +90,7 @@ def servos(r: Robot) -> Servo | None:
             gripper_kp=300.0,
             gripper_kv=10.0,
             closed=0.0025,  # 5 mm apart on the 4 mm cord
-            opened=0.04,  # wide open: half open, its fingers closed off-centre on the cord
+            opened=None,
         )
     return None
 
@@ -144,20 +157,31 @@ def _tuned(r: Robot) -> mujoco.MjSpec:
     return s
 
 
-def arm_scene(plan: Mapping[str, Any], name: str, bases: Sequence[Base] | None = None) -> ArmScene:
-    """The tying scene of ``plan`` (a ``knotloom.plan/1`` object) with robot
-    ``name``'s arms (placed as ``knotloom trajectory`` places them unless
-    ``bases`` are given). Raises :class:`~knotloom.errors.Unreachable` when no
-    base reaches every waypoint."""
+def arm_scene(
+    plan: Mapping[str, Any],
+    name: str,
+    bases: Sequence[Base] | None = None,
+    undo: Mapping[str, Any] | None = None,
+) -> ArmScene:
+    """The tying scene of ``plan`` (a ``knotloom.plan/1`` object), or with
+    ``undo`` (its ``knotloom.untangle/1`` object) the untangling scene, with
+    robot ``name``'s arms (placed as ``knotloom trajectory`` places them
+    unless ``bases`` are given). Raises :class:`~knotloom.errors.Unreachable`
+    when no base reaches every waypoint."""
     if name not in ROBOTS:
         raise KnotInputError(f"unknown robot {name!r}: known are {', '.join(SIM_ROBOTS)}")
     r = robot(name)
-    base = scene(plan, "tie", hands=False)
-    placed, _ = place(plan, r, bases)
+    if undo is None:
+        base = scene(plan, "tie", hands=False)
+        board: Mapping[str, Any] = plan
+    else:
+        base = scene(plan, "untangle", undo, hands=False)
+        board = {**plan, "fixtures": [], "phases": untangle_phases(base, r.arms)}
+    placed, _ = place(board, r, bases)
     names = prefixes(r)
     spec = mujoco.MjSpec.from_string(base.xml)
     spec.modelname = f"knotloom {base.knot} {r.name}"
-    tip = dict(base.grasp_vertex)["tip"]
+    tip = base.vertices - 1
     for b, prefix in zip(placed, names, strict=True):
         attach_arm(spec, _tuned(r), b, prefix)
         holder = spec.site(prefix + r.tool_site).parent.name
@@ -170,14 +194,58 @@ def arm_scene(plan: Mapping[str, Any], name: str, bases: Sequence[Base] | None =
         )
         e.solref = list(GRASP_SOLREF)
         e.active = False
+    if undo is not None:
+        _with_rod(spec, names)
     model = spec.compile()
     xml = spec.to_xml()
     rope_bodies = set(model.flex_vertbodyid.tolist())
     for j in range(model.njnt):  # the scene's vertex damping, on the string only
         if int(model.jnt_bodyid[j]) in rope_bodies:
             model.dof_damping[model.jnt_dofadr[j]] = DAMPING
-    cell = workcell(plan, r, placed)
+    cell = workcell(board, r, placed)
     return ArmScene(base, r, tuple(placed), names, model, xml, cell, tip)
+
+
+def _with_rod(spec: mujoco.MjSpec, names: Sequence[str]) -> None:
+    """The pins out, the untangling rod in: a capsule (a mocap body the holding
+    hand carries) that touches the string but not the arms holding it."""
+    for b in list(spec.bodies):
+        if b.name.startswith("pin"):
+            spec.delete(b)
+    rod = spec.worldbody.add_body(name="untangling_rod", mocap=True, pos=[0.0, 0.0, 1.0])
+    rod.add_geom(
+        name="untangling_rod",
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        size=[ROD_RADIUS_MM * MM, (ROD_LENGTH_MM / 2 - ROD_RADIUS_MM) * MM, 0.0],
+        rgba=[0.55, 0.6, 0.68, 1.0],
+    )
+    for b in spec.bodies:
+        if b.name.startswith(tuple(names)):
+            spec.add_exclude(bodyname1="untangling_rod", bodyname2=b.name)
+
+
+def untangle_phases(s: Scene, arms: int) -> list[dict[str, Any]]:
+    """What the arms must reach to untangle ``s``, as plan phases (with the
+    ``arm`` that works each): the rod's tool points in each cell and above
+    it (the first arm), and each pull's line from its grasp (the second arm
+    of a pair)."""
+    down = ROD_LENGTH_MM - ROD_GRIP_MM
+    start = np.asarray(s.start, dtype=float)
+    vertex = dict(s.grasp_vertex)
+    out: list[dict[str, Any]] = []
+    for mv in s.moves:
+        if mv.kind == "push":
+            pts = []
+            for _, way in mv.paths:
+                x, y, z = way[0]
+                tool = [x, y, max(ROD_RADIUS_MM + 1.0, z - PIN_LENGTH_MM / 2) + down]
+                pts += [[x, y, tool[2] + 50.0], tool]
+            out.append({"kind": "push", "waypoints": pts, "arm": 0})
+        elif mv.kind == "pull":
+            at = start[vertex[mv.paths[0][0]]].tolist()
+            end = list(mv.paths[0][1][-1])
+            out.append({"kind": "pull", "waypoints": [at, end], "arm": arms - 1})
+    return out
 
 
 def joint_addresses(model: Any, names: Sequence[str]) -> np.ndarray:

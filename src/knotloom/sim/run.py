@@ -232,7 +232,7 @@ def simulate(
             ) from None
         camera = _camera(mujoco, scene)
     next_frame = 0.0
-    handovers = 0  # regrasp moves run to their end: the mocap hands' hand-overs
+    handovers = 0  # regrasp (grasp) moves run to their end: the mocap hands' re-grasps
     total = sum(max(1, round(mv.duration_s / dt)) for mv in scene.moves)
     bar = tqdm(total=total, unit="step", disable=not progress, leave=False, file=sys.stderr)
     wall = time.perf_counter()
@@ -285,7 +285,7 @@ def simulate(
                     bar.set_postfix_str(f"t = {d.time:.1f} s", refresh=False)
             if failure:
                 break
-            handovers += move.kind == "regrasp"
+            handovers += move.kind in ("regrasp", "grasp")
     except KeyboardInterrupt:
         interrupted = True
         failure = f"interrupted at t = {d.time:.2f} s"
@@ -304,8 +304,9 @@ def simulate(
 
 
 def planned_regrasps(scene: Scene) -> int:
-    """The re-grasps the plan orders in this run: its ``regrasp`` moves."""
-    return sum(move.kind == "regrasp" for move in scene.moves)
+    """The re-grasps the plan orders in this run: its ``regrasp`` moves when
+    tying, its grasps of the string (one per pull) when untangling."""
+    return sum(move.kind in ("regrasp", "grasp") for move in scene.moves)
 
 
 def _hand_names(scene: Scene) -> list[str]:
