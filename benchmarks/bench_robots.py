@@ -1,18 +1,24 @@
 """IK time per waypoint and trajectory time per plan, for the SCARA and the Panda
 on the double coin, the panda-pair's trajectory with its hand-over and how close
-its arms come, and the reach map's time for each (later also the simulation
-with arms against mocap hands).
+its arms come, the reach map's time for each, and, in the same run, the
+simulated seconds per wall second of tying and untangling the double coin with
+the arms against the mocap hands (with the IK's time per solve in the run).
 
-    PYTHONPATH=src python benchmarks/bench_robots.py
+    PYTHONPATH=src python benchmarks/bench_robots.py [--no-sim]
 """
 
 from __future__ import annotations
 
+import os
+import platform
+import sys
 import time
+
+os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
 
-from knotloom import plan, read_knot
+from knotloom import plan, read_knot, untangle
 from knotloom.pictures.reach import reach_map
 from knotloom.robots import robot
 from knotloom.robots.clearance import arm_gap
@@ -60,6 +66,32 @@ def main() -> None:
         f"({gap.geoms[0]}, {gap.geoms[1]}); "
         f"reach map {reach_map(plan_json, best).seconds * 1e3:.0f} ms"
     )
+
+    if "--no-sim" not in sys.argv:
+        simulations(plan_json, untangle(plan(read_knot("double-coin")).fixtures.array).to_json())
+
+
+def simulations(plan_json: dict, undo_json: dict) -> None:  # type: ignore[type-arg]
+    """Tie and untangle with each robot, in one process on one machine."""
+    from knotloom.sim import scene, simulate
+    from knotloom.sim.arms import arm_scene
+    from knotloom.sim.drive import simulate_arms
+
+    print(f"simulation ({platform.machine()}, {os.cpu_count()} cores): double coin")
+    for name in ("none", "scara", "panda-pair"):
+        for mode in ("tie", "untangle"):
+            undo = undo_json if mode == "untangle" else None
+            if name == "none":
+                result = simulate(scene(plan_json, mode, undo))
+                ik = ""
+            else:
+                result = simulate_arms(arm_scene(plan_json, name, None, undo))
+                ik = next((e for e in result.events if e.startswith("IK:")), "")
+            print(
+                f"  {name:10s} {mode:8s} {'ok' if result.success else 'FAILED'}: "
+                f"{result.sim_time_s:.1f} s simulated in {result.wall_time_s:.1f} s wall, "
+                f"{result.real_time_factor:.2f} sim s per wall s" + (f"; {ik}" if ik else "")
+            )
 
 
 if __name__ == "__main__":

@@ -80,3 +80,22 @@ def test_a_plan_that_raises_is_a_row_and_the_census_goes_on(
     assert len(failed.as_tuple()) == len(census.PLAN_COLUMNS)
     for row in (rows[0], rows[2]):
         assert not row.error and row.verified and row.m_plan >= 1
+
+
+def test_the_simulation_batch_runs_with_arms_and_counts_their_grasps(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    from knotloom.cli import main
+
+    assert main(["census", "--max-crossings", "3", "--simulate", "--robot", "scara"]) == 0
+    out = capsys.readouterr().out
+    assert "simulation with robot scara: tied 1 of 1 (100.0 %), untangled 1 of 1" in out
+    (row,) = census.sim_rows([table.knots()[0]], robot="none")
+    assert row.robot == "none" and row.tie_grasps == "1/1" and row.untangle_grasps == "1/1"
+
+
+def test_robot_without_simulate_is_one_line_and_exit_2(capsys: pytest.CaptureFixture[str]) -> None:
+    from knotloom.cli import main
+
+    assert main(["census", "--robot", "panda"]) == 2
+    assert capsys.readouterr().err.strip() == "knotloom: error: --robot needs --simulate"

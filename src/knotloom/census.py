@@ -376,15 +376,20 @@ def summary(rows: Sequence[CensusRow]) -> list[Summary]:
 
 @dataclass(frozen=True)
 class SimRow:
-    """One knot of a simulation batch: both runs' verdicts, failures and figures."""
+    """One knot of a simulation batch: who held the string (``none``: the
+    mocap hands), both runs' verdicts, failures, figures and grasps
+    (executed of planned)."""
 
     name: str
+    robot: str
     tie_success: bool
     tie_failure: str
     tie_overlap_mm: float
+    tie_grasps: str
     untangle_success: bool
     untangle_failure: str
     untangle_overlap_mm: float
+    untangle_grasps: str
     sim_seconds: float
     wall_seconds: float
 
@@ -392,11 +397,12 @@ class SimRow:
 SIM_COLUMNS = tuple(f.name for f in dataclasses.fields(SimRow))
 
 
-def sim_rows(knots: Sequence[Any]) -> list[SimRow]:
+def sim_rows(knots: Sequence[Any], robot: str = "none") -> list[SimRow]:
     """Plan each table knot, then tie it and untangle it in simulation, from the
-    plan's own JSON objects (the files a robot would read)."""
+    plan's own JSON objects (the files a robot would read), with the mocap
+    hands or ``robot``'s arms (placed as ``knotloom trajectory`` places them)."""
     from knotloom.sim.run import simulate  # MuJoCo: only the simulation batch needs it
-    from knotloom.sim.scene import scene
+    from knotloom.sim.scene import Mode, scene
 
     rows = []
     for knot in knots:
@@ -404,21 +410,33 @@ def sim_rows(knots: Sequence[Any]) -> list[SimRow]:
             p = plan(read_knot(knot.name))
             plan_json = p.to_json()
             undo_json = untangle(p.fixtures.array, diameter=p.layout.diameter).to_json()
-            runs = [simulate(scene(plan_json, mode, undo_json)) for mode in ("tie", "untangle")]
+            runs = []
+            for given in (None, undo_json):
+                if robot == "none":
+                    mode: Mode = "tie" if given is None else "untangle"
+                    runs.append(simulate(scene(plan_json, mode, given)))
+                else:
+                    from knotloom.sim.arms import arm_scene
+                    from knotloom.sim.drive import simulate_arms
+
+                    runs.append(simulate_arms(arm_scene(plan_json, robot, None, given)))
         except Exception as error:  # one knot's failure is a row, not the end of the batch
-            rows.append(SimRow(knot.name, False, f"{type(error).__name__}: {error}", 0.0,
-                               False, "", 0.0, 0.0, 0.0))  # fmt: skip
+            rows.append(SimRow(knot.name, robot, False, f"{type(error).__name__}: {error}", 0.0,
+                               "", False, "", 0.0, "", 0.0, 0.0))  # fmt: skip
             continue
         tie, undo = runs
         rows.append(
             SimRow(
                 knot.name,
+                robot,
                 tie.success,
                 tie.failure or "",
                 round(tie.max_overlap_mm, 3),
+                f"{tie.regrasps_executed}/{tie.regrasps_planned}",
                 undo.success,
                 undo.failure or "",
                 round(undo.max_overlap_mm, 3),
+                f"{undo.regrasps_executed}/{undo.regrasps_planned}",
                 round(tie.sim_time_s + undo.sim_time_s, 3),
                 round(tie.wall_time_s + undo.wall_time_s, 3),
             )
