@@ -397,6 +397,16 @@ class SimRow:
 SIM_COLUMNS = tuple(f.name for f in dataclasses.fields(SimRow))
 
 
+def _run_figures(run: Any) -> tuple[bool, str, float, str, float, float]:
+    """A run's success, failure, overlap, grasps, simulated and wall seconds;
+    ``run`` is a :class:`~knotloom.sim.run.Simulation` or the error it raised."""
+    if isinstance(run, str):
+        return False, run, 0.0, "", 0.0, 0.0
+    grasps = f"{run.regrasps_executed}/{run.regrasps_planned}"
+    overlap = round(run.max_overlap_mm, 3)
+    return run.success, run.failure or "", overlap, grasps, run.sim_time_s, run.wall_time_s
+
+
 def sim_rows(knots: Sequence[Any], robot: str = "none") -> list[SimRow]:
     """Plan each table knot, then tie it and untangle it in simulation, from the
     plan's own JSON objects (the files a robot would read), with the mocap
@@ -410,8 +420,13 @@ def sim_rows(knots: Sequence[Any], robot: str = "none") -> list[SimRow]:
             p = plan(read_knot(knot.name))
             plan_json = p.to_json()
             undo_json = untangle(p.fixtures.array, diameter=p.layout.diameter).to_json()
-            runs = []
-            for given in (None, undo_json):
+        except Exception as error:  # one knot's failure is a row, not the end of the batch
+            rows.append(SimRow(knot.name, robot, False, f"{type(error).__name__}: {error}", 0.0,
+                               "", False, "", 0.0, "", 0.0, 0.0))  # fmt: skip
+            continue
+        runs: list[Any] = []
+        for given in (None, undo_json):
+            try:  # each run's failure is its own: an untangling out of reach is no failed tie
                 if robot == "none":
                     mode: Mode = "tie" if given is None else "untangle"
                     runs.append(simulate(scene(plan_json, mode, given)))
@@ -420,25 +435,9 @@ def sim_rows(knots: Sequence[Any], robot: str = "none") -> list[SimRow]:
                     from knotloom.sim.drive import simulate_arms
 
                     runs.append(simulate_arms(arm_scene(plan_json, robot, None, given)))
-        except Exception as error:  # one knot's failure is a row, not the end of the batch
-            rows.append(SimRow(knot.name, robot, False, f"{type(error).__name__}: {error}", 0.0,
-                               "", False, "", 0.0, "", 0.0, 0.0))  # fmt: skip
-            continue
-        tie, undo = runs
-        rows.append(
-            SimRow(
-                knot.name,
-                robot,
-                tie.success,
-                tie.failure or "",
-                round(tie.max_overlap_mm, 3),
-                f"{tie.regrasps_executed}/{tie.regrasps_planned}",
-                undo.success,
-                undo.failure or "",
-                round(undo.max_overlap_mm, 3),
-                f"{undo.regrasps_executed}/{undo.regrasps_planned}",
-                round(tie.sim_time_s + undo.sim_time_s, 3),
-                round(tie.wall_time_s + undo.wall_time_s, 3),
-            )
-        )
+            except Exception as error:
+                runs.append(f"{type(error).__name__}: {error}")
+        tie, undo = (_run_figures(r) for r in runs)
+        seconds = (round(tie[4] + undo[4], 3), round(tie[5] + undo[5], 3))
+        rows.append(SimRow(knot.name, robot, *tie[:4], *undo[:4], *seconds))
     return rows

@@ -5,7 +5,8 @@ A point is *reached* when the IK (with collision avoidance) brings the tool
 within :data:`REACH_MM` of it, and *with margin* when every joint then stays
 :data:`MARGIN_DEG` degrees (or :data:`MARGIN_MM` mm for a sliding joint) from
 its limits. Placement tries bases facing the board's centre from each side
-at the robot's distances (``Robot.reach_mm``) and keeps the first that works;
+at the robot's distances (``Robot.reach_mm``), then from the corners, and
+keeps the first that works;
 a pair of arms stands on opposite sides of the board. A user's bases are
 checked the same way. Which arm works which phase: :func:`assignments`.
 
@@ -19,6 +20,7 @@ checked the same way. Which arm works which phase: :func:`assignments`.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
@@ -184,8 +186,10 @@ def _candidates(plan: Mapping[str, Any], r: Robot) -> list[tuple[Base, ...]]:
     pts = pts.reshape(-1, 3)
     cx, cy = ((pts.min(0) + pts.max(0)) / 2)[:2] if len(pts) else (0.0, 0.0)
     out: list[tuple[Base, ...]] = []
-    for d in r.reach_mm:
-        for yaw in (0.0, 90.0, 180.0, 270.0):
+    # the four sides first, then the diagonals between them (a long pull's line)
+    sides = ((0.0, 90.0, 180.0, 270.0), (45.0, 135.0, 225.0, 315.0))
+    for yaws in sides:
+        for d, yaw in itertools.product(r.reach_mm, yaws):
             t = math.radians(yaw)
             one = Base(cx - d * math.cos(t), cy - d * math.sin(t), yaw)
             if r.arms == 1:

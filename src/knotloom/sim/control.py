@@ -27,7 +27,6 @@ import mujoco
 import numpy as np
 from tqdm import tqdm
 
-from knotloom.errors import RenderError
 from knotloom.robots.ik import Solver, tool_rotation
 from knotloom.sim import run as _run
 from knotloom.sim.arms import ArmScene, closed_fingers, joint_addresses, open_fingers
@@ -204,14 +203,7 @@ class Driver:
         self.on_frame = on_frame
         self.frame_at, self.fps = 0.0, fps
         if on_frame is not None:
-            try:
-                self.renderer = mujoco.Renderer(m, height=frame_size[1], width=frame_size[0])
-            except Exception as error:
-                backend = os.environ.get("MUJOCO_GL", "glfw")
-                raise RenderError(
-                    f"offscreen rendering failed with MUJOCO_GL={backend} ({error}); "
-                    "EGL needs libegl1 and libegl-mesa0, MUJOCO_GL=osmesa needs libosmesa6"
-                ) from None
+            self.renderer = _run.renderer_for(m, frame_size)
             self.camera = _camera(a)
         self.bar = tqdm(
             total=round(expected_s / self.dt),

@@ -40,6 +40,7 @@ __all__ = [
     "Simulation",
     "load",
     "planned_regrasps",
+    "renderer_for",
     "segment_distances",
     "simulate",
     "vertical_gaps",
@@ -222,14 +223,7 @@ def simulate(
     interrupted = False
     renderer = camera = None
     if on_frame is not None:
-        try:
-            renderer = mujoco.Renderer(m, height=frame_size[1], width=frame_size[0])
-        except Exception as error:  # no GL: say which backend and what it needs
-            backend = os.environ.get("MUJOCO_GL", "glfw")
-            raise RenderError(
-                f"offscreen rendering failed with MUJOCO_GL={backend} ({error}); "
-                "EGL needs libegl1 and libegl-mesa0, MUJOCO_GL=osmesa needs libosmesa6"
-            ) from None
+        renderer = renderer_for(m, frame_size)
         camera = _camera(mujoco, scene)
     next_frame = 0.0
     handovers = 0  # regrasp (grasp) moves run to their end: the mocap hands' re-grasps
@@ -301,6 +295,19 @@ def simulate(
     return dataclasses.replace(
         result, regrasps_planned=planned_regrasps(scene), regrasps_executed=handovers
     )
+
+
+def renderer_for(m: Any, frame_size: tuple[int, int]) -> Any:
+    """An offscreen renderer of ``m``; without GL, a :class:`RenderError` that
+    says which backend failed and what it needs."""
+    try:
+        return mujoco.Renderer(m, height=frame_size[1], width=frame_size[0])
+    except Exception as error:
+        backend = os.environ.get("MUJOCO_GL", "glfw")
+        raise RenderError(
+            f"offscreen rendering failed with MUJOCO_GL={backend} ({error}); "
+            "EGL needs libegl1 and libegl-mesa0, MUJOCO_GL=osmesa needs libosmesa6"
+        ) from None
 
 
 def planned_regrasps(scene: Scene) -> int:
