@@ -108,14 +108,14 @@ def _build_parser() -> argparse.ArgumentParser:
         "--robot",
         choices=("none", "scara", "panda", "panda-pair"),
         default="none",
-        help="tie with robot arms instead of the mocap hands (none, the default)",
+        help="tie or untangle with robot arms instead of the mocap hands (none, the default)",
     )
     p.add_argument(
         "--tool-yaw",
         choices=("auto", "base", "travel"),
         default="auto",
         help="with --robot: the gripper's yaw along the base's x axis, along each move, "
-        "or what ties most for the arm (auto: travel for scara, base for panda)",
+        "or what ties most for the arm (auto: travel for both)",
     )
     p.add_argument(
         "--ghost",
@@ -127,7 +127,8 @@ def _build_parser() -> argparse.ArgumentParser:
         type=_base,
         action="append",
         metavar="X,Y,YAW",
-        help="with --robot: the arm's base (mm, mm, degrees), checked as trajectory does",
+        help="with --robot: an arm's base (mm, mm, degrees; once per arm), checked as "
+        "trajectory does",
     )
     p.set_defaults(run=_simulate)
 
