@@ -42,9 +42,11 @@ from knotloom.sim.scene import DAMPING, MM, PIN_LENGTH_MM, PIN_RADIUS_MM, TIMEST
 __all__ = [
     "ARMATURE",
     "GRASP_SOLREF",
+    "LIFT_MM",
     "ROD_GRIP_MM",
     "ROD_LENGTH_MM",
     "ROD_RADIUS_MM",
+    "ROD_REACH_MM",
     "SIM_ROBOTS",
     "ArmScene",
     "Servo",
@@ -52,6 +54,7 @@ __all__ = [
     "closed_fingers",
     "joint_addresses",
     "open_fingers",
+    "rod_push",
     "servos",
     "untangle_phases",
 ]
@@ -64,6 +67,8 @@ GRASP_SOLREF = (2 * TIMESTEP_S, 1.0)
 ROD_LENGTH_MM = 80.0
 ROD_GRIP_MM = 20.0  # how much of the rod is between the fingers
 ROD_RADIUS_MM = PIN_RADIUS_MM
+ROD_REACH_MM = ROD_LENGTH_MM - ROD_GRIP_MM  # the rod's tip below the tool that holds it
+LIFT_MM = 50.0  # how far a tool rises after letting go, and waits above a grasp or a push
 
 
 @dataclass(frozen=True)
@@ -224,12 +229,19 @@ def _with_rod(spec: mujoco.MjSpec, names: Sequence[str]) -> None:
             spec.add_exclude(bodyname1="untangling_rod", bodyname2=b.name)
 
 
+def rod_push(pin: Sequence[float]) -> np.ndarray:
+    """Where the tool holding the rod goes to push it into a cell: the rod's
+    tip as low as the mocap run's pin of centre ``pin`` reaches (mm), kept
+    just off the table."""
+    x, y, z = (float(v) for v in pin)
+    return np.array([x, y, max(ROD_RADIUS_MM + 1.0, z - PIN_LENGTH_MM / 2) + ROD_REACH_MM])
+
+
 def untangle_phases(s: Scene, arms: int) -> list[dict[str, Any]]:
     """What the arms must reach to untangle ``s``, as plan phases (with the
     ``arm`` that works each): the rod's tool points in each cell and above
     it (the first arm), and each pull's line from its grasp (the second arm
     of a pair)."""
-    down = ROD_LENGTH_MM - ROD_GRIP_MM
     start = np.asarray(s.start, dtype=float)
     vertex = dict(s.grasp_vertex)
     out: list[dict[str, Any]] = []
@@ -237,9 +249,8 @@ def untangle_phases(s: Scene, arms: int) -> list[dict[str, Any]]:
         if mv.kind == "push":
             pts = []
             for _, way in mv.paths:
-                x, y, z = way[0]
-                tool = [x, y, max(ROD_RADIUS_MM + 1.0, z - PIN_LENGTH_MM / 2) + down]
-                pts += [[x, y, tool[2] + 50.0], tool]
+                tool = rod_push(way[0])
+                pts += [(tool + np.array([0.0, 0.0, LIFT_MM])).tolist(), tool.tolist()]
             out.append({"kind": "push", "waypoints": pts, "arm": 0})
         elif mv.kind == "pull":
             at = start[vertex[mv.paths[0][0]]].tolist()

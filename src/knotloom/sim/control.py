@@ -29,7 +29,7 @@ from tqdm import tqdm
 
 from knotloom.robots.ik import Solver, tool_rotation
 from knotloom.sim import run as _run
-from knotloom.sim.arms import ArmScene, closed_fingers, joint_addresses, open_fingers
+from knotloom.sim.arms import LIFT_MM, ArmScene, closed_fingers, joint_addresses, open_fingers
 from knotloom.sim.run import STALL_STRETCH, Contact, FrameSink, Overlap
 from knotloom.sim.scene import MM, Rope
 
@@ -40,7 +40,6 @@ __all__ = [
     "GRASP_TOLERANCE_MM",
     "GRASP_TRIES",
     "IK_ITERATIONS",
-    "LIFT_MM",
     "OPEN_MARGIN_MM",
     "PAD_HALF_MM",
     "Arm",
@@ -52,7 +51,6 @@ __all__ = [
 
 CONTROL_STEPS = 5  # the IK and the servo targets are updated every 10 ms
 IK_ITERATIONS = 8
-LIFT_MM = 50.0  # how far the tool rises after letting go, and waits above a grasp
 PAD_HALF_MM = 10.0  # half the width of a finger's pad, for keeping grasps clear of fixtures
 GRASP_TRIES = 3  # yaws tried before a grasp gives up
 OPEN_MARGIN_MM = 8.0  # each finger opens this far beyond closed on the cord (16 mm more gap)

@@ -39,10 +39,10 @@ import numpy as np
 
 from knotloom.errors import KnotInputError
 from knotloom.sim import run as _run
-from knotloom.sim.arms import ROD_GRIP_MM, ROD_LENGTH_MM, ROD_RADIUS_MM, ArmScene
-from knotloom.sim.control import LIFT_MM, Arm, Driver, min_jerk, posts, travel_yaw
+from knotloom.sim.arms import LIFT_MM, ROD_LENGTH_MM, ROD_REACH_MM, ArmScene, rod_push
+from knotloom.sim.control import Arm, Driver, min_jerk, posts, travel_yaw
 from knotloom.sim.run import FrameSink, Simulation
-from knotloom.sim.scene import MM, PIN_LENGTH_MM, Move
+from knotloom.sim.scene import MM, Move
 
 __all__ = ["BEST_YAW", "Yaw", "simulate_arms"]
 
@@ -205,14 +205,15 @@ def _untangle(drv: Driver, a: ArmScene) -> None:
     m, d = drv.m, drv.d
     rod = int(m.body("untangling_rod").mocapid[0])
     carried: list[Arm | None] = [rod_arm]
-    down_mm = ROD_LENGTH_MM - ROD_GRIP_MM  # the rod's tip below the tool
 
     def carry() -> None:  # the rod rides in the hand that holds it
         arm = carried[0]
         if arm is None:
             return
         rot = d.site_xmat[arm.site].reshape(3, 3)
-        d.mocap_pos[rod] = d.site_xpos[arm.site] + rot[:, 2] * (down_mm - ROD_LENGTH_MM / 2) * MM
+        d.mocap_pos[rod] = (
+            d.site_xpos[arm.site] + rot[:, 2] * (ROD_REACH_MM - ROD_LENGTH_MM / 2) * MM
+        )
         mujoco.mju_mat2Quat(d.mocap_quat[rod], d.site_xmat[arm.site])
 
     drv.on_step.append(carry)
@@ -229,10 +230,8 @@ def _untangle(drv: Driver, a: ArmScene) -> None:
             taken = carried[0] is not None or rod_at is None  # else: from the board
             if not taken and not _take_rod(drv, rod_arm, rod_at, carried):  # type: ignore[arg-type]
                 break
-            cells = [np.asarray(way[0], dtype=float) for _, way in mv.paths]
-            for k, p in enumerate(cells):
-                tip_z = max(ROD_RADIUS_MM + 1.0, p[2] - PIN_LENGTH_MM / 2)
-                push = np.array([p[0], p[1], tip_z + down_mm])
+            cells = [rod_push(way[0]) for _, way in mv.paths]
+            for k, push in enumerate(cells):
                 if not drv.over(rod_arm, push, 1.2, f"push {k + 1}"):
                     drv.failure = f"{rod_arm.who} cannot reach the rod's cell {k + 1}"
                     break
