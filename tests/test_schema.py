@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import copy
 import json
+from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
 from typing import Any
@@ -32,14 +33,9 @@ NAMES = {
 
 
 @pytest.fixture(scope="module")
-def planned(tmp_path_factory: pytest.TempPathFactory) -> dict[str, Path]:
+def planned(plan_dir: Callable[..., Path]) -> dict[str, Path]:
     """``knotloom plan`` run once per knot: the directory it wrote."""
-    out = {}
-    for name, args in PLANS.items():
-        d = tmp_path_factory.mktemp(name.replace("-", "_"))
-        assert main(["plan", *(args or [name]), "--out", str(d)]) == 0
-        out[name] = d
-    return out
+    return {name: plan_dir(*(args or [name])) for name, args in PLANS.items()}
 
 
 def _read(path: Path) -> dict[str, Any]:

@@ -5,6 +5,7 @@ arms keep clear of each other."""
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -21,18 +22,16 @@ from knotloom.robots.trajectory import Trajectory, trajectory
 from knotloom.robots.workcell import workcell
 
 
-def _plan(tmp_path_factory: pytest.TempPathFactory, knot: str) -> dict[str, Any]:
-    d = tmp_path_factory.mktemp(knot.replace("-", "_"))
-    assert main(["plan", knot, "--out", str(d)]) == 0
-    value: dict[str, Any] = json.loads((d / "plan.json").read_text())
+def _plan(plan_dir: Callable[..., Path], knot: str) -> dict[str, Any]:
+    value: dict[str, Any] = json.loads((plan_dir(knot) / "plan.json").read_text())
     return value
 
 
 @pytest.fixture(scope="module", params=["double-coin", "3_1"])
 def pair(
-    request: pytest.FixtureRequest, tmp_path_factory: pytest.TempPathFactory
+    request: pytest.FixtureRequest, plan_dir: Callable[..., Path]
 ) -> tuple[dict[str, Any], Trajectory]:
-    plan = _plan(tmp_path_factory, request.param)
+    plan = _plan(plan_dir, request.param)
     r = robot("panda-pair")
     bases, _ = place(plan, r)
     return plan, trajectory(plan, r, bases)

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
@@ -41,10 +42,8 @@ def test_the_panda_area_is_quick_and_within_its_reach() -> None:
 
 
 @pytest.fixture(scope="module")
-def planned(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    d = tmp_path_factory.mktemp("double_coin_reach")
-    assert main(["plan", "double-coin", "--out", str(d)]) == 0
-    return d
+def planned(plan_dir: Callable[..., Path]) -> Path:
+    return plan_dir("double-coin")
 
 
 def test_trajectory_writes_the_reach_map(planned: Path, capsys: pytest.CaptureFixture[str]) -> None:

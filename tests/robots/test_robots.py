@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import csv
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -19,10 +20,8 @@ from knotloom.robots.trajectory import trajectory
 
 
 @pytest.fixture(scope="module")
-def planned(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    d = tmp_path_factory.mktemp("double_coin")
-    assert main(["plan", "double-coin", "--out", str(d)]) == 0
-    return d
+def planned(plan_dir: Callable[..., Path]) -> Path:
+    return plan_dir("double-coin")
 
 
 def _plan(d: Path) -> dict[str, Any]:

@@ -5,6 +5,7 @@ go and retreated home (Lemma 3)."""
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -16,10 +17,8 @@ from knotloom.cli import main
 
 
 @pytest.fixture(scope="module")
-def trefoil_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    d = tmp_path_factory.mktemp("trefoil_arms")
-    assert main(["plan", "3_1", "--out", str(d)]) == 0
-    return d
+def trefoil_dir(plan_dir: Callable[..., Path]) -> Path:
+    return plan_dir("3_1")
 
 
 def _sim(d: Path) -> dict[str, Any]:

@@ -3,21 +3,19 @@
 from __future__ import annotations
 
 import json
+from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
 
-from knotloom.cli import main
 from knotloom.sim.arms import arm_scene
 from knotloom.sim.control import Driver, travel_yaw
 
 
 @pytest.fixture(scope="module")
-def plan_json(tmp_path_factory: pytest.TempPathFactory) -> dict[str, object]:
-    d = tmp_path_factory.mktemp("trefoil_control")
-    assert main(["plan", "3_1", "--out", str(d)]) == 0
-    value: dict[str, object] = json.loads(Path(d / "plan.json").read_text())
+def plan_json(plan_dir: Callable[..., Path]) -> dict[str, object]:
+    value: dict[str, object] = json.loads((plan_dir("3_1") / "plan.json").read_text())
     return value
 
 
