@@ -3,10 +3,12 @@
 :func:`lay_out` is the front door; the methods behind it are
 :mod:`~knotloom.layout.straight` (topology-shape-metrics with straight weft
 lines, :mod:`~knotloom.layout.orthogonal`) and :mod:`~knotloom.layout.align`
-(the paper's ALIGN). :func:`drawing_realises` checks any of them.
+(the paper's ALIGN). :func:`drawing_realises` checks any of them;
+:func:`lead_out` leaves the tip string to spare past its last crossing.
 """
 
 from knotloom.layout.align import align_layout
+from knotloom.layout.lead import LEAD_OUT_SHARE, lead_out
 from knotloom.layout.methods import lay_out
 from knotloom.layout.orthogonal import OrthogonalDrawing, draw
 from knotloom.layout.realises import drawing_realises
@@ -16,6 +18,7 @@ from knotloom.layout.types import DIAMETER_MM, PITCH_MM, ROD_DIAMETER_MM, Layout
 
 __all__ = [
     "DIAMETER_MM",
+    "LEAD_OUT_SHARE",
     "PITCH_MM",
     "ROD_DIAMETER_MM",
     "Layout",
@@ -26,6 +29,7 @@ __all__ = [
     "draw",
     "drawing_realises",
     "lay_out",
+    "lead_out",
     "straight_layout",
     "straight_pieces",
     "toward_tip",

@@ -80,6 +80,12 @@ class Layout:
         return float(np.linalg.norm(np.diff(self.array, axis=0), axis=1).sum())
 
     @property
+    def lead_out_mm(self) -> float:
+        """The string past the last crossing, to the tip."""
+        tail = self.array[max(self.passage_index) :]
+        return float(np.linalg.norm(np.diff(tail, axis=0), axis=1).sum())
+
+    @property
     def min_clearance_mm(self) -> float:
         """The least distance between two pieces of string that neither meet at a
         vertex nor cross at a crossing."""
@@ -99,6 +105,7 @@ class Layout:
             "grid": list(self.grid),
             "pitch_mm": self.pitch,
             "length_mm": round(self.length_mm, 3),
+            "lead_out_mm": round(self.lead_out_mm, 3),
             "min_clearance_mm": round(self.min_clearance_mm, 3),
             "straight": list(self.straight),
         }

@@ -25,6 +25,7 @@ from knotloom.knots import table
 from knotloom.knots.code import Code
 from knotloom.knots.diagram import realise
 from knotloom.knots.weave import ENDS, End, Weave, laid_over_first, weave
+from knotloom.layout.lead import lead_out
 from knotloom.layout.methods import lay_out
 from knotloom.layout.types import DIAMETER_MM, PITCH_MM, Layout, Method
 from knotloom.planning.fixtures import Fixtures, fixtures
@@ -220,6 +221,7 @@ def plan(
     signed = with_chirality(code, closed=not open_string)
     pd, _ = expected_pd(signed, closed=not open_string)
     chosen, layout, chosen_by = choose_layout(signed, open_string, method, end, pitch, diameter)
+    layout = lead_out(layout)
     shape = heights(layout, clearance_mm, max_slope)
     fix = fixtures(shape)
 
@@ -230,6 +232,7 @@ def plan(
     for i, straight in enumerate(layout.straight):
         if not straight and method == "orthogonal":
             alt = lay_out(chosen, method, pitch, diameter, closed=not open_string, priority=i)
+            alt = lead_out(alt)
             if alt.straight[i]:
                 alt_fix = fixtures(heights(alt, clearance_mm, max_slope))
                 configurations.append(Configuration(i + 1, alt_fix, check(alt_fix.array)))
