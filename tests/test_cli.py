@@ -233,3 +233,13 @@ def test_census_plan_rows_carry_every_plan_column(
     assert list(rows[0]) == list(COLUMNS + PLAN_COLUMNS)
     assert {"rods", "regrasps", "gripper_clear", "verified"} <= set(rows[0])
     assert all(r["verified"] == "True" and r["gripper_clear"] == "True" for r in rows)
+
+
+def test_python_dash_m_is_the_same_command() -> None:
+    import subprocess
+    import sys
+
+    ok = subprocess.run([sys.executable, "-m", "knotloom", "weave", "3_1"], capture_output=True)
+    bad = subprocess.run([sys.executable, "-m", "knotloom", "weave", "1+ 1+"], capture_output=True)
+    assert ok.returncode == 0 and b"weaving sequence 1" in ok.stdout
+    assert bad.returncode == 2 and len(bad.stderr.decode().strip().splitlines()) == 1
