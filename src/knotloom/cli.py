@@ -25,6 +25,7 @@ __all__ = ["main"]
 if TYPE_CHECKING:
     from knotloom import census
     from knotloom.census import SimRow
+    from knotloom.knots.realisable import Realisable
     from knotloom.planning import Plan
     from knotloom.sim import Simulation
 
@@ -413,17 +414,19 @@ def _verify(args: argparse.Namespace) -> int:
 
 def _weave(args: argparse.Namespace) -> None:
     from knotloom.knots import best_weave, read_knot, realise, weave
+    from knotloom.knots.realisable import realisable
 
     code = read_knot(args.knot)
     realise(code, closed=not args.open)  # a virtual knot is refused here too
     w = best_weave(code, open_string=args.open) if args.end == "best" else weave(code, args.end)
+    r = realisable(code, open_string=args.open)
     if args.json:
-        print(json_text(w.to_json()))
+        print(json_text(w.to_json() | {"realisable": r.to_json()}))
     else:
-        print(_weave_text(w))
+        print(_weave_text(w, r))
 
 
-def _weave_text(w: Weave) -> str:
+def _weave_text(w: Weave, r: Realisable) -> str:
     code, u = w.code, w.code.user
     role = {lab: "W" for lab in w.weft} | {lab: "w" for lab in w.warp} | {w.kink: "k"}
     tokens = [f"{u(lab)}{'+' if over else '-'}" for lab, over in code.entries()]
@@ -466,6 +469,13 @@ def _weave_text(w: Weave) -> str:
             )
     loops = ", ".join(f"{u(a)}-{u(b)}" for a, b in w.loops_through_loops) or "none"
     lines.append(f"loops through loops (paper §5): {loops}")
+    lines.append(
+        f"a plan: m_plan = {r.plan.regrasps} (cut {r.plan.cut}, {r.plan.end} end), "
+        f"{r.plan_regrasps} re-grasp{'s' if r.plan_regrasps != 1 else ''}, "
+        f"against WEAVE's best m = {r.best.regrasps}"
+    )
+    if r.why():
+        lines.append(r.why())
     return "\n".join(lines)
 
 

@@ -24,7 +24,8 @@ from knotloom import schema
 from knotloom.knots import table
 from knotloom.knots.code import Code
 from knotloom.knots.diagram import realise
-from knotloom.knots.weave import ENDS, End, Weave, laid_over_first, weave
+from knotloom.knots.realisable import candidates
+from knotloom.knots.weave import End, Weave
 from knotloom.layout.lead import lead_out
 from knotloom.layout.methods import lay_out
 from knotloom.layout.types import DIAMETER_MM, PITCH_MM, Layout, Method
@@ -248,28 +249,6 @@ def plan(
         tuple(configurations),
         chosen_by,
     )
-
-
-def candidates(code: Code, open_string: bool = False, end: End | None = None) -> list[Weave]:
-    """Cuts and ends in the order a plan tries them.
-
-    A weaving sequence whose pull would cross itself cannot be one straight
-    line, so weaves without such a sequence come first; then fewer weaving
-    sequences, fewer warp crossings (or kink) whose laying passes the tip under
-    a laid strand (each costs a re-grasp), the longest first sequence, the
-    smallest cut, the right end.
-    """
-    cuts = [0] if open_string or end is not None else range(len(code.labels))
-    ends = (end,) if end is not None else ENDS
-    found = [weave(code, e, cut) for cut in cuts for e in ends]
-
-    def rank(w: Weave) -> tuple[bool, int, int, int, int, int]:
-        first = len(w.weaving_sequences[0]) if w.weaving_sequences else 0
-        weft = set(w.weft)
-        passes = sum(1 for c in laid_over_first(w.code, w.end) if c not in weft)
-        return (any(w.weft_self_crossings), w.regrasps, passes, -first, w.cut, ENDS.index(w.end))
-
-    return sorted(found, key=rank)
 
 
 def choose_layout(

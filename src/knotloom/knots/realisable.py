@@ -1,0 +1,127 @@
+"""What a plan can realise of WEAVE's m, and why it may fall short.
+
+Three counts of re-grasps, each over every cut and both ends of a code:
+
+- *best m*: the fewest weaving sequences WEAVE finds (:func:`best_weave`);
+- *m_plan*: the fewest weaving sequences among the cuts and ends whose
+  sequences can each be one straight pull, that is, none pulls a stretch
+  that crosses itself (the weave a plan starts from, :func:`candidates`);
+- *plan re-grasps*: m_plan, and one more for each crossing laid over first
+  whose under-passage is laid with the warp: laying the string from the
+  fixed end must pass the tip under a strand already laid there (Lemma 2
+  fails).
+
+A plan takes the first candidate whose layout keeps every weaving sequence
+straight, so its m is m_plan unless no layout of that candidate does.
+
+>>> from knotloom.knots.notation import read_knot
+>>> import textwrap
+>>> r = realisable(read_knot("8_19"))
+>>> r.best.regrasps, r.plan.regrasps, r.plan_regrasps
+(1, 2, 2)
+>>> print(textwrap.fill(r.why(), 76))
+m_plan = 2, not WEAVE's best m = 1: every cut and end with m = 1 pulls a
+stretch that crosses itself (cut 3 from the right end, at 3 2 1)
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from knotloom.knots.code import Code
+from knotloom.knots.weave import ENDS, End, Weave, best_weave, laid_over_first, weave
+
+__all__ = ["Realisable", "candidates", "passes_under", "realisable"]
+
+
+def passes_under(w: Weave) -> tuple[int, ...]:
+    """The crossings a plan must pass the tip under a laid strand to make, each
+    a re-grasp: laid over first, their under-passage laid with the warp, not
+    drawn by a weft pass (as :func:`knotloom.planning.motion.motion` lays them)."""
+    code, n = w.code, len(w.code.labels)
+    along = range(n) if w.end == "right" else range(n - 1, -1, -1)
+    string = [(code.labels[p], code.over[p]) for p in along]  # from the fixed end to the tip
+    over_first = set(laid_over_first(code, w.end))
+    last = {label: i for i, (label, _) in enumerate(string)}
+    # each pass draws the string from its line's first crossing on; the last pass
+    # (of the first sequence removed) draws it on to the tip
+    passes = [
+        (last[s[-1]], n - 1 if i == 0 else last[s[0]]) for i, s in enumerate(w.weaving_sequences)
+    ]
+    return tuple(
+        label
+        for i, (label, over) in enumerate(string)
+        if not over and label in over_first and not any(a <= i <= b for a, b in passes)
+    )
+
+
+def candidates(code: Code, open_string: bool = False, end: End | None = None) -> list[Weave]:
+    """Cuts and ends in the order a plan tries them.
+
+    A weaving sequence whose pull would cross itself cannot be one straight
+    line, so weaves without such a sequence come first; then fewer weaving
+    sequences, fewer warp crossings (or kink) whose laying passes the tip under
+    a laid strand (each costs a re-grasp), the longest first sequence, the
+    smallest cut, the right end.
+    """
+    cuts = [0] if open_string or end is not None else range(len(code.labels))
+    ends = (end,) if end is not None else ENDS
+    found = [weave(code, e, cut) for cut in cuts for e in ends]
+
+    def rank(w: Weave) -> tuple[bool, int, int, int, int, int]:
+        first = len(w.weaving_sequences[0]) if w.weaving_sequences else 0
+        under = len(passes_under(w))
+        return (any(w.weft_self_crossings), w.regrasps, under, -first, w.cut, ENDS.index(w.end))
+
+    return sorted(found, key=rank)
+
+
+@dataclass(frozen=True)
+class Realisable:
+    """WEAVE's best weave and the weave a plan starts from, with the plan's re-grasps."""
+
+    best: Weave
+    plan: Weave
+
+    @property
+    def plan_regrasps(self) -> int:
+        return self.plan.regrasps + len(passes_under(self.plan))
+
+    def why(self) -> str:
+        """One line on why the plan's re-grasps exceed WEAVE's best m ("" when not)."""
+        u = self.plan.code.user
+        parts = []
+        if self.plan.regrasps > self.best.regrasps:
+            crossed = next(s for s in self.best.weft_self_crossings if s)
+            parts.append(
+                f"m_plan = {self.plan.regrasps}, not WEAVE's best m = {self.best.regrasps}: "
+                f"every cut and end with m = {self.best.regrasps} pulls a stretch that crosses "
+                f"itself (cut {self.best.cut} from the {self.best.end} end, at "
+                f"{' '.join(str(self.best.code.user(c)) for c in crossed)})"
+            )
+        under = passes_under(self.plan)
+        if under:
+            parts.append(
+                f"{len(under)} more re-grasp{'s' if len(under) > 1 else ''} to pass the tip "
+                f"under the strand laid at crossing{'s' if len(under) > 1 else ''} "
+                f"{' '.join(str(u(c)) for c in under)}, laid over first (Lemma 2 fails)"
+            )
+        return "; ".join(parts)
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "m_best": self.best.regrasps,
+            "m_plan": self.plan.regrasps,
+            "plan_regrasps": self.plan_regrasps,
+            "plan_cut": self.plan.cut,
+            "plan_end": self.plan.end,
+            "why": self.why(),
+        }
+
+
+def realisable(code: Code, open_string: bool = False) -> Realisable:
+    """WEAVE's best m against what a plan of ``code`` can realise."""
+    first = candidates(code, open_string)[0]
+    best = best_weave(code, open_string=open_string)
+    # a tie on m keeps the weave the plan makes, so the reason names a real gap
+    return Realisable(first if first.regrasps == best.regrasps else best, first)

@@ -1,0 +1,50 @@
+from __future__ import annotations
+
+import pytest
+
+from knotloom.knots import best_weave, read_knot, table
+from knotloom.knots.realisable import candidates, passes_under, realisable
+from knotloom.planning.pipeline import plan
+
+SMALL = [k.name for k in table.knots() if k.crossings <= 9]
+
+
+@pytest.mark.parametrize("name", SMALL)
+def test_the_counts_are_ordered_and_the_reason_is_given_exactly_when_they_differ(
+    name: str,
+) -> None:
+    r = realisable(read_knot(name))
+    assert r.best.regrasps == best_weave(read_knot(name)).regrasps
+    assert r.best.regrasps <= r.plan.regrasps <= r.plan_regrasps
+    assert (r.why() == "") == (r.plan_regrasps == r.best.regrasps)
+    assert not any(r.plan.weft_self_crossings) or all(
+        any(w.weft_self_crossings) for w in candidates(read_knot(name))
+    )
+
+
+def test_a_plan_below_best_m_is_one_whose_best_pull_crosses_itself() -> None:
+    r = realisable(read_knot("8_19"))
+    assert (r.best.regrasps, r.plan.regrasps) == (1, 2)
+    assert any(r.best.weft_self_crossings) and not any(r.plan.weft_self_crossings)
+    assert r.why().startswith("m_plan = 2, not WEAVE's best m = 1: ")
+
+
+# knots whose plan lays its warp with re-grasps (9_46), or none, or has two sequences
+@pytest.mark.parametrize("name", ["3_1", "5_2", "7_4", "8_19", "9_26", "9_46"])
+def test_the_plan_makes_the_re_grasps_counted_from_the_code_alone(name: str) -> None:
+    p = plan(read_knot(name))
+    assert p.chosen_by.startswith("candidate 1:")  # the first candidate's layout was straight
+    r = realisable(read_knot(name))
+    assert (p.weave.cut, p.weave.end) == (r.plan.cut, r.plan.end)
+    assert p.motion.regrasps == r.plan_regrasps
+    under = [ph.crossings[0] for ph in p.motion.phases if ph.kind == "regrasp" and ph.crossings]
+    assert sorted(under) == sorted(passes_under(p.layout.weave))
+
+
+def test_weave_says_what_a_plan_reaches(capsys: pytest.CaptureFixture[str]) -> None:
+    from knotloom.cli import main
+
+    main(["weave", "9_46"])
+    out = capsys.readouterr().out.splitlines()
+    assert out[-2] == "a plan: m_plan = 1 (cut 3, left end), 3 re-grasps, against WEAVE's best m = 1"
+    assert out[-1].startswith("2 more re-grasps to pass the tip under the strand laid at crossings")
