@@ -30,3 +30,27 @@ def test_impossible_slopes_are_reported() -> None:
     lay = lay_out(weave(read_knot("3_1")))
     with pytest.raises(ShapeInfeasible, match="larger pitch"):
         heights(lay, max_slope=0.01)
+
+
+def _on_one_line(pts: np.ndarray) -> bool:
+    d = pts - pts[0]
+    return bool(np.allclose(np.cross(d, d[-1]), 0, atol=1e-6))
+
+
+def test_each_line_is_kept_straight_as_it_can_be_and_says_why_not() -> None:
+    from knotloom.planning.pipeline import plan
+
+    p = plan(read_knot("10_156"))
+    s, lines = p.shape, p.layout.weft_lines
+    # its first line cannot be straight at slope 1 in 2; the second can, sloping
+    assert s.straight_lines == (1,) and s.level_lines == ()
+    second = lines[1]
+    assert _on_one_line(s.array[second.first : second.last + 1])
+    ((k, slope),) = s.slope_needed
+    assert k == 0 and slope is not None and s.max_slope < slope <= s.max_slope + 0.15
+    # the slope it names is enough: with it, the first line is straight too
+    steeper = heights(p.layout, max_slope=slope)
+    assert 0 in steeper.straight_lines
+    why = p.to_json()["weft_lines"][0]["why_not"]  # type: ignore[index]
+    assert why == f"it would need slopes up to {slope:g}, where the plan allows 0.5"
+    assert "why_not" not in p.to_json()["weft_lines"][1]  # type: ignore[index]

@@ -2,11 +2,13 @@
 
 At every crossing the over-strand's centreline clears the under-strand's by
 one string diameter plus a clearance (at least 3 string radii: a simulated
-rope ploughs through thinner gaps), measured in 3D, slopes included; every
-straight weaving sequence lies at
-one height, so its line is straight in 3D; no piece climbs steeper than
-``max_slope``; the fixed end rests on the table. Subject to that, the string
-is as low as it can be: the highest point first, then the sum of heights.
+rope ploughs through thinner gaps), measured in 3D, slopes included; each
+straight weaving sequence, the first (made last) first, lies at one height
+where it can, else on one sloping line, so its line is straight in 3D, and
+where neither can be, the shape says what slope it would need; no piece
+climbs steeper than ``max_slope``; the fixed end rests on the table. Subject
+to that, the string is as low as it can be: the highest point first, then
+the sum of heights.
 
 >>> from knotloom.knots.notation import read_knot
 >>> from knotloom.knots.weave import weave
@@ -43,6 +45,19 @@ class Shape:
     max_slope: float
     level_lines: tuple[int, ...]  # the weft lines (indices into layout.weft_lines) kept level
     straight_lines: tuple[int, ...] = ()  # the weft lines straight in 3D (level or sloping)
+    # the weft lines not straight in 3D, each with the least slope (to 0.05) at which
+    # it would be, beside the lines kept (None: not even at 1 in 0.25)
+    slope_needed: tuple[tuple[int, float | None], ...] = ()
+
+    def why_not_straight(self, line: int) -> str:
+        """Why weft line ``line`` is not straight in 3D ("" when it is)."""
+        needed = dict(self.slope_needed)
+        if line not in needed:
+            return ""
+        slope = needed[line]
+        if slope is None:
+            return "no heights make it straight, at any slope up to 4"
+        return f"it would need slopes up to {slope:g}, where the plan allows {self.max_slope:g}"
 
     @property
     def array(self) -> np.ndarray:
@@ -93,28 +108,56 @@ class Shape:
 def heights(
     layout: Layout, clearance_mm: float | None = None, max_slope: float = MAX_SLOPE
 ) -> Shape:
-    """Solve for the heights; weft lines that cannot all be level are given up
-    from the last one on, the first line last of all."""
+    """Solve for the heights. Each weft line, the first (made last) first, is
+    kept level if it can be, else straight and sloping, else given up."""
     clearance = 1.5 * layout.diameter if clearance_mm is None else clearance_mm
     gap = (layout.diameter + clearance) * float(np.sqrt(1 + 2 * max_slope**2))
-    lines = list(range(len(layout.weft_lines)))
-    level = list(lines)
-    while True:
-        z = _solve(layout, gap, max_slope, level, lines)
-        if z is not None:
-            break
-        if level:
-            level = []  # straight lines that slope, before giving any line up
-        elif lines:
-            lines.pop()
-        else:
-            raise ShapeInfeasible(
-                f"no heights keep {clearance:g} mm of clearance with slopes up to {max_slope:g}: "
-                "try a larger pitch or a steeper slope"
-            )
+    level: list[int] = []
+    lines: list[int] = []
+    z = None
+    for k in range(len(layout.weft_lines)):
+        for keep_level in (True, False):
+            flat = [*level, k] if keep_level else level
+            tried = _solve(layout, gap, max_slope, flat, [*lines, k])
+            if tried is not None:
+                z = tried
+                level += [k] if keep_level else []
+                lines.append(k)
+                break
+    if z is None:  # no line can be straight: heights for the crossings alone
+        z = _solve(layout, gap, max_slope, [], [])
+    if z is None:
+        raise ShapeInfeasible(
+            f"no heights keep {clearance:g} mm of clearance with slopes up to {max_slope:g}: "
+            "try a larger pitch or a steeper slope"
+        )
+    needed = tuple(
+        (k, _slope_needed(layout, clearance, max_slope, lines, k))
+        for k in range(len(layout.weft_lines))
+        if k not in lines
+    )
     xy = layout.array
     points = tuple((float(x), float(y), float(h)) for (x, y), h in zip(xy, z, strict=True))
-    return Shape(layout, points, clearance, max_slope, tuple(level), tuple(lines))
+    return Shape(layout, points, clearance, max_slope, tuple(level), tuple(lines), needed)
+
+
+def _slope_needed(
+    layout: Layout, clearance: float, max_slope: float, lines: list[int], k: int
+) -> float | None:
+    """The least slope, to 0.05, at which weft line ``k`` is straight in 3D beside
+    ``lines`` (None if not even at 4), by bisection on the linear program."""
+
+    def straight_at(slope: float) -> bool:
+        gap = (layout.diameter + clearance) * float(np.sqrt(1 + 2 * slope**2))
+        return _solve(layout, gap, slope, [], [*lines, k]) is not None
+
+    low, high = max_slope, 4.0
+    if not straight_at(high):
+        return None
+    while high - low > 0.05:
+        mid = (low + high) / 2
+        low, high = (low, mid) if straight_at(mid) else (mid, high)
+    return round(high, 2)
 
 
 def _solve(
