@@ -170,6 +170,7 @@ class PlanRow:
     name: str
     m_plan: int
     straight: str  # straight weaving sequences of all, "s/m"
+    straight_3d: str  # weft lines straight in 3D of the weft lines laid, "s/l"
     segments: int
     bends: int
     bound: int
@@ -233,6 +234,7 @@ def plan_rows(knots: Sequence[table.TableKnot]) -> list[PlanRow]:
                 name=knot.name,
                 m_plan=p.weave.regrasps,
                 straight=f"{sum(lay.straight)}/{len(lay.straight)}",
+                straight_3d=f"{len(p.shape.straight_lines)}/{len(lay.weft_lines)}",
                 segments=lay.segments,
                 bends=lay.bends,
                 bound=lay.bound,
@@ -310,10 +312,13 @@ def census(
     return rows
 
 
-def plan_summary(rows: Sequence[PlanRow], crossings: dict[str, int]) -> list[dict[str, object]]:
-    """Per crossing number: knots planned and verified, mean segments against
-    3k - 2, knots over the bound, knots with every weaving sequence straight,
-    and the median plan time."""
+def plan_summary(rows: Sequence[PlanRow], weaves: Sequence[CensusRow]) -> list[dict[str, object]]:
+    """Per crossing number: knots planned and verified, mean re-grasps (WEAVE's
+    best m from ``weaves``, the plan's m and its re-grasps) and knots whose plan
+    re-grasps only best m times, mean segments against 3k - 2, knots over the
+    bound, knots with every weaving sequence straight, and the median plan time."""
+    crossings = {r.name: r.crossings for r in weaves}
+    best = {r.name: r.m_best for r in weaves}
     out: list[dict[str, object]] = []
     for k in sorted({crossings[r.name] for r in rows}):
         group = [r for r in rows if crossings[r.name] == k]
@@ -325,7 +330,10 @@ def plan_summary(rows: Sequence[PlanRow], crossings: dict[str, int]) -> list[dic
                 "verified": sum(1 for r in ok if r.verified),
                 "gripper_clear": sum(1 for r in ok if r.gripper_clear),
                 "rods_per_crossing": float(np.mean([r.rods / k for r in ok])) if ok else 0.0,
+                "mean_m_best": float(np.mean([best[r.name] for r in ok])) if ok else 0.0,
+                "mean_m_plan": float(np.mean([r.m_plan for r in ok])) if ok else 0.0,
                 "mean_regrasps": float(np.mean([r.regrasps for r in ok])) if ok else 0.0,
+                "at_best_m": sum(1 for r in ok if r.regrasps == best[r.name]),
                 "mean_one_by_one": float(np.mean([r.one_by_one_regrasps for r in ok]))
                 if ok
                 else 0.0,

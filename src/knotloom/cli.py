@@ -343,7 +343,11 @@ def _plan_text(result: Plan, out: Path, files: Sequence[str]) -> str:
             f"{lay.bends} bends, grid {lay.grid[0]} x {lay.grid[1]} at {lay.pitch:g} mm, "
             f"string {lay.length_mm:.0f} mm, clearance {lay.min_clearance_mm:.0f} mm",
             f"shape: {result.shape.height_mm:.1f} mm high; at every crossing the centrelines "
-            f"are {result.shape.separation_mm:g} mm apart or more",
+            f"are {result.shape.separation_mm:g} mm apart or more"
+            + "".join(
+                f"; weft line {k + 1} is not straight in 3D: {result.shape.why_not_straight(k)}"
+                for k, _ in result.shape.slope_needed
+            ),
             f"{verdict}: {v.invariant} ({v.chirality}), Gauss code "
             f"{'matches' if v.gauss_match else 'differs'}",
             f"fixtures: {result.fixtures.rods} rods, {result.fixtures.supports} supports on "
@@ -419,7 +423,7 @@ def _weave(args: argparse.Namespace) -> None:
     code = read_knot(args.knot)
     realise(code, closed=not args.open)  # a virtual knot is refused here too
     w = best_weave(code, open_string=args.open) if args.end == "best" else weave(code, args.end)
-    r = realisable(code, open_string=args.open)
+    r = realisable(code, open_string=args.open)  # over every cut, whatever --end says
     if args.json:
         print(json_text(w.to_json() | {"realisable": r.to_json()}))
     else:
@@ -534,9 +538,8 @@ def _census(args: argparse.Namespace) -> None:
         print()
         print(_sim_summary_text(sims))
     if plans:
-        crossings = {r.name: r.crossings for r in rows}
         print()
-        print(_plan_summary_text(census.plan_summary(plans, crossings)))
+        print(_plan_summary_text(census.plan_summary(plans, rows)))
         for p in plans:
             if p.error or not p.verified:
                 print(f"  {p.name}: {p.error or 'not verified'}")
@@ -657,19 +660,21 @@ def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:
 
 def _plan_summary_text(summary: list[dict[str, object]]) -> str:
     lines = [
-        "plans by crossing number: means of segments, rods per crossing, re-grasps of the\n"
-        "motion plan, of paper 3.3's naive count and of laying crossings one by one; counts\n"
-        "of knots verified, over 3k-2, with every weaving sequence straight, gripper clear",
+        "plans by crossing number: means of segments, rods per crossing, WEAVE's best m, the\n"
+        "plan's m, re-grasps of the motion plan, of paper 3.3's naive count and of laying\n"
+        "crossings one by one; counts of knots verified, over 3k-2, with every weaving sequence\n"
+        "straight, whose plan re-grasps best m times, gripper clear",
         f"{'crossings':>9} {'knots':>6} {'verified':>8} {'segments':>8} {'3k-2':>5} "
-        f"{'over':>5} {'straight':>8} {'rods/k':>6} {'regrasps':>8} {'naive':>6} {'1-by-1':>6} "
-        f"{'clear':>6} {'median ms':>9}",
+        f"{'over':>5} {'straight':>8} {'rods/k':>6} {'best m':>6} {'m_plan':>6} "
+        f"{'regrasps':>8} {'naive':>6} {'1-by-1':>6} {'at best':>7} {'clear':>6} {'median ms':>9}",
     ]
     for s in summary:
         lines.append(
             f"{s['crossings']:>9} {s['knots']:>6} {s['verified']:>8} {s['mean_segments']:>8.2f} "
             f"{s['bound']:>5} {s['over_bound']:>5} {s['all_straight']:>8} "
-            f"{s['rods_per_crossing']:>6.2f} {s['mean_regrasps']:>8.2f} {s['mean_naive']:>6.2f} "
-            f"{s['mean_one_by_one']:>6.2f} {s['gripper_clear']:>6} {s['median_ms']:>9.1f}"
+            f"{s['rods_per_crossing']:>6.2f} {s['mean_m_best']:>6.2f} {s['mean_m_plan']:>6.2f} "
+            f"{s['mean_regrasps']:>8.2f} {s['mean_naive']:>6.2f} {s['mean_one_by_one']:>6.2f} "
+            f"{s['at_best_m']:>7} {s['gripper_clear']:>6} {s['median_ms']:>9.1f}"
         )
     return "\n".join(lines)
 

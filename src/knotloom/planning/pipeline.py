@@ -24,7 +24,7 @@ from knotloom import schema
 from knotloom.knots import table
 from knotloom.knots.code import Code
 from knotloom.knots.diagram import realise
-from knotloom.knots.realisable import candidates
+from knotloom.knots.realisable import Realisable, candidates, realisable
 from knotloom.knots.weave import End, Weave
 from knotloom.layout.lead import lead_out
 from knotloom.layout.methods import lay_out
@@ -90,6 +90,7 @@ class Plan:
     layout_verification: Verification
     configurations: tuple[Configuration, ...]
     chosen_by: str
+    realisable: Realisable  # WEAVE's best m against what a plan starts from
 
     @property
     def verified(self) -> bool:
@@ -118,7 +119,7 @@ class Plan:
             "schema": schema.PLAN,
             "knot": self.knot.name or str(self.knot),
             "chosen_by": self.chosen_by,
-            "weave": self.weave.to_json(),
+            "weave": self.weave.to_json() | {"realisable": self.realisable.to_json()},
             "string": {
                 "code": [[user(c), "+" if o else "-"] for c, o in string_code.entries()],
                 "points": _points(pts),
@@ -131,6 +132,7 @@ class Plan:
                     "complete": line.complete,
                     "level": k in shp.level_lines,
                     "straight_3d": k in shp.straight_lines,
+                    **({"why_not": shp.why_not_straight(k)} if k not in shp.straight_lines else {}),
                     "start": _points(pts[[fix.path_index[line.first]]])[0],
                     "end": _points(pts[[fix.path_index[line.last]]])[0],
                 }
@@ -248,6 +250,7 @@ def plan(
         check(shape.array),
         tuple(configurations),
         chosen_by,
+        realisable(signed, open_string),
     )
 
 
