@@ -35,6 +35,11 @@ def test_trefoil_ties_in_simulation(trefoil: tuple[dict, dict]) -> None:
     assert r.final_knot.startswith("3_1") and r.verification.chirality == "exact"
     assert 0 <= r.max_overlap_mm < s.diameter_mm / 2
     assert all(c.simulated_mm is not None and c.simulated_mm > 0 for c in r.crossings)
+    # the tip passes the weft line's crossings, under or over as planned; the warp
+    # and the kink stand laid from the start
+    weft = {c for line in trefoil[0]["weft_lines"] for c in line["crossings"]}
+    passed = {c.label for c in r.crossings if c.at_pass_mm is not None}
+    assert passed == weft and all(c.at_pass_mm > 0 for c in r.crossings if c.label in weft)
     assert r.sim_time_s == pytest.approx(s.duration_s, abs=0.01)
     j = r.to_json()
     assert j["schema"] == "knotloom.sim/1" and j["mode"] == "tie"
@@ -146,6 +151,7 @@ def test_the_issues_knots_tie_and_untangle(name: str) -> None:
         assert r.max_overlap_mm < 2.0
         if wanted:
             assert r.final_knot == wanted
+            assert all(c.at_pass_mm is None for c in r.crossings)
         else:
             assert r.verification.knot_match and not r.verification.mirror
         schema.validate(json.loads(json.dumps(r.to_json())))

@@ -15,7 +15,7 @@ import math
 import os
 import sys
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
@@ -27,6 +27,7 @@ from knotloom import schema
 from knotloom.errors import RenderError, StrandsTouch
 from knotloom.geometry import arc_lengths, point_at_arc, segment_distances
 from knotloom.knots.identify import identify
+from knotloom.sim.passes import PassWatch
 from knotloom.sim.scene import DAMPING, MM, Mode, Point, Rope, Scene
 from knotloom.verify.projection import curve_code, curve_pd
 from knotloom.verify.verdict import verify_curve
@@ -62,6 +63,7 @@ class CrossingGap:
     y: float
     planned_mm: float
     simulated_mm: float | None
+    at_pass_mm: float | None = None  # when the tip passed it (tying; None: it never did)
 
 
 @dataclass(frozen=True)
@@ -155,6 +157,7 @@ class Simulation:
                     "y": round(c.y, 2),
                     "planned_mm": round(c.planned_mm, 3),
                     "simulated_mm": None if c.simulated_mm is None else round(c.simulated_mm, 3),
+                    "at_pass_mm": None if c.at_pass_mm is None else round(c.at_pass_mm, 3),
                 }
                 for c in self.crossings
             ],
@@ -215,6 +218,7 @@ def simulate(
     }
     vertex_of = dict(scene.grasp_vertex)
     planned = _planned_crossings(scene)
+    watch = PassWatch(planned, scene.diameter_mm) if scene.mode == "tie" else None
     pairs = np.triu_indices(scene.vertices - 1, k=2)  # segments sharing no vertex
     worst = Overlap(0.0, 0.0, (0.0, 0.0, 0.0), "start", None)
     stretch = 1.0
@@ -261,6 +265,8 @@ def simulate(
                         depth, where = g_depth, g_where * MM
                     now = float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / rest)
                     stretch = max(stretch, now)
+                    if watch is not None:
+                        watch.observe(x)
                     # an arm pulls up to a force limit: a taut string stops the hand
                     if move.paths and move.grips and now > STALL_STRETCH and not stalled:
                         stalled = True
@@ -290,8 +296,9 @@ def simulate(
     wall = time.perf_counter() - wall
     final = rope.points(d) / MM
     result = _judge(
-        scene, final, worst, stretch, float(d.time), wall, failure, interrupted, planned, stalls
-    )
+        scene, final, worst, stretch, float(d.time), wall, failure, interrupted, planned, stalls,
+        at_pass=None if watch is None else watch.at_pass,
+    )  # fmt: skip
     return dataclasses.replace(
         result, regrasps_planned=planned_regrasps(scene), regrasps_executed=handovers
     )
@@ -437,7 +444,10 @@ def _nearest(planned: list[_Planned], p: Point) -> int | str | None:
 
 
 def _crossing_gaps(
-    scene: Scene, final: np.ndarray, planned: list[_Planned]
+    scene: Scene,
+    final: np.ndarray,
+    planned: list[_Planned],
+    at_pass: Mapping[int | str, float] | None = None,
 ) -> tuple[CrossingGap, ...]:
     """Each planned crossing in the final centreline: the crossing seen from
     above whose two strands lie nearest the planned places along the string
@@ -452,7 +462,8 @@ def _crossing_gaps(
             if off < near and (best is None or off < best[0]):
                 best = (off, g[4])
         sim = None if best is None else (best[1] if c.over_first else -best[1])
-        out.append(CrossingGap(c.label, c.x, c.y, c.gap_mm, sim))
+        passed = None if at_pass is None else at_pass.get(c.label)
+        out.append(CrossingGap(c.label, c.x, c.y, c.gap_mm, sim, passed))
     return tuple(out)
 
 
@@ -467,6 +478,7 @@ def _judge(
     interrupted: bool,
     planned: list[_Planned],
     events: list[str],
+    at_pass: Mapping[int | str, float] | None = None,
 ) -> Simulation:
     if scene.target is None:
         verdict = verify_curve(final, [])
@@ -484,7 +496,7 @@ def _judge(
             f"the rope passed through itself{where}: strands overlapped by "
             f"{worst.depth_mm:.1f} mm at t = {worst.time_s:.2f} s during {worst.move}"
         )
-    gaps = _crossing_gaps(scene, final, planned)
+    gaps = _crossing_gaps(scene, final, planned, at_pass)
     swapped = [c for c in gaps if c.simulated_mm is not None and c.simulated_mm < 0]
     lost = [c for c in gaps if c.simulated_mm is None]
     where = "".join(
