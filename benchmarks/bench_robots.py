@@ -4,7 +4,10 @@ its arms come, the reach map's time for each, and, in the same run, the
 simulated seconds per wall second of tying and untangling the double coin with
 the arms against the mocap hands (with the IK's time per solve in the run).
 
-    PYTHONPATH=src python benchmarks/bench_robots.py [--no-sim]
+    PYTHONPATH=src python benchmarks/bench_robots.py [--no-sim] [--readme]
+
+``--readme`` also puts the figures in the README's ``robots-trajectory`` and
+``robots-sim`` blocks.
 """
 
 from __future__ import annotations
@@ -13,6 +16,7 @@ import os
 import platform
 import sys
 import time
+from typing import Any
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -26,12 +30,17 @@ from knotloom.robots.ik import Solver
 from knotloom.robots.placement import place
 from knotloom.robots.trajectory import trajectory
 from knotloom.robots.workcell import workcell
+from readme import rewrite
 
 
 def main() -> None:
     plan_json = plan(read_knot("double-coin")).to_json()
     points = np.array([w for ph in plan_json["phases"] for w in ph["waypoints"]], dtype=float)
     print(f"double coin: {len(plan_json['phases'])} phases, {len(points)} plan waypoints")
+    table = [
+        "| double coin | IK per plan waypoint | IK per dense target | trajectory | least margin |",
+        "| --- | --- | --- | --- | --- |",
+    ]
     for name in ("scara", "panda"):
         r = robot(name)
         start = time.perf_counter()
@@ -53,6 +62,11 @@ def main() -> None:
             f"least margins {np.round(best.margins(), 1).tolist()}; "
             f"reach map {reach_map(plan_json, best).seconds * 1e3:.0f} ms"
         )
+        table.append(
+            f"| {name} | {sol.seconds / len(points) * 1e3:.2f} ms | "
+            f"{best.ik_seconds / best.ik_points * 1e3:.2f} ms | {best.seconds * 1e3:.0f} ms | "
+            f"{least(best)} |"
+        )
     r = robot("panda-pair")
     bases, _ = place(plan_json, r)
     runs = [trajectory(plan_json, r, bases) for _ in range(3)]
@@ -66,19 +80,39 @@ def main() -> None:
         f"({gap.geoms[0]}, {gap.geoms[1]}); "
         f"reach map {reach_map(plan_json, best).seconds * 1e3:.0f} ms"
     )
-
+    table.append(
+        f"| panda-pair | | {best.ik_seconds / best.ik_points * 1e3:.2f} ms | "
+        f"{best.seconds * 1e3:.0f} ms | {least(best)}; "
+        f"arms {gap.mm:.1f} mm apart |"
+    )
+    if "--readme" in sys.argv:
+        rewrite("robots-trajectory", "\n".join(table), "bench_robots.py")
     if "--no-sim" not in sys.argv:
-        simulations(plan_json, untangle(plan(read_knot("double-coin")).fixtures.array).to_json())
+        undo_json = untangle(plan(read_knot("double-coin")).fixtures.array).to_json()
+        sim = simulations(plan_json, undo_json)
+        if "--readme" in sys.argv:
+            rewrite("robots-sim", sim, "bench_robots.py")
 
 
-def simulations(plan_json: dict, undo_json: dict) -> None:  # type: ignore[type-arg]
+def least(t: Any) -> str:
+    """The trajectory's least joint margin, with its joint and unit."""
+    m = t.to_json()["min_margin"]
+    return f"{m['value']:.1f} {m['unit']} ({m['joint']})"
+
+
+def simulations(plan_json: dict, undo_json: dict) -> str:  # type: ignore[type-arg]
     """Tie and untangle with each robot, in one process on one machine."""
     from knotloom.sim import scene, simulate
     from knotloom.sim.arms import arm_scene
     from knotloom.sim.drive import simulate_arms
 
     print(f"simulation ({platform.machine()}, {os.cpu_count()} cores): double coin")
+    table = [
+        "| double coin | tie | untangle | simulated s per wall s | IK per solve |",
+        "| --- | --- | --- | --- | --- |",
+    ]
     for name in ("none", "scara", "panda-pair"):
+        cells = []
         for mode in ("tie", "untangle"):
             undo = undo_json if mode == "untangle" else None
             if name == "none":
@@ -92,6 +126,18 @@ def simulations(plan_json: dict, undo_json: dict) -> None:  # type: ignore[type-
                 f"{result.sim_time_s:.1f} s simulated in {result.wall_time_s:.1f} s wall, "
                 f"{result.real_time_factor:.2f} sim s per wall s" + (f"; {ik}" if ik else "")
             )
+            cells.append((result, ik.split(", ")[-1].removesuffix(" each") if ik else ""))
+        (tie, tie_ik), (undo, undo_ik) = cells
+        table.append(
+            f"| {'mocap hands' if name == 'none' else name} "
+            + "".join(
+                f"| {'ok' if r.success else 'FAILED'}, {r.sim_time_s:.1f} s simulated "
+                for r in (tie, undo)
+            )
+            + f"| {tie.real_time_factor:.2f} / {undo.real_time_factor:.2f} "
+            + (f"| {tie_ik} / {undo_ik} |" if tie_ik else "| |")
+        )
+    return "\n".join(table)
 
 
 if __name__ == "__main__":

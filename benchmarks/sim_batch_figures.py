@@ -1,0 +1,122 @@
+"""The README's simulation-batch figures, from the batches' own rows.
+
+``--run`` ties and untangles every table knot up to ``--max-crossings`` (8 by
+default) with each holder (the mocap hands, the SCARA, the panda-pair),
+through ``knotloom census --simulate --robot R``, and keeps each batch's rows
+in ``benchmarks/results/sim-R.csv``. Without ``--run`` it only reads those
+files. Either way it prints the tables and rewrites the README between
+``<!-- figures: sim-batch -->`` and ``<!-- /figures -->`` (with
+:mod:`readme`), so the figures there are the rows' and cannot go stale.
+
+    PYTHONPATH=src python benchmarks/sim_batch_figures.py [--run] [--jobs 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import csv
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+from readme import rewrite
+
+RESULTS = Path(__file__).resolve().parent / "results"
+HOLDERS = {"none": "mocap hands (`--robot none`)", "scara": "scara", "panda-pair": "panda-pair"}
+FOUR = {"3_1": "3_1", "4_1": "4_1", "7_1": "7_1", "8_18": "double coin"}
+
+
+def run(robot: str, max_crossings: int, jobs: int) -> None:
+    out = RESULTS / f"sim-{robot}.csv"
+    cmd = [sys.executable, "-m", "knotloom", "census", "--simulate", "--robot", robot]
+    cmd += ["--max-crossings", str(max_crossings), "--jobs", str(jobs), "--out", str(out)]
+    print("+", " ".join(cmd), flush=True)
+    subprocess.run(cmd, check=True, env=os.environ | {"MUJOCO_GL": "egl"})
+
+
+def run_knots(robot: str, names: list[str]) -> None:
+    """Only these knots (a batch too long for the time at hand), in this process."""
+    import dataclasses
+
+    from knotloom import census
+    from knotloom.files import write_rows
+    from knotloom.knots import table
+
+    os.environ.setdefault("MUJOCO_GL", "egl")
+    print(f"+ census.sim_rows({names}, robot={robot!r})", flush=True)
+    got = census.sim_rows([table.knot(n) for n in names], robot=robot)
+    out = RESULTS / f"sim-{robot}.csv"
+    write_rows(out, census.SIM_COLUMNS, [dataclasses.astuple(r) for r in got])
+
+
+def rows(robot: str) -> list[dict[str, str]]:
+    with open(RESULTS / f"sim-{robot}.csv", newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def tables(batches: dict[str, list[dict[str, str]]]) -> str:
+    lines = ["| who holds the string | tied | untangled |", "| --- | --- | --- |"]
+    for robot, got in batches.items():
+        tied = sum(r["tie_success"] == "True" for r in got)
+        untangled = sum(r["untangle_success"] == "True" for r in got)
+        n = len(got)
+        scope = "" if n > len(FOUR) else " (only the four knots above)"
+        lines.append(f"| {HOLDERS[robot]}{scope} | {tied} of {n} | {untangled} of {n} |")
+    lines += ["", "Each failure as its run reported it:", ""]
+    lines += ["| holder | knot | run | grasps executed / planned | what failed |"]
+    lines += ["| --- | --- | --- | --- | --- |"]
+    for robot, got in batches.items():
+        for r, run in ((r, run) for r in got for run in ("tie", "untangle")):
+            if r[f"{run}_success"] != "True":
+                why = r[f"{run}_failure"].replace("|", "/")
+                lines.append(f"| {robot} | {r['name']} | {run} | {r[f'{run}_grasps']} | {why} |")
+    return "\n".join(lines) + "\n"
+
+
+def four(batches: dict[str, list[dict[str, str]]]) -> str:
+    """The issue's four knots: each run's verdict, with its grasps for the arms."""
+    head = " | ".join(f"{robot} tie / untangle" for robot in batches)
+    lines = [f"| knot | {head} |", "|" + " --- |" * (len(batches) + 1)]
+    for name, shown in FOUR.items():
+        cells = []
+        for robot, got in batches.items():
+            row = next((r for r in got if r["name"] == name), None)
+            if row is None:
+                cells.append("not run")
+                continue
+            runs = []
+            for run in ("tie", "untangle"):
+                verdict = "yes" if row[f"{run}_success"] == "True" else "no"
+                grasps = row[f"{run}_grasps"] if robot != "none" else ""
+                runs.append(f"{verdict}, {grasps.replace('/', ' of ')}" if grasps else verdict)
+            cells.append(" / ".join(runs))
+        lines.append(f"| {shown} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--run", action="store_true", help="run the batches first (hours)")
+    parser.add_argument("--robot", action="append", choices=list(HOLDERS), help="only these")
+    parser.add_argument("--max-crossings", type=int, default=8)
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--knots", help="with --run: only these knots, comma-separated")
+    args = parser.parse_args()
+    if args.run:
+        RESULTS.mkdir(exist_ok=True)
+        for robot in args.robot or HOLDERS:
+            if args.knots:
+                run_knots(robot, args.knots.split(","))
+            else:
+                run(robot, args.max_crossings, args.jobs)
+    batches = {robot: rows(robot) for robot in HOLDERS if (RESULTS / f"sim-{robot}.csv").exists()}
+    if not batches:
+        sys.exit("no batch rows in benchmarks/results: run with --run first")
+    for name, text in (("sim-four", four(batches)), ("sim-batch", tables(batches))):
+        print(text)
+        rewrite(name, text, "sim_batch_figures.py")
+
+
+if __name__ == "__main__":
+    main()
