@@ -145,6 +145,13 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="X,Y,YAW",
         help="check this base (mm, mm, degrees) instead of placing one; twice for panda-pair",
     )
+    p.add_argument(
+        "--regrasp",
+        choices=("handover", "relay"),
+        default="handover",
+        help="how panda-pair re-grasps: a hand-over, both hands on the string for a moment "
+        "(default), or a relay, the holder home before the other grasps, as simulate does",
+    )
     p.add_argument("--rosbag", action="store_true", help="also write DIR/trajectory.bag/ (ROS 2)")
     p.set_defaults(run=_trajectory)
 
@@ -256,7 +263,7 @@ def _trajectory(args: argparse.Namespace) -> int:
     r = robot(args.robot)
     given = None if args.base is None else [Base(*b) for b in args.base]
     try:
-        result = placed_trajectory(plan_json, r, given)
+        result = placed_trajectory(plan_json, r, given, regrasp=args.regrasp)
     except Unreachable as error:
         print(f"knotloom: error: {error}", file=sys.stderr)
         return 1

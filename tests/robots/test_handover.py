@@ -126,3 +126,23 @@ def test_a_regrasp_of_one_point_is_done_by_the_holding_arm(
     assert kinds[0] == ("release", 0) and kinds[-1] == ("grasp", 0)
     assert {a for _, a in kinds} == {0}
     assert t.margins().min() > 5.0
+
+
+def test_a_relay_lets_go_and_goes_home_before_the_other_arm_grasps(
+    pair: tuple[dict[str, Any], Trajectory],
+) -> None:
+    plan, handed = pair
+    r = robot("panda-pair")
+    t = trajectory(plan, r, handed.bases, regrasp="relay")
+    k = next(i for i, p in enumerate(plan["phases"]) if p["kind"] == "regrasp")
+    kinds = [(p.kind, p.arm) for p in t.phases if p.plan_phase == k]
+    # the holder's release and retreat home come wholly before the taker's approach
+    assert kinds[0] == ("release", 0) and ("retreat", 0) in kinds
+    first_taker = next(i for i, (_, a) in enumerate(kinds) if a == 1)
+    assert all(a == 0 for _, a in kinds[:first_taker])
+    assert all(a == 1 for _, a in kinds[first_taker:]) and kinds[-1] == ("grasp", 1)
+    q = np.vstack([p.positions for p in t.phases])
+    assert (q >= t.lower - 1e-9).all() and (q <= t.upper + 1e-9).all()
+    assert t.margins().min() > 5.0
+    hand_over = [(p.kind, p.arm) for p in handed.phases if p.plan_phase == k]
+    assert hand_over != kinds  # the default is the hand-over, both hands on at once

@@ -10,7 +10,10 @@ lets go and goes home (Lemma 3: holding the tip, it is linked with the
 string). A pair hands over instead: at a ``regrasp`` the other arm grasps at
 the new point, then the holder releases and retreats, the two hands leaning
 apart (:meth:`_Builder.handover`); a ``regrasp`` of one point is done by the
-holding arm alone.
+holding arm alone. With ``regrasp="relay"`` a pair re-grasps as
+``knotloom simulate`` does: the holder lets go and goes home first, then the
+other arm comes to the new point and grasps (a limp simulated lead does not
+stay where a hand-over needs it).
 
 Times run from 0 at the first sample; ``positions`` and ``velocities`` hold
 every arm joint of the scene (``joint_names``, rad or m) at each time,
@@ -60,6 +63,7 @@ __all__ = [
     "TURN_MM_PER_RAD",
     "ArmPhase",
     "Kind",
+    "Regrasp",
     "Trajectory",
     "csv_text",
     "placed_trajectory",
@@ -68,6 +72,9 @@ __all__ = [
 
 Array = NDArray[np.float64]
 Kind = Literal["approach", "grasp", "follow", "release", "retreat", "reposition"]
+
+Regrasp = Literal["handover", "relay"]
+"""How a pair re-grasps: both hands on the string for a moment, or one after the other."""
 
 STEP_MM = 5.0  # IK targets along a path at most this far apart
 ABOVE_MM = 30.0  # approach and retreat pass this high over the tallest fixture
@@ -399,7 +406,9 @@ def _corners(pts: Array) -> set[int]:
     return {i + 1 for i, c in enumerate(cos) if c < math.cos(_CORNER)}
 
 
-def trajectory(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Trajectory:
+def trajectory(
+    plan: Mapping[str, Any], r: Robot, bases: Sequence[Base], regrasp: Regrasp = "handover"
+) -> Trajectory:
     """The timed joint trajectory of ``r`` at ``bases`` for ``plan`` (``plan.json``)."""
     start = time.perf_counter()
     phases = plan.get("phases", [])
@@ -412,12 +421,12 @@ def trajectory(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Traj
     for k, ph in enumerate(phases):
         pts = np.asarray(ph["waypoints"], dtype=float).reshape(-1, 3)
         kind = ph.get("kind")
-        if kind == "regrasp" and len(who[k]) == 2:
+        if kind == "regrasp" and len(who[k]) == 2 and regrasp == "handover":
             b.handover(k, pts, who[k], holding is not None)
             holding = who[k][1]
             continue
-        if kind == "regrasp":  # one arm lets go and grasps again
-            arm = who[k][0]
+        if kind == "regrasp":  # one arm lets go and grasps again, or a pair's relay
+            arm = who[k][-1]
             if holding is not None and holding != arm:
                 b.leave(holding, k)
                 holding = None
@@ -465,7 +474,10 @@ def trajectory(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Traj
 
 
 def placed_trajectory(
-    plan: Mapping[str, Any], r: Robot, bases: Sequence[Base] | None = None
+    plan: Mapping[str, Any],
+    r: Robot,
+    bases: Sequence[Base] | None = None,
+    regrasp: Regrasp = "handover",
 ) -> Trajectory:
     """The trajectory of ``r`` for ``plan`` from ``bases`` or, without them,
     from the first placement (:func:`~knotloom.robots.placement.place`) where
@@ -477,7 +489,7 @@ def placed_trajectory(
 
     def build(cand: tuple[Base, ...]) -> str:
         try:
-            made.append(trajectory(plan, r, cand))
+            made.append(trajectory(plan, r, cand, regrasp))
         except Unreachable as error:
             return str(error)
         return ""
