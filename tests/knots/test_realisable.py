@@ -46,5 +46,6 @@ def test_weave_says_what_a_plan_reaches(capsys: pytest.CaptureFixture[str]) -> N
 
     main(["weave", "9_46"])
     out = capsys.readouterr().out.splitlines()
-    assert out[-2] == "a plan: m_plan = 1 (cut 3, left end), 3 re-grasps, against WEAVE's best m = 1"
+    plan_line = "a plan: m_plan = 1 (cut 3, left end), 3 re-grasps, against WEAVE's best m = 1"
+    assert out[-2] == plan_line
     assert out[-1].startswith("2 more re-grasps to pass the tip under the strand laid at crossings")

@@ -53,8 +53,9 @@ def test_a_strand_ahead_stops_the_lead_out_short_of_it() -> None:
     assert 100 - lay.pitch - lay.diameter / 2 <= added <= 100 - lay.pitch
 
 
-def test_plans_carry_the_lead_out_and_still_verify() -> None:
-    p = plan(read_knot("6_3"))
+def test_plans_carry_the_lead_out_they_are_asked_for_and_still_verify() -> None:
+    assert plan(read_knot("6_3")).layout.lead_out_mm == pytest.approx(30.0)  # off by default
+    p = plan(read_knot("6_3"), lead_out_share=LEAD_OUT_SHARE)
     assert p.layout.lead_out_mm > 3 * p.layout.pitch  # 6% of a 1.86 m string, against 1 pitch
     assert p.to_json()["layout"]["lead_out_mm"] == pytest.approx(p.layout.lead_out_mm, abs=1e-3)
     assert p.verified

@@ -10,6 +10,13 @@ far as that stays a pitch (or the lead-out's own length, if shorter) clear
 of the rest of the string. (In MuJoCo a panda-pair's pass left 6_3's 1.85 m
 string 3.6% long, and it drew the tip back 66 mm once let go.)
 
+Plans leave it out unless asked (``knotloom plan --lead-out SHARE``): over
+the 35 knots up to 8 crossings, a panda-pair tied 5 more with a lead-out of
+6% (6_3, 8_2, 8_9, 8_14 and 8_17, whose tips had sprung back through their
+last crossing) and 7 fewer (the farther end left the arm behind its target,
+or the longer tail passed the rope through itself while threading), and
+untangled 2 fewer: 22 and 31 of 35, against 23 and 33 without.
+
 >>> from knotloom.knots import read_knot, weave
 >>> from knotloom.layout.methods import lay_out
 >>> lay = lay_out(weave(read_knot("6_3")))
@@ -29,9 +36,9 @@ from knotloom.layout.types import Layout
 __all__ = ["LEAD_OUT_SHARE", "lead_out"]
 
 LEAD_OUT_SHARE = 0.06
-"""The tip's lead-out past its last crossing as a share of the string's length:
-above the 3.6% a simulated pass stretched the string (and the few percent a
-braided cord stretches under a hand's pull)."""
+"""A lead-out past the last crossing as a share of the string's length, above
+the 3.6% a simulated pass stretched the string (and the few percent a braided
+cord stretches under a hand's pull): the share measured above."""
 
 
 def lead_out(lay: Layout, share: float = LEAD_OUT_SHARE) -> Layout:

@@ -217,14 +217,17 @@ def plan(
     diameter: float = DIAMETER_MM,
     clearance_mm: float | None = None,
     max_slope: float = MAX_SLOPE,
+    lead_out_share: float = 0.0,
 ) -> Plan:
     """Plan the knot: the cut and end are searched unless ``end`` is given
-    (then the code is cut as written)."""
+    (then the code is cut as written); with ``lead_out_share`` the tip is led
+    on past its last crossing (:func:`~knotloom.layout.lead.lead_out`)."""
     exact = fixes_chirality(code)
     signed = with_chirality(code, closed=not open_string)
     pd, _ = expected_pd(signed, closed=not open_string)
     chosen, layout, chosen_by = choose_layout(signed, open_string, method, end, pitch, diameter)
-    layout = lead_out(layout)
+    if lead_out_share:
+        layout = lead_out(layout, lead_out_share)
     shape = heights(layout, clearance_mm, max_slope)
     fix = fixtures(shape)
 
@@ -235,7 +238,7 @@ def plan(
     for i, straight in enumerate(layout.straight):
         if not straight and method == "orthogonal":
             alt = lay_out(chosen, method, pitch, diameter, closed=not open_string, priority=i)
-            alt = lead_out(alt)
+            alt = lead_out(alt, lead_out_share) if lead_out_share else alt
             if alt.straight[i]:
                 alt_fix = fixtures(heights(alt, clearance_mm, max_slope))
                 configurations.append(Configuration(i + 1, alt_fix, check(alt_fix.array)))

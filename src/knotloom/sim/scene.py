@@ -24,7 +24,7 @@ pulls along the plan's line.
 >>> [m.kind for m in s.moves]
 ['settle', 'thread', 'regrasp', 'weave', 'settle']
 >>> s.vertices, round(s.spacing_mm, 2)
-(141, 8.95)
+(136, 8.97)
 """
 
 from __future__ import annotations
