@@ -14,7 +14,7 @@ import os
 import sys
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING, NoReturn
+from typing import TYPE_CHECKING, Any, NoReturn
 
 from knotloom.errors import KnotInputError
 from knotloom.files import json_text
@@ -68,6 +68,15 @@ def _build_parser() -> argparse.ArgumentParser:
         help="write DIR/plan.json and DIR/layout.svg",
     )
     _plan_options(p)
+    p.add_argument(
+        "--lead-out",
+        type=_share,
+        default=0.0,
+        metavar="SHARE",
+        help="lead the tip on past its last crossing, to SHARE of the string's length, for a "
+        "cord that springs back when let go (0, the default: one pitch; 0.06 is measured "
+        "in the README)",
+    )
     p.set_defaults(run=_plan)
 
     p = sub.add_parser("untangle", help="plan the pulls that untie a loose knot")
@@ -103,6 +112,20 @@ def _build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("simulate", help="tie (or untangle) a plan in MuJoCo and verify the result")
     p.add_argument("dir", type=Path, metavar="DIR", help="a directory written by knotloom plan")
     p.add_argument("--untangle", action="store_true", help="run untangle.json from the tied knot")
+    p.add_argument(
+        "--closed-loop",
+        action="store_true",
+        help="with --untangle: plan each pull from the simulated string as it lies after the "
+        "one before, observed with --noise, instead of running untangle.json",
+    )
+    p.add_argument(
+        "--noise",
+        type=_non_negative,
+        default=0.5,
+        metavar="MM",
+        help="with --closed-loop: the camera's error on each observed point (default 0.5 mm)",
+    )
+    p.add_argument("--seed", type=int, default=0, help="with --closed-loop: the noise's seed")
     p.add_argument("--render", action="store_true", help="also write frames/ and sim.gif")
     p.add_argument("--fps", type=_positive, default=10.0, help="frames per simulated second")
     p.add_argument(
@@ -238,6 +261,26 @@ def _positive(text: str) -> float:
     return value
 
 
+def _share(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0 <= value <= 0.5:
+        raise argparse.ArgumentTypeError(f"{text!r} must be between 0 and 0.5")
+    return value
+
+
+def _non_negative(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    if not 0 <= value <= 100:
+        raise argparse.ArgumentTypeError(f"{text!r} must be between 0 and 100 mm")
+    return value
+
+
 def _base(text: str) -> tuple[float, float, float]:
     parts = text.split(",")
     try:
@@ -327,6 +370,7 @@ def _plan(args: argparse.Namespace) -> int:
         end=None if args.end == "best" else args.end,
         pitch=args.pitch,
         diameter=args.diameter,
+        lead_out_share=args.lead_out,
     )
     undo = untangle(result.fixtures.array, diameter=args.diameter)
     output.write_plan(args.out, result, undo, title=result.knot.name or str(code))
@@ -584,7 +628,11 @@ def _simulate(args: argparse.Namespace) -> int:
     directory: Path = args.dir
     if args.robot == "none" and (args.ghost or args.tool_yaw != "auto" or args.base):
         raise KnotInputError("--ghost, --tool-yaw and --base need --robot")
+    if args.closed_loop and not args.untangle:
+        raise KnotInputError("--closed-loop needs --untangle")
     plan_json = output.read_json(directory / "plan.json")
+    if args.closed_loop:
+        return _closed_loop(args, plan_json)
     undo_json = output.read_json(directory / "untangle.json") if args.untangle else None
     arms = None
     if args.robot == "none":
@@ -624,6 +672,53 @@ def _simulate(args: argparse.Namespace) -> int:
     output.write_simulation(directory, run, result, frames, fps=args.fps)
     files = output.SIM_FILES + (output.RENDER_FILES if frames is not None else ())
     print(_sim_text(result, directory, files))
+    if result.interrupted:
+        return 130
+    return 0 if result.success else 1
+
+
+def _closed_loop(args: argparse.Namespace, plan_json: dict[str, Any]) -> int:
+    """``simulate --untangle --closed-loop``: observe, plan one pull, pull, again."""
+    from knotloom import output
+    from knotloom.loop import untangle_closed_loop
+    from knotloom.pictures import FrameWriter
+    from knotloom.sim import scene, simulate
+    from knotloom.sim.scene import Scene
+
+    directory: Path = args.dir
+    _writable_dir(directory)
+    frames = FrameWriter(directory / "frames") if args.render else None
+    shown: list[Scene] = []  # the last pull's scene is the one written
+
+    def run(now: Any, undo: Any) -> Simulation:
+        if args.robot == "none":
+            shown.append(scene(now, "untangle", undo))
+            return simulate(shown[-1], progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps)
+        from knotloom.robots.workcell import Base
+        from knotloom.sim.arms import arm_scene
+        from knotloom.sim.drive import simulate_arms
+
+        given = None if args.base is None else [Base(*b) for b in args.base]
+        arms = arm_scene(now, args.robot, given, undo)
+        shown.append(dataclasses.replace(arms.scene, xml=arms.xml))
+        return simulate_arms(
+            arms, progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps,
+            yaw=args.tool_yaw, ghost=args.ghost,
+        )  # fmt: skip
+
+    from knotloom.errors import Unreachable
+
+    try:
+        loop = untangle_closed_loop(plan_json, noise_mm=args.noise, seed=args.seed, run=run)
+    except Unreachable as error:
+        print(f"knotloom: error: {error}", file=sys.stderr)
+        return 1
+    result = loop.result
+    output.write_simulation(directory, shown[-1], result, frames, fps=args.fps)
+    files = output.SIM_FILES + (output.RENDER_FILES if frames is not None else ())
+    print(_sim_text(result, directory, files))
+    for line in result.events[: len(loop.pulls)]:
+        print(line)
     if result.interrupted:
         return 130
     return 0 if result.success else 1
