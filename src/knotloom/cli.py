@@ -717,7 +717,7 @@ def _closed_loop(args: argparse.Namespace, plan_json: dict[str, Any]) -> int:
     output.write_simulation(directory, shown[-1], result, frames, fps=args.fps)
     files = output.SIM_FILES + (output.RENDER_FILES if frames is not None else ())
     print(_sim_text(result, directory, files))
-    for line in result.events[: len(loop.pulls)]:
+    for line in loop.notes:
         print(line)
     if result.interrupted:
         return 130

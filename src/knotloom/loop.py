@@ -57,10 +57,12 @@ class LoopPull:
 
 @dataclass(frozen=True)
 class ClosedLoop:
-    """Every pull of the loop, and the last run's outcome with all runs' events."""
+    """Every pull of the loop, what the loop saw and did (``notes``), and the last
+    run's outcome, with the notes before its own events."""
 
     pulls: tuple[LoopPull, ...]
     result: Simulation
+    notes: tuple[str, ...]
 
     @property
     def success(self) -> bool:
@@ -113,4 +115,4 @@ def untangle_closed_loop(
         regrasps_planned=len(pulls),
         regrasps_executed=sum(p.run.regrasps_executed for p in pulls),
     )
-    return ClosedLoop(tuple(pulls), result)
+    return ClosedLoop(tuple(pulls), result, tuple(events))
