@@ -4,4 +4,5 @@ from knotloom.cli import main
 
 __all__: list[str] = []
 
-raise SystemExit(main())
+if __name__ == "__main__":  # not when a tool imports every module
+    raise SystemExit(main())

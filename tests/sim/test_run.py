@@ -14,7 +14,8 @@ from hypothesis import strategies as st
 
 from knotloom import plan, read_knot, schema, untangle
 from knotloom.cli import main
-from knotloom.sim.run import segment_distances, simulate, vertical_gaps
+from knotloom.sim.passes import vertical_gaps
+from knotloom.sim.run import segment_distances, simulate
 from knotloom.sim.scene import TIMESTEP_S, scene
 
 

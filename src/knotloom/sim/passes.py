@@ -11,8 +11,7 @@ tip's last segments make there, as the final verdict reads it (over minus
 under, negative when swapped).
 
 >>> import numpy as np
->>> from knotloom.sim.run import _Planned
->>> c = _Planned(1, 0.0, 0.0, True, 12.0, (0.0, 0.0))
+>>> c = Planned(1, 0.0, 0.0, True, 12.0, (0.0, 0.0))
 >>> w = PassWatch([c], diameter_mm=4.0)
 >>> warp = [[-20.0, 0, 12], [20.0, 0, 12]]
 >>> for y in (-10.0, -3.0, 3.0):  # the weft comes up from below, under the warp
@@ -24,21 +23,61 @@ under, negative when swapped).
 from __future__ import annotations
 
 from collections.abc import Sequence
-from typing import TYPE_CHECKING
+from dataclasses import dataclass
 
 import numpy as np
 
-if TYPE_CHECKING:
-    from knotloom.sim.run import _Planned
+__all__ = ["PassWatch", "Planned", "vertical_gaps"]
 
-__all__ = ["PassWatch"]
+
+def vertical_gaps(points: np.ndarray) -> list[tuple[float, float, float, float, float]]:
+    """The crossings of the string seen from straight above: for each, its
+    (x, y), the arc positions (in segments) of the earlier and the later
+    strand along the string, and the height of the earlier strand above the
+    later one.
+
+    >>> z = vertical_gaps(np.array([[0.0, 0, 0], [10, 0, 0], [10, 10, 0], [5, 10, 0], [5, -5, 6]]))
+    >>> [round(v, 2) for v in z[0]]
+    [5.0, 0.0, 0.5, 3.67, -4.0]
+    """
+    x = np.asarray(points, dtype=float)
+    i, j = np.triu_indices(len(x) - 1, k=2)
+    a, b, c, e = x[i], x[i + 1], x[j], x[j + 1]
+    d1, d2, w = (b - a)[:, :2], (e - c)[:, :2], (c - a)[:, :2]
+    den = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
+    ok = np.abs(den) > 1e-12
+    safe = np.where(ok, den, 1)
+    s = (w[:, 0] * d2[:, 1] - w[:, 1] * d2[:, 0]) / safe
+    t = (w[:, 0] * d1[:, 1] - w[:, 1] * d1[:, 0]) / safe
+    hit = ok & (s >= 0) & (s < 1) & (t >= 0) & (t < 1)
+    out = []
+    for k in np.flatnonzero(hit):
+        p = a[k] + s[k] * (b[k] - a[k])
+        q = c[k] + t[k] * (e[k] - c[k])
+        out.append(
+            (float(p[0]), float(p[1]), float(i[k] + s[k]), float(j[k] + t[k]), float(p[2] - q[2]))
+        )
+    return out
+
+
+@dataclass(frozen=True)
+class Planned:
+    """A planned crossing as the simulation judges it: where it lies, which
+    strand is over, the planned gap, and both passages' places along the string."""
+
+    label: int | str
+    x: float
+    y: float
+    over_first: bool  # the earlier strand along the string is the over one
+    gap_mm: float
+    arcs_mm: tuple[float, float]
 
 
 class PassWatch:
     """Watches the tip (the string's last point) and records, for each planned
     crossing, the separation when the tip first passes it."""
 
-    def __init__(self, planned: Sequence[_Planned], diameter_mm: float) -> None:
+    def __init__(self, planned: Sequence[Planned], diameter_mm: float) -> None:
         self.planned = list(planned)
         self.diameter = diameter_mm
         self.at_pass: dict[int | str, float] = {}
@@ -46,8 +85,6 @@ class PassWatch:
 
     def observe(self, points_mm: np.ndarray) -> None:
         """Look at the string now (points in mm, the tip last)."""
-        from knotloom.sim.run import vertical_gaps
-
         tip = points_mm[-1, :2]
         if self._last is None:
             self._last = tip

@@ -27,7 +27,7 @@ from knotloom import schema
 from knotloom.errors import RenderError, StrandsTouch
 from knotloom.geometry import arc_lengths, point_at_arc, segment_distances
 from knotloom.knots.identify import identify
-from knotloom.sim.passes import PassWatch
+from knotloom.sim.passes import PassWatch, Planned, vertical_gaps
 from knotloom.sim.scene import DAMPING, MM, Mode, Point, Rope, Scene
 from knotloom.verify.projection import curve_code, curve_pd
 from knotloom.verify.verdict import verify_curve
@@ -44,7 +44,6 @@ __all__ = [
     "renderer_for",
     "segment_distances",
     "simulate",
-    "vertical_gaps",
 ]
 
 FrameSink = Callable[[float, np.ndarray], None]
@@ -374,47 +373,7 @@ def _geometric_overlap(
     return float(2 * radius - dist[k]), (x[i[k]] + x[i[k] + 1] + x[j[k]] + x[j[k] + 1]) / 4
 
 
-def vertical_gaps(points: np.ndarray) -> list[tuple[float, float, float, float, float]]:
-    """The crossings of the string seen from straight above: for each, its
-    (x, y), the arc positions (in segments) of the earlier and the later
-    strand along the string, and the height of the earlier strand above the
-    later one.
-
-    >>> z = vertical_gaps(np.array([[0.0, 0, 0], [10, 0, 0], [10, 10, 0], [5, 10, 0], [5, -5, 6]]))
-    >>> [round(v, 2) for v in z[0]]
-    [5.0, 0.0, 0.5, 3.67, -4.0]
-    """
-    x = np.asarray(points, dtype=float)
-    i, j = np.triu_indices(len(x) - 1, k=2)
-    a, b, c, e = x[i], x[i + 1], x[j], x[j + 1]
-    d1, d2, w = (b - a)[:, :2], (e - c)[:, :2], (c - a)[:, :2]
-    den = d1[:, 0] * d2[:, 1] - d1[:, 1] * d2[:, 0]
-    ok = np.abs(den) > 1e-12
-    safe = np.where(ok, den, 1)
-    s = (w[:, 0] * d2[:, 1] - w[:, 1] * d2[:, 0]) / safe
-    t = (w[:, 0] * d1[:, 1] - w[:, 1] * d1[:, 0]) / safe
-    hit = ok & (s >= 0) & (s < 1) & (t >= 0) & (t < 1)
-    out = []
-    for k in np.flatnonzero(hit):
-        p = a[k] + s[k] * (b[k] - a[k])
-        q = c[k] + t[k] * (e[k] - c[k])
-        out.append(
-            (float(p[0]), float(p[1]), float(i[k] + s[k]), float(j[k] + t[k]), float(p[2] - q[2]))
-        )
-    return out
-
-
-@dataclass(frozen=True)
-class _Planned:
-    label: int | str
-    x: float
-    y: float
-    over_first: bool  # the earlier strand along the string is the over one
-    gap_mm: float
-    arcs_mm: tuple[float, float]
-
-
-def _planned_crossings(scene: Scene) -> list[_Planned]:
+def _planned_crossings(scene: Scene) -> list[Planned]:
     """The planned crossings with the plan's labels (passages in string order)."""
     if scene.target is None:
         return []
@@ -431,12 +390,12 @@ def _planned_crossings(scene: Scene) -> list[_Planned]:
         for (_, n), lab in zip(passages, scene.labels, strict=True):
             label.setdefault(n, lab)
     return [
-        _Planned(label.get(n, n + 1), g[0], g[1], g[4] > 0, abs(g[4]), (arc(g[2]), arc(g[3])))
+        Planned(label.get(n, n + 1), g[0], g[1], g[4] > 0, abs(g[4]), (arc(g[2]), arc(g[3])))
         for n, g in enumerate(gaps)
     ]
 
 
-def _nearest(planned: list[_Planned], p: Point) -> int | str | None:
+def _nearest(planned: list[Planned], p: Point) -> int | str | None:
     if not planned:
         return None
     c = min(planned, key=lambda c: math.hypot(c.x - p[0], c.y - p[1]))
@@ -446,7 +405,7 @@ def _nearest(planned: list[_Planned], p: Point) -> int | str | None:
 def _crossing_gaps(
     scene: Scene,
     final: np.ndarray,
-    planned: list[_Planned],
+    planned: list[Planned],
     at_pass: Mapping[int | str, float] | None = None,
 ) -> tuple[CrossingGap, ...]:
     """Each planned crossing in the final centreline: the crossing seen from
@@ -476,7 +435,7 @@ def _judge(
     wall: float,
     failure: str | None,
     interrupted: bool,
-    planned: list[_Planned],
+    planned: list[Planned],
     events: list[str],
     at_pass: Mapping[int | str, float] | None = None,
 ) -> Simulation:
