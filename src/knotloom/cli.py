@@ -12,7 +12,7 @@ import dataclasses
 import functools
 import os
 import sys
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
@@ -127,7 +127,7 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.add_argument("--seed", type=int, default=0, help="with --closed-loop: the noise's seed")
     p.add_argument("--render", action="store_true", help="also write frames/ and sim.gif")
-    p.add_argument("--fps", type=_positive, default=10.0, help="frames per simulated second")
+    p.add_argument("--fps", type=_rate, default=10.0, help="frames per simulated second")
     p.add_argument(
         "--robot",
         choices=("none", "scara", "panda", "panda-pair"),
@@ -251,34 +251,25 @@ def _end_options(p: argparse.ArgumentParser, default: str) -> None:
     )
 
 
-def _positive(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0.1 <= value <= 1000:
-        raise argparse.ArgumentTypeError(f"{text!r} must be between 0.1 and 1000 mm")
-    return value
+def _number(low: float, high: float, unit: str = "") -> Callable[[str], float]:
+    """An argparse type: a number from ``low`` to ``high`` (NaN and infinity fail)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not low <= value <= high:
+            raise argparse.ArgumentTypeError(f"{text!r} must be between {low:g} and {high:g}{unit}")
+        return value
+
+    return parse
 
 
-def _share(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0 <= value <= 0.5:
-        raise argparse.ArgumentTypeError(f"{text!r} must be between 0 and 0.5")
-    return value
-
-
-def _non_negative(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
-    if not 0 <= value <= 100:
-        raise argparse.ArgumentTypeError(f"{text!r} must be between 0 and 100 mm")
-    return value
+_positive = _number(0.1, 1000, " mm")
+_share = _number(0, 0.5)
+_non_negative = _number(0, 100, " mm")
+_rate = _number(0.1, 1000)
 
 
 def _base(text: str) -> tuple[float, float, float]:
