@@ -63,22 +63,28 @@ def tables(batches: dict[str, list[dict[str, str]]]) -> str:
         n = len(got)
         scope = "" if n > len(FOUR) else " (only the four knots above)"
         lines.append(f"| {HOLDERS[robot]}{scope} | {tied} of {n} | {untangled} of {n} |")
-    lines += ["", "Each failure as its run reported it:", ""]
-    lines += ["| holder | knot | run | grasps executed / planned | what failed |"]
-    lines += ["| --- | --- | --- | --- | --- |"]
-    for robot, got in batches.items():
-        for r, run in ((r, run) for r in got for run in ("tie", "untangle")):
-            if r[f"{run}_success"] != "True":
-                why = r[f"{run}_failure"].replace("|", "/")
-                lines.append(f"| {robot} | {r['name']} | {run} | {r[f'{run}_grasps']} | {why} |")
+    failed = [
+        f"| {robot} | {r['name']} | {run} | {r[f'{run}_grasps']} | "
+        + r[f"{run}_failure"].replace("|", "/")
+        + " |"
+        for robot, got in batches.items()
+        for r in got
+        for run in ("tie", "untangle")
+        if r[f"{run}_success"] != "True"
+    ]
+    if failed:
+        lines += ["", "Each failure as its run reported it:", ""]
+        lines += ["| holder | knot | run | grasps executed / planned | what failed |"]
+        lines += ["| --- | --- | --- | --- | --- |", *failed]
     return "\n".join(lines) + "\n"
 
 
 def four(batches: dict[str, list[dict[str, str]]]) -> str:
     """The issue's four knots: each run's verdict, with its grasps for the arms."""
-    head = " | ".join(f"{robot} tie / untangle" for robot in batches)
+    shown = {robot: "mocap" if robot == "none" else robot for robot in batches}
+    head = " | ".join(f"{who} tie / untangle" for who in shown.values())
     lines = [f"| knot | {head} |", "|" + " --- |" * (len(batches) + 1)]
-    for name, shown in FOUR.items():
+    for name, label in FOUR.items():
         cells = []
         for robot, got in batches.items():
             row = next((r for r in got if r["name"] == name), None)
@@ -91,7 +97,7 @@ def four(batches: dict[str, list[dict[str, str]]]) -> str:
                 grasps = row[f"{run}_grasps"] if robot != "none" else ""
                 runs.append(f"{verdict}, {grasps.replace('/', ' of ')}" if grasps else verdict)
             cells.append(" / ".join(runs))
-        lines.append(f"| {shown} | " + " | ".join(cells) + " |")
+        lines.append(f"| {label} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"
 
 
