@@ -730,6 +730,13 @@ def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:
             f"crossings: over-strand {min(gaps):.1f} to {max(gaps):.1f} mm above the under-strand "
             f"({len(gaps)} of {len(result.crossings)} found)"
         )
+    passed = [c.at_pass_mm for c in result.crossings if c.at_pass_mm is not None]
+    if passed:
+        planned = min(c.planned_mm for c in result.crossings)
+        lines.append(
+            f"as the tip went through: {min(passed):.1f} to {max(passed):.1f} mm at "
+            f"{len(passed)} crossings, planned {planned:.1f} mm"
+        )
     lines.append(
         f"simulated {result.sim_time_s:.2f} s in {result.wall_time_s:.2f} s wall "
         f"({result.real_time_factor:.2f}x real time)"
