@@ -28,6 +28,8 @@ if TYPE_CHECKING:
     from knotloom.knots.realisable import Realisable
     from knotloom.planning import Plan
     from knotloom.sim import Simulation
+    from knotloom.sim.run import FrameSink
+    from knotloom.sim.scene import Scene
 
 
 class _Parser(argparse.ArgumentParser):
@@ -612,9 +614,8 @@ def _simulate(args: argparse.Namespace) -> int:
     if args.render:
         os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is first imported
     from knotloom import output
-    from knotloom.errors import RenderError
+    from knotloom.errors import RenderError, Unreachable
     from knotloom.pictures import FrameWriter
-    from knotloom.sim import scene, simulate
 
     directory: Path = args.dir
     if args.robot == "none" and (args.ghost or args.tool_yaw != "auto" or args.base):
@@ -622,97 +623,80 @@ def _simulate(args: argparse.Namespace) -> int:
     if args.closed_loop and not args.untangle:
         raise KnotInputError("--closed-loop needs --untangle")
     plan_json = output.read_json(directory / "plan.json")
-    if args.closed_loop:
-        return _closed_loop(args, plan_json)
-    undo_json = output.read_json(directory / "untangle.json") if args.untangle else None
-    arms = None
-    if args.robot == "none":
-        run = scene(plan_json, "untangle" if args.untangle else "tie", undo_json)
-    else:
-        from knotloom.errors import Unreachable
-        from knotloom.robots.workcell import Base
-        from knotloom.sim.arms import arm_scene
-
-        given = None if args.base is None else [Base(*b) for b in args.base]
-        try:
-            arms = arm_scene(plan_json, args.robot, given, undo_json)
-        except Unreachable as error:
-            print(f"knotloom: error: {error}", file=sys.stderr)
-            return 1
-        run = dataclasses.replace(arms.scene, xml=arms.xml)
-    _writable_dir(directory)
-    frames = FrameWriter(directory / "frames") if args.render else None
+    notes: tuple[str, ...] = ()
     try:
-        if arms is None:
-            result = simulate(run, progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps)
+        if args.closed_loop:
+            _writable_dir(directory)
         else:
-            from knotloom.sim.drive import simulate_arms
-
-            result = simulate_arms(
-                arms,
-                progress=sys.stderr.isatty(),
-                on_frame=frames,
-                fps=args.fps,
-                yaw=args.tool_yaw,
-                ghost=args.ghost,
-            )
-    except RenderError as error:
-        if frames is not None:
-            frames.discard()
-        raise KnotInputError(str(error)) from None
-    output.write_simulation(directory, run, result, frames, fps=args.fps)
-    files = output.SIM_FILES + (output.RENDER_FILES if frames is not None else ())
-    print(_sim_text(result, directory, files))
-    if result.interrupted:
-        return 130
-    return 0 if result.success else 1
-
-
-def _closed_loop(args: argparse.Namespace, plan_json: dict[str, Any]) -> int:
-    """``simulate --untangle --closed-loop``: observe, plan one pull, pull, again."""
-    from knotloom import output
-    from knotloom.loop import untangle_closed_loop
-    from knotloom.pictures import FrameWriter
-    from knotloom.sim import scene, simulate
-    from knotloom.sim.scene import Scene
-
-    directory: Path = args.dir
-    _writable_dir(directory)
-    frames = FrameWriter(directory / "frames") if args.render else None
-    shown: list[Scene] = []  # the last pull's scene is the one written
-
-    def run(now: Any, undo: Any) -> Simulation:
-        if args.robot == "none":
-            shown.append(scene(now, "untangle", undo))
-            return simulate(shown[-1], progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps)
-        from knotloom.robots.workcell import Base
-        from knotloom.sim.arms import arm_scene
-        from knotloom.sim.drive import simulate_arms
-
-        given = None if args.base is None else [Base(*b) for b in args.base]
-        arms = arm_scene(now, args.robot, given, undo)
-        shown.append(dataclasses.replace(arms.scene, xml=arms.xml))
-        return simulate_arms(
-            arms, progress=sys.stderr.isatty(), on_frame=frames, fps=args.fps,
-            yaw=args.tool_yaw, ghost=args.ghost,
-        )  # fmt: skip
-
-    from knotloom.errors import Unreachable
-
-    try:
-        loop = untangle_closed_loop(plan_json, noise_mm=args.noise, seed=args.seed, run=run)
+            undo_json = output.read_json(directory / "untangle.json") if args.untangle else None
+            shown, go = _prepared(args, plan_json, undo_json)
+            _writable_dir(directory)
+        frames = FrameWriter(directory / "frames") if args.render else None
+        try:
+            if args.closed_loop:
+                shown, result, notes = _closed_loop(args, plan_json, frames)
+            else:
+                result = go(frames)
+        except RenderError as error:
+            if frames is not None:
+                frames.discard()
+            raise KnotInputError(str(error)) from None
     except Unreachable as error:
         print(f"knotloom: error: {error}", file=sys.stderr)
         return 1
-    result = loop.result
-    output.write_simulation(directory, shown[-1], result, frames, fps=args.fps)
+    output.write_simulation(directory, shown, result, frames, fps=args.fps)
     files = output.SIM_FILES + (output.RENDER_FILES if frames is not None else ())
     print(_sim_text(result, directory, files))
-    for line in loop.notes:
+    for line in notes:
         print(line)
     if result.interrupted:
         return 130
     return 0 if result.success else 1
+
+
+def _prepared(
+    args: argparse.Namespace, plan_json: Any, undo_json: Any
+) -> tuple[Scene, Callable[[FrameSink | None], Simulation]]:
+    """The scene ``simulate`` writes, and its run with the mocap hands or with
+    ``--robot``'s arms (raises :class:`~knotloom.errors.Unreachable`)."""
+    from knotloom.sim import scene, simulate
+
+    progress = sys.stderr.isatty()
+    if args.robot == "none":
+        s = scene(plan_json, "tie" if undo_json is None else "untangle", undo_json)
+        return s, lambda frames: simulate(s, progress=progress, on_frame=frames, fps=args.fps)
+    from knotloom.robots.workcell import Base
+    from knotloom.sim.arms import arm_scene
+    from knotloom.sim.drive import simulate_arms
+
+    given = None if args.base is None else [Base(*b) for b in args.base]
+    arms = arm_scene(plan_json, args.robot, given, undo_json)
+
+    def go(frames: FrameSink | None) -> Simulation:
+        return simulate_arms(
+            arms, progress=progress, on_frame=frames, fps=args.fps,
+            yaw=args.tool_yaw, ghost=args.ghost,
+        )  # fmt: skip
+
+    return dataclasses.replace(arms.scene, xml=arms.xml), go
+
+
+def _closed_loop(
+    args: argparse.Namespace, plan_json: Any, frames: FrameSink | None
+) -> tuple[Scene, Simulation, tuple[str, ...]]:
+    """``simulate --untangle --closed-loop``: observe, plan one pull, pull, again.
+    The last pull's scene, the loop's outcome and what it saw and did."""
+    from knotloom.loop import untangle_closed_loop
+
+    shown: list[Scene] = []
+
+    def run(now: Any, undo: Any) -> Simulation:
+        s, go = _prepared(args, now, undo)
+        shown.append(s)
+        return go(frames)
+
+    loop = untangle_closed_loop(plan_json, noise_mm=args.noise, seed=args.seed, run=run)
+    return shown[-1], loop.result, loop.notes
 
 
 def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:
