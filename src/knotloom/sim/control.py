@@ -182,7 +182,7 @@ class Driver:
                         m.geom_contype[g] = m.geom_conaffinity[g] = 0
         self.dt = float(m.opt.timestep)
         self.planned = _run._planned_crossings(self.s)
-        self.watch = PassWatch(self.planned, self.s.diameter_mm) if self.s.mode == "tie" else None
+        self.watch = PassWatch(self.planned, self.s.diameter_mm)
         self.pairs = np.triu_indices(self.s.vertices - 1, k=2)
         self.events: list[str] = []
         self.peaks: dict[tuple[str, str], Contact] = {}
@@ -312,8 +312,7 @@ class Driver:
                     depth, where = g_depth, g_where * MM
                 now = float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / self.s.spacing_mm)
                 self.stretch = max(self.stretch, now)
-                if self.watch is not None:
-                    self.watch.observe(x)
+                self.watch.observe(x)
                 if stall is not None and not stalled and now > STALL_STRETCH:
                     stalled = True
                     self.events.append(f"{label} stopped at t = {d.time:.2f} s: string taut")

@@ -116,7 +116,7 @@ def simulate_arms(
         events.append(f"IK: {calls} solves, {1e3 * seconds / calls:.2f} ms each")
     result = _run._judge(
         s, drv.points(), drv.worst, drv.stretch, float(drv.d.time), wall, drv.failure,
-        interrupted, drv.planned, events, at_pass=None if drv.watch is None else drv.watch.at_pass,
+        interrupted, drv.planned, events, at_pass=drv.watch.at_pass,
     )  # fmt: skip
     contacts = sorted(drv.peaks.values(), key=lambda c: -c.max_force_n)
     return dataclasses.replace(

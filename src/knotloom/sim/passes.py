@@ -72,6 +72,11 @@ class Planned:
     gap_mm: float
     arcs_mm: tuple[float, float]
 
+    def separation(self, gap: tuple[float, float, float, float, float]) -> float:
+        """Over minus under at a crossing ``gap`` of :func:`vertical_gaps` found
+        here (negative when the strands swapped)."""
+        return gap[4] if self.over_first else -gap[4]
+
 
 class PassWatch:
     """Watches the tip (the string's last point) and records, for each planned
@@ -111,4 +116,4 @@ class PassWatch:
             near = [g for g in found if np.hypot(g[0] - c.x, g[1] - c.y) <= 4 * self.diameter]
             if near:
                 g = min(near, key=lambda g: np.hypot(g[0] - c.x, g[1] - c.y))
-                self.at_pass[c.label] = g[4] if c.over_first else -g[4]
+                self.at_pass[c.label] = c.separation(g)

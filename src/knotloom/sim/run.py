@@ -217,7 +217,7 @@ def simulate(
     }
     vertex_of = dict(scene.grasp_vertex)
     planned = _planned_crossings(scene)
-    watch = PassWatch(planned, scene.diameter_mm) if scene.mode == "tie" else None
+    watch = PassWatch(planned, scene.diameter_mm)  # untangling plans no crossing: it sees none
     pairs = np.triu_indices(scene.vertices - 1, k=2)  # segments sharing no vertex
     worst = Overlap(0.0, 0.0, (0.0, 0.0, 0.0), "start", None)
     stretch = 1.0
@@ -264,8 +264,7 @@ def simulate(
                         depth, where = g_depth, g_where * MM
                     now = float(np.linalg.norm(np.diff(x, axis=0), axis=1).max() / rest)
                     stretch = max(stretch, now)
-                    if watch is not None:
-                        watch.observe(x)
+                    watch.observe(x)
                     # an arm pulls up to a force limit: a taut string stops the hand
                     if move.paths and move.grips and now > STALL_STRETCH and not stalled:
                         stalled = True
@@ -296,7 +295,7 @@ def simulate(
     final = rope.points(d) / MM
     result = _judge(
         scene, final, worst, stretch, float(d.time), wall, failure, interrupted, planned, stalls,
-        at_pass=None if watch is None else watch.at_pass,
+        at_pass=watch.at_pass,
     )  # fmt: skip
     return dataclasses.replace(
         result, regrasps_planned=planned_regrasps(scene), regrasps_executed=handovers
@@ -419,8 +418,8 @@ def _crossing_gaps(
         for g in found:
             off = max(abs(g[2] * spacing - c.arcs_mm[0]), abs(g[3] * spacing - c.arcs_mm[1]))
             if off < near and (best is None or off < best[0]):
-                best = (off, g[4])
-        sim = None if best is None else (best[1] if c.over_first else -best[1])
+                best = (off, c.separation(g))
+        sim = None if best is None else best[1]
         passed = None if at_pass is None else at_pass.get(c.label)
         out.append(CrossingGap(c.label, c.x, c.y, c.gap_mm, sim, passed))
     return tuple(out)
