@@ -37,6 +37,7 @@ def test_the_plan_makes_the_re_grasps_counted_from_the_code_alone(name: str) -> 
     r = realisable(read_knot(name))
     assert (p.weave.cut, p.weave.end) == (r.plan.cut, r.plan.end)
     assert p.motion.regrasps == r.plan_regrasps
+    assert p.realisable.to_json() == r.to_json()  # from the plan's own candidates
     under = [ph.crossings[0] for ph in p.motion.phases if ph.kind == "regrasp" and ph.crossings]
     assert sorted(under) == sorted(passes_under(p.layout.weave))
 

@@ -2,7 +2,7 @@
 
 Three counts of re-grasps, each over every cut and both ends of a code:
 
-- *best m*: the fewest weaving sequences WEAVE finds (:func:`best_weave`);
+- *best m*: the fewest weaving sequences WEAVE finds (as :func:`best_weave`);
 - *m_plan*: the fewest weaving sequences among the cuts and ends whose
   sequences can each be one straight pull, that is, none pulls a stretch
   that crosses itself (the weave a plan starts from, :func:`candidates`);
@@ -26,10 +26,11 @@ stretch that crosses itself (cut 3 from the right end, at 3 2 1)
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from knotloom.knots.code import Code
-from knotloom.knots.weave import ENDS, End, Weave, best_weave, laid_over_first, weave
+from knotloom.knots.weave import ENDS, End, Weave, fewest, laid_over_first, weave
 
 __all__ = ["Realisable", "candidates", "passes_under", "realisable"]
 
@@ -119,9 +120,12 @@ class Realisable:
         }
 
 
-def realisable(code: Code, open_string: bool = False) -> Realisable:
-    """WEAVE's best m against what a plan of ``code`` can realise."""
-    first = candidates(code, open_string)[0]
-    best = best_weave(code, open_string=open_string)
+def realisable(
+    code: Code, open_string: bool = False, ranked: Sequence[Weave] | None = None
+) -> Realisable:
+    """WEAVE's best m against what a plan of ``code`` can realise; ``ranked``
+    is :func:`candidates` of ``code`` (every cut and end) when already made."""
+    ranked = candidates(code, open_string) if ranked is None else ranked
+    first, best = ranked[0], fewest(ranked)
     # a tie on m keeps the weave the plan makes, so the reason names a real gap
     return Realisable(first if first.regrasps == best.regrasps else best, first)

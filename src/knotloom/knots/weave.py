@@ -21,6 +21,7 @@ descending: one pass from the end, linear in the code's length.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
 from dataclasses import dataclass
 from itertools import pairwise
 from typing import Literal
@@ -34,6 +35,7 @@ __all__ = [
     "End",
     "Weave",
     "best_weave",
+    "fewest",
     "laid_over_first",
     "loops_through_loops",
     "removal_order",
@@ -263,8 +265,13 @@ def best_weave(code: Code, open_string: bool = False) -> Weave:
     (1, 3, 'right', 3)
     """
     cuts = [0] if open_string else range(len(code.labels))
-    candidates = (weave(code, end, cut) for cut in cuts for end in ENDS)
-    return min(candidates, key=_rank)
+    return fewest(weave(code, end, cut) for cut in cuts for end in ENDS)
+
+
+def fewest(weaves: Iterable[Weave]) -> Weave:
+    """The weave with the fewest weaving sequences, ties broken as
+    :func:`best_weave` breaks them (cut and end make the order total)."""
+    return min(weaves, key=_rank)
 
 
 def _rank(w: Weave) -> tuple[int, int, int, int]:

@@ -15,6 +15,7 @@ from __future__ import annotations
 
 import ast
 import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import partial
 
@@ -225,7 +226,10 @@ def plan(
     exact = fixes_chirality(code)
     signed = with_chirality(code, closed=not open_string)
     pd, _ = expected_pd(signed, closed=not open_string)
-    chosen, layout, chosen_by = choose_layout(signed, open_string, method, end, pitch, diameter)
+    ranked = candidates(signed, open_string)  # every cut and end: the layout's and WEAVE's
+    chosen, layout, chosen_by = choose_layout(
+        signed, open_string, method, end, pitch, diameter, found=ranked if end is None else None
+    )
     if lead_out_share:
         layout = lead_out(layout, lead_out_share)
     shape = heights(layout, clearance_mm, max_slope)
@@ -253,7 +257,7 @@ def plan(
         check(shape.array),
         tuple(configurations),
         chosen_by,
-        realisable(signed, open_string),
+        realisable(signed, open_string, ranked),
     )
 
 
@@ -264,12 +268,14 @@ def choose_layout(
     end: End | None,
     pitch: float,
     diameter: float,
+    found: Sequence[Weave] | None = None,
 ) -> tuple[Weave, Layout, str]:
     """The first candidate with every weaving sequence straight in at most
     3k - 2 segments (the paper's bound, for k >= 3), else the candidate that
-    keeps the bound with the most sequences straight."""
+    keeps the bound with the most sequences straight (``found``: the
+    candidates, when already made)."""
     best: tuple[tuple[bool, int, int, int], Weave, Layout] | None = None
-    found = candidates(code, open_string, end)
+    found = candidates(code, open_string, end) if found is None else found
     for tried, w in enumerate(found, start=1):
         layout = lay_out(w, method, pitch, diameter, closed=not open_string)
         over = code.crossings >= 3 and layout.segments > layout.bound
