@@ -70,14 +70,16 @@ def _build_parser() -> argparse.ArgumentParser:
         help="write DIR/plan.json and DIR/layout.svg",
     )
     _plan_options(p)
+    from knotloom.layout.lead import LEAD_OUT_SHARE
+
     p.add_argument(
         "--lead-out",
         type=_share,
         default=0.0,
         metavar="SHARE",
         help="lead the tip on past its last crossing, to SHARE of the string's length, for a "
-        "cord that springs back when let go (0, the default: one pitch; 0.06 is measured "
-        "in the README)",
+        f"cord that springs back when let go (0, the default: one pitch; {LEAD_OUT_SHARE:g} "
+        "is measured in the README)",
     )
     p.set_defaults(run=_plan)
 
