@@ -1,11 +1,12 @@
 """Name a knot: the table knot whose knot Floer homology a PD code has.
 
 Knot Floer homology detects the unknot and the genus. A knot is named by
-narrowing the table to the knots with its genus, |tau| and determinant (the
-determinant is |Alexander(-1)|, the Euler characteristic of the homology at
-t = -1), then comparing the full ranks with those of each candidate and of its
-mirror image. Knot Floer homology is not a complete invariant, so two table
-knots can share it; the name then lists both.
+narrowing the table to the knots with its genus, |tau|, determinant and
+Alexander polynomial (the homology's graded Euler characteristic; the
+determinant is its value at t = -1, up to sign), then comparing the full
+ranks with those of each candidate and of its mirror image. Knot Floer
+homology is not a complete invariant, so two table knots can share it; the
+name then lists both.
 
 >>> identify([(1, 5, 2, 4), (3, 1, 4, 6), (5, 3, 6, 2)])
 '3_1'
@@ -23,8 +24,9 @@ from functools import cache
 
 from knotloom.knots import table
 from knotloom.knots.floer import knot_floer_homology, mirror_ranks
+from knotloom.knots.index import alexander_key
 
-__all__ = ["UNKNOT", "determinant", "identify"]
+__all__ = ["UNKNOT", "alexander", "determinant", "identify"]
 
 UNKNOT = "0_1"
 
@@ -47,7 +49,7 @@ def identify(pd: Sequence[Sequence[int]]) -> str:
         return UNKNOT
     genus, tau, det = hfk["seifert_genus"], hfk["tau"], determinant(ranks)
     found = []
-    for knot in _candidates(genus, abs(tau), det):
+    for knot in table.with_invariants(genus, abs(tau), det, alexander_key(alexander(ranks))):
         theirs = _ranks(knot.name)
         if theirs == ranks:
             found.append(knot.name)
@@ -58,33 +60,20 @@ def identify(pd: Sequence[Sequence[int]]) -> str:
     return " or ".join(found)
 
 
+def alexander(ranks: Mapping[tuple[int, int], int]) -> dict[int, int]:
+    """The Alexander polynomial, the graded Euler characteristic of knot Floer
+    homology: powers of t to coefficients.
+
+    >>> alexander({(-1, -2): 1, (0, -1): 1, (1, 0): 1})
+    {-1: 1, 0: -1, 1: 1}
+    """
+    out: dict[int, int] = {}
+    for (a, m), r in sorted(ranks.items()):
+        out[a] = out.get(a, 0) + (-1) ** (m % 2) * r
+    return {a: c for a, c in out.items() if c}
+
+
 @cache
 def _ranks(name: str) -> dict[tuple[int, int], int]:
     pd = ast.literal_eval(table.knot(name).pd)
     return dict(knot_floer_homology(pd)["ranks"])
-
-
-def _candidates(genus: int, tau: int, det: int) -> list[table.TableKnot]:
-    return [k for k in table.knots() if _invariants(k.name) == (genus, tau, det)]
-
-
-@cache
-def _invariants(name: str) -> tuple[int, int, int] | None:
-    row = _rows().get(name)
-    if row is None:
-        return None
-    try:
-        return (
-            int(row["three_genus"]),
-            abs(int(row["ozsvath_szabo_tau_invariant"])),
-            int(row["determinant"]),
-        )
-    except (TypeError, ValueError):
-        return None
-
-
-@cache
-def _rows() -> dict[str, dict[str, str]]:
-    import database_knotinfo
-
-    return {row["name"]: row for row in database_knotinfo.link_list()[2:]}
