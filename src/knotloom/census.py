@@ -295,7 +295,7 @@ def census(
     ``jobs > 1`` spreads chunks of ``chunk`` knots over a process pool;
     ``progress`` is called with the number of knots each finished chunk held.
     """
-    knots = [k for k in table.knots() if k.crossings <= max_crossings]
+    knots = table.knots(max_crossings)
     chunks = [knots[i : i + chunk] for i in range(0, len(knots), chunk)]
     rows: list[Any] = []
     if jobs <= 1:

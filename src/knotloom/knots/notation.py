@@ -35,6 +35,7 @@ from collections.abc import Sequence
 from knotloom.errors import KnotInputError
 from knotloom.knots import table
 from knotloom.knots.code import Code, with_signs_of
+from knotloom.knots.dt import dt_passages
 
 __all__ = ["from_dt", "from_gauss", "from_name", "from_pd", "read_knot"]
 
@@ -86,7 +87,7 @@ def from_name(name: str) -> Code:
     code can be mirror images of each other, and the PD is taken as the knot.
     """
     entry = table.lookup(name)
-    knot = table.knot(name)
+    knot = entry if isinstance(entry, table.TableKnot) else table.knot(entry.knot)
     code = from_gauss(_parse_brackets(entry.gauss))
     code = with_signs_of(code, from_pd(_parse_brackets(knot.pd))) or code
     return dataclasses.replace(code, name=knot.name, notation="table")
@@ -209,12 +210,7 @@ def from_dt(tree: Tree) -> Code:
             f"malformed DT code: a DT code of {k} crossings lists each of 2, 4, ..., {2 * k} "
             "once (with a sign)"
         )
-    passage: list[tuple[int, bool]] = [(0, False)] * (2 * k)
-    for i, value in enumerate(values, start=1):
-        odd_over = value > 0
-        passage[2 * i - 2] = (i, odd_over)
-        passage[abs(value) - 1] = (i, not odd_over)
-    return Code.from_entries(list(passage), notation="dt")
+    return Code.from_entries(dt_passages(values), notation="dt")
 
 
 def from_pd(tree: Tree | list[tuple[int, int, int, int]]) -> Code:

@@ -1,9 +1,15 @@
-"""The embedded knot table: KnotInfo's 12,965 prime knots up to 13 crossings.
+"""The embedded knot tables: KnotInfo's 12,965 prime knots up to 13 crossings,
+and the Hoste-Thistlethwaite tables' 300,265 of 14 and 15.
 
-The data come from the ``database-knotinfo`` package, so nothing is fetched at
-run time. Knots are found by KnotInfo name (``3_1``, ``13n_5110``), by
-Dowker-Thistlethwaite name (``8a_12``, also written ``K8a12``) and by a few
-common aliases.
+The data come from installed packages (``database-knotinfo``, read through
+:mod:`knotloom.knots.index`, and ``snappy-15-knots``, read by
+:mod:`knotloom.knots.ht`), so nothing is fetched at run time. Knots are found by
+KnotInfo name (``3_1``, ``13n_5110``), by Dowker-Thistlethwaite name (``8a_12``,
+also written ``K8a12``; beyond 13 crossings the only names, ``K14a1``,
+``K15n81556``) and by a few common aliases.
+
+>>> lookup("K15n81556").crossings, len(knots(3))
+(15, 1)
 """
 
 from __future__ import annotations
@@ -14,13 +20,29 @@ from dataclasses import dataclass
 from functools import cache
 
 from knotloom.errors import KnotInputError
+from knotloom.knots import ht, index
+from knotloom.knots.dt import signed_gauss
 
-__all__ = ["ALIASES", "Alias", "TableKnot", "knots", "looks_like_name", "lookup"]
+__all__ = [
+    "ALIASES",
+    "Alias",
+    "TableKnot",
+    "knot",
+    "knots",
+    "looks_like_name",
+    "lookup",
+    "with_invariants",
+]
 
 
 @dataclass(frozen=True)
 class TableKnot:
-    """One row of the table, with its codes as KnotInfo writes them."""
+    """One row of the table, with its codes as KnotInfo writes them.
+
+    Beyond 13 crossings ``gauss`` and ``dt`` come from the tables' DT code, and
+    ``pd`` is filled by :func:`lookup` alone (``""`` from :func:`knots`, which
+    reads 300,265 of them for WEAVE's census, where the Gauss code is enough).
+    """
 
     name: str
     crossings: int
@@ -50,45 +72,58 @@ ALIASES: dict[str, Alias] = {
 }
 
 
-@cache
-def knots() -> tuple[TableKnot, ...]:
-    """Every knot of the table with at least one crossing, in KnotInfo's order."""
-    import database_knotinfo
+_FIELDS = "name, crossings, gauss, pd, dt, dt_name"
 
-    rows = database_knotinfo.link_list()
-    out = []
-    for row in rows:
-        crossings = row.get("crossing_number", "")
-        if not crossings.isdigit() or int(crossings) == 0:
-            continue  # the header row and the unknot
-        out.append(
-            TableKnot(
-                name=row["name"],
-                crossings=int(crossings),
-                gauss=row["gauss_notation"],
-                pd=row["pd_notation"],
-                dt=row["dt_notation"],
-                dt_name=row.get("dt_name") or "",
-            )
-        )
-    return tuple(out)
+
+def knots(max_crossings: int = 13) -> tuple[TableKnot, ...]:
+    """Every knot of the tables with 1 to ``max_crossings`` crossings, KnotInfo's
+    first, in the tables' order."""
+    found = _knotinfo()
+    if max_crossings < 13:
+        return tuple(k for k in found if k.crossings <= max_crossings)
+    for crossings in ht.CROSSINGS:
+        if crossings <= max_crossings:
+            found += _beyond(crossings)
+    return found
 
 
 @cache
-def _index() -> dict[str, TableKnot]:
-    index: dict[str, TableKnot] = {}
-    for knot in knots():
-        index[_key(knot.name)] = knot
-        if knot.dt_name:
-            index.setdefault(_key(knot.dt_name), knot)
-    return index
+def _knotinfo() -> tuple[TableKnot, ...]:
+    rows = index.connect().execute(f"SELECT {_FIELDS} FROM knots ORDER BY rowid")
+    return tuple(TableKnot(*row) for row in rows)
 
 
-def _key(name: str) -> str:
-    """Fold the spellings of one name together: 8a_12, K8a12 and 8A12 agree."""
-    key = name.strip().lower().replace("-", "_")
-    key = re.sub(r"^k(?=\d)", "", key)
-    return key.replace("_", "")
+@cache
+def _beyond(crossings: int) -> tuple[TableKnot, ...]:
+    return tuple(_ht_knot(name, text, with_pd=False) for name, text in ht.rows(crossings))
+
+
+def _ht_knot(name: str, text: str, with_pd: bool = True) -> TableKnot:
+    dt, _ = ht.decode(text)
+    pd = str([list(x) for x in ht.pd(text)]) if with_pd else ""
+    return TableKnot(name, len(dt), str(signed_gauss(dt)), pd, str(dt), name)
+
+
+def with_invariants(genus: int, tau: int, det: int, alexander: str) -> list[TableKnot]:
+    """The knots with this genus, |tau|, determinant and Alexander polynomial
+    (as :func:`~knotloom.knots.index.alexander_key` writes it)."""
+    rows = index.connect().execute(
+        f"SELECT {_FIELDS} FROM knots WHERE genus = ? AND tau = ? AND det = ? "
+        "AND alexander = ? ORDER BY rowid",
+        (genus, tau, det, alexander),
+    )
+    return [TableKnot(*row) for row in rows]
+
+
+def _find(name: str) -> TableKnot | None:
+    """The knot with this KnotInfo name, else with this DT name."""
+    key = index.fold(name)
+    db = index.connect()
+    for column in ("key", "dt_key"):
+        row = db.execute(f"SELECT {_FIELDS} FROM knots WHERE {column} = ?", (key,)).fetchone()
+        if row is not None:
+            return TableKnot(*row)
+    return None
 
 
 def looks_like_name(text: str) -> bool:
@@ -115,11 +150,14 @@ def lookup(name: str) -> TableKnot | Alias:
     alias = ALIASES.get(text.lower())
     if alias is not None:
         return alias
-    if _key(text) in ("01", "unknot"):
+    if index.fold(text) in ("01", "unknot"):
         raise KnotInputError("0_1 is the unknot: it has no crossings to weave")
-    knot = _index().get(_key(text))
+    knot = _find(text)
     if knot is not None:
         return knot
+    found = ht.find(text)
+    if found is not None:
+        return _ht_knot(*found)
     raise KnotInputError(f"unknown knot name {text!r}{_suggest(text)}")
 
 
@@ -137,6 +175,6 @@ def knot(name: str) -> TableKnot:
 
 
 def _suggest(text: str) -> str:
-    candidates = list(ALIASES) + [k.name for k in knots()]
+    candidates = list(ALIASES) + [k.name for k in _knotinfo()]
     near = difflib.get_close_matches(text.lower(), candidates, n=3, cutoff=0.6)
     return f"; did you mean {', '.join(near)}?" if near else ""

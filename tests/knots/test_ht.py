@@ -1,0 +1,38 @@
+from __future__ import annotations
+
+import pytest
+
+from knotloom.errors import KnotInputError
+from knotloom.knots import ht, read_knot, table
+from knotloom.knots.code import with_signs_of
+
+
+def test_beyond_13_crossings_every_name_resolves_with_its_chirality() -> None:
+    for name in ("K14a1", "k14n_27312", "K15n81556", "K15a85263"):
+        code = read_knot(name)
+        assert code.crossings == int(ht.spelling(name)[1:3])  # type: ignore[index]
+        assert code.handedness is not None, "the tables' flips fix the mirror image"
+
+
+def test_the_pd_code_is_the_dt_codes_diagram() -> None:
+    knot = table.lookup("K14n1")
+    assert isinstance(knot, table.TableKnot)
+    from_pd = read_knot(f"pd:{knot.pd}")
+    from_dt = read_knot(f"dt:{knot.dt}")
+    assert from_pd.crossings == from_dt.crossings == 14
+    assert with_signs_of(from_dt, from_pd) is not None, "one diagram, read two ways"
+
+
+def test_names_outside_the_tables_say_why() -> None:
+    with pytest.raises(KnotInputError, match="stop at 15 crossings"):
+        table.lookup("K16a1")
+    with pytest.raises(KnotInputError, match="the tables have no K14a46973"):
+        table.lookup("K14a46973")
+    assert ht.spelling("8_18") is None
+
+
+@pytest.mark.slow
+def test_the_tables_hold_every_knot_of_14_and_15_crossings() -> None:
+    knots = table.knots(15)
+    assert len(knots) == 313230
+    assert sum(1 for k in knots if k.crossings == 14) == 46972
