@@ -23,12 +23,11 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import linprog
-from scipy.sparse import lil_matrix
 
 from knotloom.errors import ShapeInfeasible
 from knotloom.geometry import arc_lengths, segment_distances
 from knotloom.layout.types import Layout
+from knotloom.planning.lp import INF, Row, minimise
 
 __all__ = ["MAX_SLOPE", "Shape", "heights"]
 
@@ -167,56 +166,29 @@ def _solve(
     m = len(xy)
     radius = layout.diameter / 2
     top = m  # the variable bounding every height from above
-    rows: list[tuple[dict[int, float], float]] = []  # sum(coef * var) <= rhs
+    rows: list[Row] = []
     code, index = layout.weave.code, layout.passage_index
     over_at: dict[int, int] = {}
     under_at: dict[int, int] = {}
     for p, (label, over) in enumerate(code.entries()):
         (over_at if over else under_at)[label] = index[p]
     for label, a in over_at.items():
-        rows.append(({under_at[label]: 1.0, a: -1.0}, -separation))
+        rows.append(({under_at[label]: 1.0, a: -1.0}, -INF, -separation))
     lengths = np.linalg.norm(np.diff(xy, axis=0), axis=1)
     for i, length in enumerate(lengths):
-        rows.append(({i + 1: 1.0, i: -1.0}, max_slope * length))
-        rows.append(({i: 1.0, i + 1: -1.0}, max_slope * length))
-    for i in range(m):
-        rows.append(({i: 1.0, top: -1.0}, 0.0))
-    a_ub = lil_matrix((len(rows), m + 1))
-    b_ub = np.empty(len(rows))
-    for r, (coefs, rhs) in enumerate(rows):
-        for var, coef in coefs.items():
-            a_ub[r, var] = coef
-        b_ub[r] = rhs
-    equal: list[dict[int, float]] = [{0: 1.0}]  # the fixed end lies on the table
+        rows.append(({i + 1: 1.0, i: -1.0}, -max_slope * length, max_slope * length))
+    rows.extend(({i: 1.0, top: -1.0}, -INF, 0.0) for i in range(m))
+    rows.append(({0: 1.0}, radius, radius))  # the fixed end lies on the table
     run = arc_lengths(xy)
     for k in lines:
         a, b = layout.weft_lines[k].first, layout.weft_lines[k].last
         for i in range(a + 1, b + 1):
             if k in level:
-                equal.append({a: 1.0, i: -1.0})
+                rows.append(({a: 1.0, i: -1.0}, 0.0, 0.0))
             elif i < b:  # on the line through the heights at its ends
                 t = (run[i] - run[a]) / (run[b] - run[a])
-                equal.append({i: 1.0, a: t - 1.0, b: -t})
-    a_eq = lil_matrix((len(equal), m + 1))
-    b_eq = np.zeros(len(equal))
-    for r, coefs in enumerate(equal):
-        for var, coef in coefs.items():
-            a_eq[r, var] = coef
-    b_eq[0] = radius
+                rows.append(({i: 1.0, a: t - 1.0, b: -t}, 0.0, 0.0))
     cost = np.ones(m + 1)
     cost[top] = 10.0 * m  # the highest point matters most
-    bounds = [(radius, None)] * m + [(0, None)]
-    # scipy-stubs type A_ub and A_eq as dense arrays only; HiGHS takes the sparse
-    # matrices as they are, and densifying them would cost memory quadratic in m
-    result = linprog(  # type: ignore[call-overload]
-        cost,
-        A_ub=a_ub.tocsr(),
-        b_ub=b_ub,
-        A_eq=a_eq.tocsr(),
-        b_eq=b_eq,
-        bounds=bounds,
-        method="highs",
-    )
-    if result.status != 0:
-        return None
-    return result.x[:m]
+    x = minimise(cost.tolist(), rows, [radius] * m + [0.0])
+    return None if x is None else x[:m]
