@@ -140,13 +140,12 @@ def test_plan_writes_plan_and_svg(capsys: pytest.CaptureFixture[str], tmp_path: 
     assert "verified" in text and "12 segments against 3k-2 = 22" in text
     assert sorted(p.name for p in out.iterdir()) == [
         "layout.svg",
-        "pinboard.pdf",
         "plan.json",
-        "report.html",
         "steps",
         "untangle.json",
-        "view3d.png",
     ]
+    assert "wrote plan.json, untangle.json, layout.svg and steps/ in" in text
+    assert all(p.suffix == ".svg" for p in (out / "steps").iterdir())
     data = json.loads((out / "plan.json").read_text())
     assert data["schema"] == "knotloom.plan/1"
     assert data["weave"]["schema"] == "knotloom.weave/1"
@@ -208,7 +207,7 @@ def test_untangle_a_knot_and_an_observed_curve(
     data = json.loads((tmp_path / "u" / "untangle.json").read_text())
     assert data["schema"] == "knotloom.untangle/1" and data["untied"]
     assert data["pulls"][-1]["remaining_knot"] == "0_1"
-    assert any(p.suffix == ".png" for p in (tmp_path / "u" / "steps").iterdir())
+    assert any(p.suffix == ".svg" for p in (tmp_path / "u" / "steps").iterdir())
     assert run(capsys, "plan", "3_1", "--out", str(tmp_path / "p"))[0] == 0
     code, text, _ = run(
         capsys,
@@ -243,3 +242,23 @@ def test_python_dash_m_is_the_same_command() -> None:
     bad = subprocess.run([sys.executable, "-m", "knotloom", "weave", "1+ 1+"], capture_output=True)
     assert ok.returncode == 0 and b"weaving sequence 1" in ok.stdout
     assert bad.returncode == 2 and len(bad.stderr.decode().strip().splitlines()) == 1
+
+
+def test_pictures_none_writes_the_plan_alone(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code, text, _ = run(capsys, "plan", "3_1", "--out", str(tmp_path), "--pictures", "none")
+    assert code == 0 and "wrote plan.json and untangle.json in" in text
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.json", "untangle.json"]
+
+
+def test_the_pictures_choices_are_the_writers() -> None:
+    from knotloom import output
+    from knotloom.cli import _build_parser
+
+    plan = next(
+        a
+        for a in _build_parser()._subparsers._group_actions[0].choices["plan"]._actions
+        if a.dest == "pictures"
+    )
+    assert tuple(plan.choices) == output.PICTURES == tuple(output.PLAN_FILES)

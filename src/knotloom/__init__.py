@@ -20,7 +20,6 @@ no mujoco, matplotlib or plotly, and the planner only when it is asked for).
 from __future__ import annotations
 
 import importlib
-from importlib.metadata import version
 from typing import TYPE_CHECKING, Any
 
 from knotloom.errors import (
@@ -43,7 +42,7 @@ if TYPE_CHECKING:
     from knotloom.planning.untangle import untangle
     from knotloom.verify import Verification, read_curve, verify_curve
 
-__version__ = version("knotloom")
+    __version__: str
 
 _HOME = {
     "Code": "knotloom.knots",
@@ -95,6 +94,11 @@ __all__ = [
 
 def __getattr__(name: str) -> Any:
     # PEP 562: import a stage's subpackage only when one of its names is used
+    if name == "__version__":  # importlib.metadata costs 20 ms: only when asked
+        from importlib.metadata import version
+
+        globals()[name] = version("knotloom")
+        return globals()[name]
     home = _HOME.get(name)
     if home is None:
         raise AttributeError(f"module 'knotloom' has no attribute {name!r}")

@@ -51,7 +51,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="knotloom", description=__doc__.splitlines()[0])
-    parser.add_argument("--version", action="version", version=f"knotloom {_version()}")
+    parser.add_argument("--version", action=_Version, help="print knotloom's version and exit")
     sub = parser.add_subparsers(required=True, metavar="COMMAND", parser_class=_Parser)
 
     p = sub.add_parser("weave", help="warp and weft crossings, weaving sequences, re-grasps")
@@ -67,8 +67,9 @@ def _build_parser() -> argparse.ArgumentParser:
         type=Path,
         required=True,
         metavar="DIR",
-        help="write DIR/plan.json and DIR/layout.svg",
+        help="write DIR/plan.json, DIR/untangle.json and the pictures --pictures asks for",
     )
+    _pictures_option(p)
     _plan_options(p)
     from knotloom.layout.lead import LEAD_OUT_SHARE
 
@@ -99,6 +100,7 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="write DIR/untangle.json and DIR/steps/",
     )
+    _pictures_option(p)
     p.add_argument("--diameter", type=_positive, default=4.0, metavar="MM")
     p.set_defaults(run=_untangle)
 
@@ -208,10 +210,27 @@ def _build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def _version() -> str:
-    from importlib.metadata import version
+def _pictures_option(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--pictures",
+        choices=("none", "svg", "all"),
+        default="svg",
+        help="none; svg: the layout and the step panels as SVG (the default, fast); "
+        "all: also PNG panels, a 3D view, the pinboard PDF and the interactive report",
+    )
 
-    return version("knotloom")
+
+class _Version(argparse.Action):
+    """--version, read from the package metadata only when it is asked for."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, help: str) -> None:
+        super().__init__(option_strings, dest, nargs=0, help=help)
+
+    def __call__(self, parser: argparse.ArgumentParser, *_: object) -> NoReturn:
+        from importlib.metadata import version
+
+        print(f"knotloom {version('knotloom')}")
+        parser.exit()
 
 
 def _plan_options(p: argparse.ArgumentParser) -> None:
@@ -368,8 +387,9 @@ def _plan(args: argparse.Namespace) -> int:
         lead_out_share=args.lead_out,
     )
     undo = untangle(result.fixtures.array, diameter=args.diameter)
-    output.write_plan(args.out, result, undo, title=result.knot.name or str(code))
-    print(_plan_text(result, args.out, output.PLAN_FILES))
+    title = result.knot.name or str(code)
+    output.write_plan(args.out, result, undo, title=title, pictures=args.pictures)
+    print(_plan_text(result, args.out, output.PLAN_FILES[args.pictures]))
     print(f"untangling: {len(undo.pulls)} pull(s), ends in {output.remaining_knot(undo)}")
     return 0 if result.verified and undo.untied else 1
 
@@ -427,7 +447,7 @@ def _untangle(args: argparse.Namespace) -> int:
         undo = untangle(points, diameter=args.diameter)
     except ValueError as error:  # a curve with no generic projection
         raise KnotInputError(f"{args.curve}: {error}") from None
-    output.write_untangle(args.out, undo)
+    output.write_untangle(args.out, undo, pictures=args.pictures)
     left = output.remaining_knot(undo)
     print(f"{undo.start_knot}: {len(undo.pulls)} pull(s); what is left is {left}")
     for n, pull in enumerate(undo.pulls, 1):
@@ -539,15 +559,17 @@ def _census(args: argparse.Namespace) -> None:
     out: Path | None = args.out
     if out is not None and out.suffix not in (".csv", ".parquet"):
         raise KnotInputError(f"--out {out}: the file must end in .csv or .parquet")
-    if args.max_crossings < 3:
-        raise KnotInputError("--max-crossings must be at least 3: the table starts at 3_1")
+    if not 3 <= args.max_crossings <= 15:
+        raise KnotInputError(
+            "--max-crossings must be 3 to 15: the tables start at 3_1 and stop at 15 crossings"
+        )
     if args.jobs < 1:
         raise KnotInputError("--jobs must be at least 1")
     if args.robot != "none" and not args.simulate:
         raise KnotInputError("--robot needs --simulate")
     if out is not None:
         _writable_dir(out.parent)
-    total = sum(1 for k in table.knots() if k.crossings <= args.max_crossings)
+    total = len(table.knots(args.max_crossings))
     quiet = not sys.stderr.isatty()
     with tqdm(total=total, unit="knot", disable=quiet, file=sys.stderr, desc="weave") as bar:
         rows = census.census(args.max_crossings, jobs=args.jobs, progress=bar.update)

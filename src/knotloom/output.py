@@ -8,8 +8,8 @@ them (with ``--rosbag`` also :data:`ROSBAG_FILES`).
 Every file is written atomically: a reader sees the old file or the whole new
 one, never half.
 
->>> PLAN_FILES[:3]
-('plan.json', 'untangle.json', 'layout.svg')
+>>> PLAN_FILES["svg"]
+('plan.json', 'untangle.json', 'layout.svg', 'steps/')
 """
 
 from __future__ import annotations
@@ -17,53 +17,56 @@ from __future__ import annotations
 import json
 from collections.abc import Mapping
 from pathlib import Path
-from typing import TYPE_CHECKING, Any
-
-import matplotlib.pyplot as plt
+from typing import TYPE_CHECKING, Any, Literal, get_args
 
 from knotloom.errors import KnotInputError
 from knotloom.files import atomic_path, json_text
-from knotloom.pictures import (
-    FrameWriter,
-    layout_svg,
-    panels,
-    report_html,
-    untangle_panels,
-    view3d,
-    write_centreline,
-    write_panels,
-    write_pinboard,
-)
+from knotloom.pictures.canvas import to_png
+from knotloom.pictures.steps import StepPanel, step_panels, untangle_panels
+from knotloom.pictures.svg import layout_svg
 
-if TYPE_CHECKING:  # plan writing must not load MuJoCo
+if TYPE_CHECKING:  # plan writing must not load MuJoCo, nor matplotlib unless asked
+    from knotloom.pictures import FrameWriter
     from knotloom.planning import Plan, Untangle
     from knotloom.robots.trajectory import Trajectory
     from knotloom.sim import Scene, Simulation
 
 __all__ = [
+    "PICTURES",
     "PLAN_FILES",
     "RENDER_FILES",
     "ROSBAG_FILES",
     "SIM_FILES",
     "TRAJECTORY_FILES",
     "UNTANGLE_FILES",
+    "Pictures",
     "read_json",
     "remaining_knot",
     "write_plan",
     "write_simulation",
+    "write_steps",
     "write_trajectory",
     "write_untangle",
 ]
 
-PLAN_FILES = (
-    "plan.json",
-    "untangle.json",
-    "layout.svg",
-    "steps/",
-    "view3d.png",
-    "report.html",
-    "pinboard.pdf",
-)
+#: What a plan draws: nothing, its SVG pictures (fast), or every picture.
+Pictures = Literal["none", "svg", "all"]
+PICTURES: tuple[Pictures, ...] = get_args(Pictures)
+#: The files a plan writes for each choice of pictures (``steps/`` holds SVG,
+#: and with ``all`` also PNG, panels).
+PLAN_FILES: dict[Pictures, tuple[str, ...]] = {
+    "none": ("plan.json", "untangle.json"),
+    "svg": ("plan.json", "untangle.json", "layout.svg", "steps/"),
+    "all": (
+        "plan.json",
+        "untangle.json",
+        "layout.svg",
+        "steps/",
+        "view3d.png",
+        "report.html",
+        "pinboard.pdf",
+    ),
+}
 UNTANGLE_FILES = ("untangle.json", "steps/")
 SIM_FILES = ("scene.xml", "sim.json", "centreline.png")
 RENDER_FILES = ("frames/", "sim.gif")
@@ -76,19 +79,45 @@ def remaining_knot(undo: Untangle) -> str:
     return undo.pulls[-1].remaining_knot if undo.pulls else "0_1"
 
 
-def write_plan(directory: Path, result: Plan, undo: Untangle, title: str) -> None:
+def write_plan(
+    directory: Path, result: Plan, undo: Untangle, title: str, pictures: Pictures = "svg"
+) -> None:
     """Write :data:`PLAN_FILES` for ``result`` and its untangling into ``directory``."""
     _write_text(directory / "plan.json", json_text(result.to_json()) + "\n")
     _write_text(directory / "untangle.json", json_text(undo.to_json()) + "\n")
+    if pictures == "none":
+        return
     _write_text(directory / "layout.svg", layout_svg(result.layout, title=title))
     fix, moves = result.fixtures, result.motion
-    write_panels(directory / "steps", panels(fix, moves, undo))
+    write_steps(directory / "steps", step_panels(fix, moves, undo), png=pictures == "all")
+    if pictures != "all":
+        return
+    import matplotlib.pyplot as plt  # half a second to import: for "all" alone
+
+    from knotloom.pictures import report_html, view3d, write_pinboard
+
     fig = view3d(fix, title)
     with atomic_path(directory / "view3d.png") as tmp:
         fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
     plt.close(fig)
     _write_text(directory / "report.html", report_html(fix, moves, title, _facts(result, undo)))
     write_pinboard(directory / "pinboard.pdf", fix, moves, title)
+
+
+def write_steps(directory: Path, panels: list[StepPanel], png: bool = False) -> list[Path]:
+    """Each panel as ``NN-name.svg`` (and with ``png`` also ``NN-name.png``,
+    rasterised from it), written atomically."""
+    written = []
+    for panel in panels:
+        target = directory / f"{panel.name}.svg"
+        _write_text(target, panel.svg)
+        written.append(target)
+        if png:
+            target = directory / f"{panel.name}.png"
+            with atomic_path(target) as tmp:
+                tmp.write_bytes(to_png(panel.svg))
+            written.append(target)
+    return written
 
 
 def _facts(result: Plan, undo: Untangle) -> dict[str, object]:
@@ -104,16 +133,19 @@ def _facts(result: Plan, undo: Untangle) -> dict[str, object]:
     }
 
 
-def write_untangle(directory: Path, undo: Untangle) -> None:
-    """Write :data:`UNTANGLE_FILES`: the pulls and a panel for each."""
+def write_untangle(directory: Path, undo: Untangle, pictures: Pictures = "svg") -> None:
+    """Write :data:`UNTANGLE_FILES`: the pulls and two panels for each."""
     _write_text(directory / "untangle.json", json_text(undo.to_json()) + "\n")
-    write_panels(directory / "steps", untangle_panels(undo, first=1))
+    if pictures != "none":
+        write_steps(directory / "steps", untangle_panels(undo), png=pictures == "all")
 
 
 def write_simulation(
     directory: Path, run: Scene, result: Simulation, frames: FrameWriter | None, fps: float
 ) -> None:
     """Write :data:`SIM_FILES` (and, with ``frames``, :data:`RENDER_FILES`)."""
+    from knotloom.pictures import write_centreline
+
     _write_text(directory / "scene.xml", run.xml)
     _write_text(directory / "sim.json", json_text(result.to_json()) + "\n")
     write_centreline(directory / "centreline.png", result, run)
@@ -127,6 +159,8 @@ def write_trajectory(
     """Write :data:`TRAJECTORY_FILES` for ``result``, the trajectory of ``plan``
     (its ``plan.json`` object), and, with ``rosbag``, :data:`ROSBAG_FILES`: a
     ROS 2 bag directory, replaced whole. Returns the reach map's seconds."""
+    import matplotlib.pyplot as plt
+
     from knotloom.pictures.reach import reach_map  # loads MuJoCo: not for plan writing
     from knotloom.robots.trajectory import csv_text
 

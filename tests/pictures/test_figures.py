@@ -15,7 +15,7 @@ ARTIFACTS = Path(__file__).resolve().parents[2] / "test-artifacts"
 @pytest.fixture(scope="module")
 def planned(tmp_path_factory: pytest.TempPathFactory) -> Path:
     out = tmp_path_factory.mktemp("plans") / "double-coin"
-    assert main(["plan", "double-coin", "--out", str(out)]) == 0
+    assert main(["plan", "double-coin", "--out", str(out), "--pictures", "all"]) == 0
     return out
 
 

@@ -1,29 +1,54 @@
-"""Pictures a person can follow: the layout as SVG, step panels, a 3D view, the
-pinboard template and the interactive report."""
+"""Pictures a person can follow: the layout and the step panels as SVG (fast,
+rasterised to PNG only when asked), and with matplotlib and plotly a 3D view,
+the pinboard template and the interactive report.
 
-from knotloom.pictures.figures import (
-    FrameWriter,
-    Panel,
-    panels,
-    untangle_panels,
-    view3d,
-    write_centreline,
-    write_panels,
-)
-from knotloom.pictures.pinboard import pinboard_pages, write_pinboard
-from knotloom.pictures.report import report_html
+The matplotlib and plotly pictures load on first use (PEP 562), so drawing the
+SVG pictures imports neither.
+"""
+
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from knotloom.pictures.canvas import Canvas, to_png
+from knotloom.pictures.steps import StepPanel, step_panels, untangle_panels
 from knotloom.pictures.svg import layout_svg
 
+if TYPE_CHECKING:
+    from knotloom.pictures.figures import FrameWriter, view3d, write_centreline
+    from knotloom.pictures.pinboard import pinboard_pages, write_pinboard
+    from knotloom.pictures.report import report_html
+
 __all__ = [
+    "Canvas",
     "FrameWriter",
-    "Panel",
+    "StepPanel",
     "layout_svg",
-    "panels",
     "pinboard_pages",
     "report_html",
+    "step_panels",
+    "to_png",
     "untangle_panels",
     "view3d",
     "write_centreline",
-    "write_panels",
     "write_pinboard",
 ]
+
+_HOME = {
+    "FrameWriter": "knotloom.pictures.figures",
+    "view3d": "knotloom.pictures.figures",
+    "write_centreline": "knotloom.pictures.figures",
+    "pinboard_pages": "knotloom.pictures.pinboard",
+    "write_pinboard": "knotloom.pictures.pinboard",
+    "report_html": "knotloom.pictures.report",
+}
+
+
+def __getattr__(name: str) -> Any:
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'knotloom.pictures' has no attribute {name!r}")
+    value = getattr(importlib.import_module(home), name)
+    globals()[name] = value
+    return value

@@ -1,16 +1,13 @@
-"""Step panels, a 3D view and simulation frames (matplotlib).
+"""The 3D view, simulation frames and the simulated centreline (matplotlib).
 
-The panels follow the paper's figures 4, 6 and 12: the layout with its
-fixtures, the warp laid with the weft part still free, the straight weft
-pass, and each untangling pull (the cells, their largest inscribed circles,
-the rod's vectors, the grasp and the pull).
+The step panels are SVG (:mod:`knotloom.pictures.steps`); what is here draws
+in 3D or records frames, where matplotlib and PIL earn their import.
 """
 
 from __future__ import annotations
 
 import shutil
 import tempfile
-from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -22,19 +19,10 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from knotloom.files import atomic_path
+from knotloom.pictures.svg import ROD, STRING, SUPPORT, WEFT
 from knotloom.planning.fixtures import Fixtures
-from knotloom.planning.motion import MotionPlan
-from knotloom.planning.untangle import Untangle
 
-__all__ = [
-    "FrameWriter",
-    "Panel",
-    "panels",
-    "untangle_panels",
-    "view3d",
-    "write_centreline",
-    "write_panels",
-]
+__all__ = ["FrameWriter", "draw_fixtures", "view3d", "write_centreline"]
 
 if TYPE_CHECKING:
     from PIL import Image
@@ -42,61 +30,8 @@ if TYPE_CHECKING:
     from knotloom.sim.run import Simulation
     from knotloom.sim.scene import Scene
 
-STRING, WEFT, ROD, SUPPORT, CELL = "#1b2a41", "#e4572e", "#8d99ae", "#2a9d8f", "#5c7c8a"
 
-
-@dataclass(frozen=True)
-class Panel:
-    """One step picture: its file stem (``NN-name``) and its figure."""
-
-    name: str
-    figure: Figure
-
-
-def _plan_axes(title: str) -> tuple[Figure, plt.Axes]:
-    fig, ax = plt.subplots(figsize=(6, 6))
-    ax.set_aspect("equal")
-    ax.set_title(title, fontsize=11)
-    ax.set_xlabel("x (mm)")
-    ax.set_ylabel("y (mm)")
-    return fig, ax
-
-
-def _draw_string(
-    ax: plt.Axes, pts: np.ndarray, upto: int | None = None, fix: Fixtures | None = None
-) -> None:
-    """The string seen from above (the part after ``upto`` dashed, not laid yet);
-    with ``fix``, each under-passage broken by a halo round the over-strand."""
-    laid = pts if upto is None else pts[: upto + 1]
-    ax.plot(laid[:, 0], laid[:, 1], color=STRING, lw=2.5, solid_capstyle="round", zorder=2)
-    if fix is not None:
-        code = fix.shape.layout.weave.code
-        gap = fix.shape.layout.pitch / 5
-        for i, (_, over) in zip(fix.passage_points(), code.entries(), strict=True):
-            if not over or (upto is not None and i > upto):
-                continue
-            piece = [pts[i] + gap * _unit(pts[j] - pts[i]) for j in (i - 1, i + 1)]
-            xy = np.array([piece[0], pts[i], piece[1]])[:, :2]
-            ax.plot(xy[:, 0], xy[:, 1], color="white", lw=7, zorder=2.4)
-            ax.plot(xy[:, 0], xy[:, 1], color=STRING, lw=2.5, zorder=2.5)
-    if upto is not None:
-        ax.plot(pts[upto:, 0], pts[upto:, 1], color=STRING, lw=1.2, ls=(0, (2, 2)), zorder=1)
-    ax.plot(*pts[0, :2], "o", color=STRING, ms=6, zorder=3)
-    ax.annotate("S1", _xy(pts[0]), textcoords="offset points", xytext=(6, 6), fontsize=9)
-    ax.plot(*pts[-1, :2], "o", color=WEFT, ms=6, zorder=3)
-    ax.annotate("tip", _xy(pts[-1]), textcoords="offset points", xytext=(6, 6), fontsize=9)
-
-
-def _xy(p: np.ndarray) -> tuple[float, float]:
-    """A point's x and y as the pair matplotlib's annotate takes."""
-    return (float(p[0]), float(p[1]))
-
-
-def _unit(v: np.ndarray) -> np.ndarray:
-    return v / max(float(np.linalg.norm(v)), 1e-12)
-
-
-def _draw_fixtures(ax: plt.Axes, fix: Fixtures) -> None:
+def draw_fixtures(ax: plt.Axes, fix: Fixtures) -> None:
     for f in fix.items:
         if f.kind == "rod":
             ax.add_patch(plt.Circle((f.x, f.y), f.radius, color=ROD, zorder=1.5))
@@ -110,110 +45,6 @@ def _draw_fixtures(ax: plt.Axes, fix: Fixtures) -> None:
                     zorder=1.5,
                 )
             )
-
-
-def _label_crossings(ax: plt.Axes, fix: Fixtures) -> None:
-    code = fix.shape.layout.weave.code
-    pts = fix.array
-    seen = set()
-    for p, i in enumerate(fix.passage_points()):
-        label = code.labels[p]
-        if label not in seen:
-            seen.add(label)
-            ax.annotate(
-                code.user(label),
-                _xy(pts[i]),
-                textcoords="offset points",
-                xytext=(5, -11),
-                fontsize=8,
-                weight="bold",
-                color=STRING,
-            )
-
-
-def panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) -> list[Panel]:
-    """The step panels, in the order a person follows them."""
-    pts = fix.array
-    lay = fix.shape.layout
-    out = []
-
-    fig, ax = _plan_axes(f"1. Layout and fixtures: {fix.rods} rods, {fix.supports} supports")
-    _draw_fixtures(ax, fix)
-    _draw_string(ax, pts, fix=fix)
-    _label_crossings(ax, fix)
-    for line in lay.weft_lines:
-        a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]
-        ax.plot([a[0], b[0]], [a[1], b[1]], color=WEFT, lw=8, alpha=0.3, zorder=0)
-    out.append(Panel("01-layout", fig))
-
-    weaves = [p for p in moves.phases if p.kind == "weave"]
-    for n, ph in enumerate(weaves, 1):
-        start = ph.span[0]
-        fig, ax = _plan_axes(f"{2 * n}. Lay the warp up to weaving sequence {ph.sequence}")
-        _draw_fixtures(ax, fix)
-        _draw_string(ax, pts, upto=start, fix=fix)
-        _label_crossings(ax, fix)
-        out.append(Panel(f"{2 * n:02d}-warp-{ph.sequence}", fig))
-
-        fig, ax = _plan_axes(f"{2 * n + 1}. Re-grasp, then one straight weft pass")
-        _draw_fixtures(ax, fix)
-        _draw_string(ax, pts, fix=fix)
-        a, b = np.asarray(ph.waypoints[0]), np.asarray(ph.waypoints[-1])
-        ax.annotate("", _xy(b), _xy(a), arrowprops={"arrowstyle": "-|>", "color": WEFT, "lw": 3})
-        _label_crossings(ax, fix)
-        out.append(Panel(f"{2 * n + 1:02d}-weft-{ph.sequence}", fig))
-
-    if undo is not None:
-        out += untangle_panels(undo, first=len(out) + 1)
-    return out
-
-
-def untangle_panels(undo: Untangle, first: int = 1) -> list[Panel]:
-    """Two panels per pull: the rod aligning the cells, then the grasp and pull."""
-    out = []
-    step = first
-    if undo is not None:
-        for n, pull in enumerate(undo.pulls, 1):
-            fig, ax = _plan_axes(f"{step}. Untangle, pull {n}: align with the rod")
-            before = np.asarray(pull.points)
-            _draw_string(ax, before)
-            for cell in pull.cells:
-                poly = np.asarray(cell.polygon)
-                ax.fill(poly[:, 0], poly[:, 1], color=CELL, alpha=0.15)
-            for c in pull.circles:
-                ax.add_patch(plt.Circle(c.centre, c.radius, fill=False, color=CELL, lw=1.2))
-                ax.annotate(c.cell, c.centre, fontsize=9, ha="center", color=CELL)
-            for v in pull.vectors:
-                ax.plot(*v.point[:2], marker="^" if v.direction > 0 else "v", color=WEFT, ms=10)
-            rod = np.asarray(pull.rod_path)
-            if len(rod):
-                ax.plot(rod[:, 0], rod[:, 1], color=ROD, lw=4, alpha=0.8)
-            out.append(Panel(f"{step:02d}-untangle-{n}-rod", fig))
-            step += 1
-            fig, ax = _plan_axes(
-                f"{step}. Untangle, pull {n}: grasp and pull (left: {pull.remaining_knot})"
-            )
-            _draw_string(ax, np.asarray(pull.remaining))
-            g, e = np.asarray(pull.pull_start), np.asarray(pull.pull_end)
-            ax.plot(*g[:2], "s", color=WEFT, ms=8)
-            arrow = {"arrowstyle": "-|>", "color": WEFT, "lw": 3}
-            ax.annotate("", _xy(e), _xy(g), arrowprops=arrow)
-            out.append(Panel(f"{step:02d}-untangle-{n}-pull", fig))
-            step += 1
-    return out
-
-
-def write_panels(directory: Path, items: list[Panel]) -> list[Path]:
-    """Each panel as NN-name.svg and NN-name.png, written atomically."""
-    written = []
-    for panel in items:
-        for ext in ("svg", "png"):
-            target = directory / f"{panel.name}.{ext}"
-            with atomic_path(target) as tmp:
-                panel.figure.savefig(tmp, format=ext, dpi=110, bbox_inches="tight")
-            written.append(target)
-        plt.close(panel.figure)
-    return written
 
 
 def view3d(fix: Fixtures, title: str = "") -> Figure:

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from collections.abc import Iterator
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import matplotlib
 
@@ -15,12 +14,10 @@ from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
 from knotloom.files import atomic_path
+from knotloom.pictures.figures import draw_fixtures
+from knotloom.pictures.svg import STRING, WEFT
 from knotloom.planning.fixtures import Fixtures
 from knotloom.planning.motion import MotionPlan
-
-if TYPE_CHECKING:
-    pass
-from knotloom.pictures.figures import STRING, WEFT, _draw_fixtures
 
 __all__ = ["A4_MM", "MARGIN_MM", "pinboard_pages", "write_pinboard"]
 
@@ -49,7 +46,7 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
             ax.set_ylim(y0, y0 + height)
             ax.set_aspect("equal")
             ax.axis("off")
-            _draw_fixtures(ax, fix)
+            draw_fixtures(ax, fix)
             ax.plot(pts[:, 0], pts[:, 1], color=STRING, lw=fix.shape.layout.diameter * 72 / 25.4)
             for line in fix.shape.layout.weft_lines:
                 a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]

@@ -4,16 +4,12 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping
-from typing import TYPE_CHECKING
 
 import numpy as np
 
+from knotloom.pictures.svg import ROD, STRING, SUPPORT, WEFT
 from knotloom.planning.fixtures import Fixtures
 from knotloom.planning.motion import MotionPlan
-
-if TYPE_CHECKING:
-    pass
-from knotloom.pictures.figures import ROD, STRING, SUPPORT, WEFT
 
 __all__ = ["report_html"]
 

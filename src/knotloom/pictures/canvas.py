@@ -1,0 +1,221 @@
+"""An SVG canvas in millimetres, y up as on the table, and its rasterisation.
+
+Pictures are written as SVG text directly, a few milliseconds each, and turned
+into PNG only when one is asked for, by resvg with the DejaVu fonts matplotlib
+ships (so a machine without system fonts still draws the labels).
+
+>>> c = Canvas((0.0, 0.0), (10.0, 10.0))
+>>> c.circle((5, 5), 1, fill="#000")
+>>> c.text((5, 8), "S1 & tip", size=2)
+>>> print(c.svg().splitlines()[-2])
+<text x="5.00" y="2.00" font-size="2.0" fill="#1b2a41" text-anchor="start">S1 &amp; tip</text>
+"""
+
+from __future__ import annotations
+
+import os
+from collections.abc import Iterable, Sequence
+from html import escape
+
+import numpy as np
+
+__all__ = ["BACKGROUND", "Canvas", "Point", "to_png"]
+
+BACKGROUND = "#fbfaf7"
+Point = Sequence[float] | np.ndarray
+
+
+class Canvas:
+    """Shapes in table millimetres from ``lo`` to ``hi``, drawn in order."""
+
+    def __init__(self, lo: Point, hi: Point, title: str = "") -> None:
+        self.lo = (float(lo[0]), float(lo[1]))
+        self.hi = (float(hi[0]), float(hi[1]))
+        width, height = self.hi[0] - self.lo[0], self.hi[1] - self.lo[1]
+        self._parts = [
+            f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.1f}mm" '
+            f'height="{height:.1f}mm" viewBox="0 0 {width:.2f} {height:.2f}" '
+            'font-family="DejaVu Sans, sans-serif">',
+            f"<title>{escape(title or 'knotloom')}</title>",
+            f'<rect width="{width:.2f}" height="{height:.2f}" fill="{BACKGROUND}"/>',
+        ]
+        self._heads: set[str] = set()
+
+    def xy(self, p: Point) -> tuple[float, float]:
+        """A table point in the SVG's frame, whose y runs down."""
+        return float(p[0]) - self.lo[0], self.hi[1] - float(p[1])
+
+    def _points(self, points: Iterable[Point]) -> str:
+        return " ".join("{:.2f},{:.2f}".format(*self.xy(p)) for p in points)
+
+    def polyline(
+        self,
+        points: Iterable[Point],
+        color: str,
+        width: float,
+        opacity: float = 1.0,
+        dash: float | None = None,
+    ) -> None:
+        extra = f' stroke-dasharray="{dash:.2f}"' if dash else ""
+        if opacity < 1:
+            extra += f' stroke-opacity="{opacity:g}"'
+        self._parts.append(
+            f'<polyline points="{self._points(points)}" stroke="{color}" stroke-width="{width:.2f}"'
+            f' stroke-linejoin="round" stroke-linecap="round" fill="none"{extra}/>'
+        )
+
+    def polygon(self, points: Iterable[Point], fill: str, opacity: float = 1.0) -> None:
+        self._parts.append(
+            f'<polygon points="{self._points(points)}" fill="{fill}" fill-opacity="{opacity:g}"/>'
+        )
+
+    def circle(
+        self, centre: Point, radius: float, fill: str = "none", stroke: str = "", width: float = 0
+    ) -> None:
+        x, y = self.xy(centre)
+        line = f' stroke="{stroke}" stroke-width="{width:.2f}"' if stroke else ""
+        self._parts.append(
+            f'<circle cx="{x:.2f}" cy="{y:.2f}" r="{radius:.2f}" fill="{fill}"{line}/>'
+        )
+
+    def square(self, centre: Point, half: float, fill: str) -> None:
+        x, y = self.xy(centre)
+        self._parts.append(
+            f'<rect x="{x - half:.2f}" y="{y - half:.2f}" width="{2 * half:.2f}" '
+            f'height="{2 * half:.2f}" fill="{fill}"/>'
+        )
+
+    def arrow(self, start: Point, end: Point, color: str, width: float) -> None:
+        (x0, y0), (x1, y1) = self.xy(start), self.xy(end)
+        head = "head" + color.lstrip("#")
+        if head not in self._heads:  # one arrowhead per colour: resvg has no context-stroke
+            self._heads.add(head)
+            self._parts.append(
+                f'<defs><marker id="{head}" viewBox="0 0 10 10" refX="7" refY="5" '
+                'markerWidth="3.5" markerHeight="3.5" orient="auto">'
+                f'<path d="M0,0 L10,5 L0,10 z" fill="{color}"/></marker></defs>'
+            )
+        self._parts.append(
+            f'<line x1="{x0:.2f}" y1="{y0:.2f}" x2="{x1:.2f}" y2="{y1:.2f}" stroke="{color}" '
+            f'stroke-width="{width:.2f}" stroke-linecap="round" marker-end="url(#{head})"/>'
+        )
+
+    def text(
+        self,
+        at: Point,
+        words: str,
+        size: float,
+        color: str = "#1b2a41",
+        anchor: str = "start",
+        style: str = "",
+    ) -> None:
+        """``words`` at ``at``; ``style`` is extra SVG attributes (bold, italic, centred)."""
+        x, y = self.xy(at)
+        self._parts.append(
+            f'<text x="{x:.2f}" y="{y:.2f}" font-size="{size:.1f}" fill="{color}" '
+            f'text-anchor="{anchor}"{" " + style if style else ""}>{escape(words)}</text>'
+        )
+
+    def string(
+        self, points: np.ndarray, under: set[int], color: str, width: float, dashed_from: int = -1
+    ) -> None:
+        """A string through ``points`` (table x, y) with a gap in it on either
+        side of each point in ``under``, where it passes under another strand,
+        so over and under read as on a knot diagram; from ``dashed_from`` on,
+        thin and dashed (not laid yet)."""
+        end = len(points) if dashed_from < 0 else dashed_from + 1
+        gap = width * 1.6
+        runs: list[list[np.ndarray]] = [[points[0]]]
+        for i in range(1, end):
+            if i in under:
+                a, b, c = points[i - 1], points[i], points[min(i + 1, len(points) - 1)]
+                runs[-1].append(
+                    b + (a - b) * min(1.0, gap / max(float(np.linalg.norm(a - b)), 1e-9))
+                )
+                runs.append([b + (c - b) * min(1.0, gap / max(float(np.linalg.norm(c - b)), 1e-9))])
+            else:
+                runs[-1].append(points[i])
+        for run in runs:
+            if len(run) > 1:
+                self.polyline(run, color, width)
+        if dashed_from >= 0:
+            self.polyline(points[dashed_from:], color, width / 2, dash=width)
+
+    def curve(self, points: np.ndarray, color: str, width: float) -> None:
+        """A 3D string seen from above: wherever two of its pieces cross, the
+        lower one breaks, so over and under read as the string lies."""
+        pts = np.asarray(points, dtype=float)
+        run = np.concatenate(
+            [[0.0], np.cumsum(np.linalg.norm(np.diff(pts[:, :2], axis=0), axis=1))]
+        )
+        gap = width * 1.6
+        cuts = sorted(
+            {round(at, 6) for at in _under_positions(pts, run)}
+        )  # a crossing at a vertex is found from both of its pieces
+        keep: list[tuple[float, float]] = []
+        start = 0.0
+        for at in cuts:
+            if at - gap > start:
+                keep.append((start, at - gap))
+            start = max(start, at + gap)
+        keep.append((start, float(run[-1])))
+        for a, b in keep:
+            if b > a:
+                self.polyline(_stretch(pts[:, :2], run, a, b), color, width)
+
+    def svg(self) -> str:
+        """The finished document."""
+        return "\n".join([*self._parts, "</svg>"])
+
+
+def to_png(svg: str, dpi: float = 110) -> bytes:
+    """The SVG rasterised to PNG bytes at ``dpi`` (its sizes are in millimetres)."""
+    import importlib.util
+
+    import resvg_py
+
+    spec = importlib.util.find_spec("matplotlib")  # its fonts, without importing it
+    roots = spec.submodule_search_locations if spec else None
+    fonts = [os.path.join(roots[0], "mpl-data", "fonts", "ttf")] if roots else []
+    return bytes(
+        resvg_py.svg_to_bytes(
+            svg_string=svg,
+            dpi=dpi,
+            font_dirs=fonts,
+            skip_system_fonts=bool(fonts),
+            sans_serif_family="DejaVu Sans",
+        )
+    )
+
+
+def _under_positions(pts: np.ndarray, run: np.ndarray) -> list[float]:
+    """Arc lengths (seen from above) where the string passes under itself."""
+    xy = pts[:, :2]
+    a, d = xy[:-1], np.diff(xy, axis=0)
+    out = []
+    eps = 1e-9
+    for i in range(len(d) - 2):
+        b, e = a[i + 2 :], d[i + 2 :]
+        den = d[i, 0] * e[:, 1] - d[i, 1] * e[:, 0]
+        w = b - a[i]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            t = (w[:, 0] * e[:, 1] - w[:, 1] * e[:, 0]) / den
+            u = (w[:, 0] * d[i, 1] - w[:, 1] * d[i, 0]) / den
+        hit = (np.abs(den) > 1e-12) & (t >= -eps) & (t <= 1 + eps) & (u >= -eps) & (u <= 1 + eps)
+        for k in np.flatnonzero(hit):
+            j = i + 2 + int(k)
+            ti, tj = float(np.clip(t[k], 0, 1)), float(np.clip(u[k], 0, 1))
+            zi = pts[i, 2] + ti * (pts[i + 1, 2] - pts[i, 2])
+            zj = pts[j, 2] + tj * (pts[j + 1, 2] - pts[j, 2])
+            si = run[i] + ti * (run[i + 1] - run[i])
+            sj = run[j] + tj * (run[j + 1] - run[j])
+            if abs(si - sj) > eps:  # not the curve meeting itself at a shared point
+                out.append(float(si if zi < zj else sj))
+    return out
+
+
+def _stretch(xy: np.ndarray, run: np.ndarray, a: float, b: float) -> list[np.ndarray]:
+    """The polyline between arc lengths ``a`` and ``b``."""
+    inner = [xy[i] for i in range(len(xy)) if a < run[i] < b]
+    ends = [np.array([np.interp(s, run, xy[:, 0]), np.interp(s, run, xy[:, 1])]) for s in (a, b)]
+    return [ends[0], *inner, ends[1]]

@@ -1,0 +1,52 @@
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+import numpy as np
+
+from knotloom.knots import read_knot
+from knotloom.pictures.canvas import Canvas, to_png
+from knotloom.pictures.steps import step_panels, untangle_panels
+from knotloom.pictures.svg import STRING
+from knotloom.planning import plan, untangle
+
+SVG = "{http://www.w3.org/2000/svg}"
+
+
+def _string_pieces(svg: str) -> list[ET.Element]:
+    root = ET.fromstring(svg)
+    return [e for e in root.iter(SVG + "polyline") if e.get("stroke") == STRING]
+
+
+def test_the_layout_panel_breaks_the_string_once_per_under_passage() -> None:
+    p = plan(read_knot("double-coin"))
+    first, warp, *_ = step_panels(p.fixtures, p.motion)
+    assert len(_string_pieces(first.svg)) == 1 + p.weave.code.crossings
+    dashed = [e for e in _string_pieces(warp.svg) if e.get("stroke-dasharray")]
+    assert len(dashed) == 1, "the string not laid yet is drawn once, dashed"
+
+
+def test_a_loose_string_breaks_where_it_passes_under_itself() -> None:
+    c = Canvas((-1, -1), (11, 11))
+    # the first piece runs low, the third high across it at (5, 5)
+    c.curve(np.array([(0, 0, 0), (10, 10, 0), (10, 0, 5), (0, 10, 5)], float), STRING, 1.0)
+    pieces = _string_pieces(c.svg())
+    assert len(pieces) == 2
+    sx, sy = (float(v) for v in pieces[0].get("points", "").split()[-1].split(","))
+    x, y = sx + c.lo[0], c.hi[1] - sy  # back from the SVG's frame to the table's
+    gap = 1.6 / np.sqrt(2)  # 1.6 widths along the diagonal piece
+    assert abs(x - (5 - gap)) < 0.01 and abs(y - (5 - gap)) < 0.01
+
+
+def test_untangle_panels_draw_each_crossing_of_the_loose_knot() -> None:
+    p = plan(read_knot("3_1"))
+    undo = untangle(p.fixtures.array)
+    rod, pull = untangle_panels(undo)
+    assert rod.name == "01-untangle-1-rod" and pull.name == "02-untangle-1-pull"
+    assert len(_string_pieces(rod.svg)) == 1 + 3
+
+
+def test_panels_rasterise_to_png_with_their_labels() -> None:
+    p = plan(read_knot("3_1"))
+    png = to_png(step_panels(p.fixtures, p.motion)[0].svg, dpi=30)
+    assert png[:8] == b"\x89PNG\r\n\x1a\n"
