@@ -13,6 +13,7 @@ from __future__ import annotations
 __all__ = [
     "KnotInputError",
     "KnotloomError",
+    "OverBudget",
     "RenderError",
     "ShapeInfeasible",
     "StraightnessInfeasible",
@@ -49,6 +50,14 @@ class StrandsTouch(KnotInputError):
 
 class StraightnessInfeasible(KnotloomError, ValueError):
     """No orthogonal drawing keeps the asked-for pieces straight (within the bound)."""
+
+
+class OverBudget(KnotloomError):
+    """Work whose cost explodes with the size of its input was skipped: a
+    diagram too big for knot Floer homology within the budget."""
+
+    def __init__(self, why: str) -> None:
+        super().__init__(f"knot Floer homology skipped: {why}, the budget")
 
 
 class RenderError(KnotloomError, RuntimeError):

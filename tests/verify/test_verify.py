@@ -574,3 +574,26 @@ def test_read_curve_errors(tmp_path: Path, name: str, text: str, message: str) -
 def test_read_curve_missing_file(tmp_path: Path) -> None:
     with pytest.raises(KnotInputError, match="cannot read"):
         read_curve(tmp_path / "nope.json")
+
+
+def test_over_the_hfk_budget_the_signed_code_is_the_verdict(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from knotloom.knots import floer
+    from knotloom.planning import plan
+    from knotloom.planning.pipeline import expected_pd
+
+    p = plan(read_knot("5_2"))
+    pd, _ = expected_pd(p.knot)
+    monkeypatch.setattr(floer, "HFK_BUDGET", 2)
+    floer._hfk.cache_clear()
+    try:
+        v = verify_curve(p.fixtures.array, pd, code=p.layout.weave.code)
+        wrong = verify_curve(p.fixtures.array, pd, code=read_knot("4_1"))
+        mirror = verify_curve(p.fixtures.array * [1, 1, -1], pd, code=p.layout.weave.code)
+    finally:
+        floer._hfk.cache_clear()
+    assert v.knot_match and v.chirality == "exact"
+    assert "skipped: 5 crossings" in v.invariant and "crossing for crossing" in v.invariant
+    assert not wrong.knot_match and "undecided" in wrong.invariant
+    assert not mirror.knot_match, "every crossing flipped is not the plan's signed code"

@@ -22,6 +22,7 @@ import ast
 from collections.abc import Mapping, Sequence
 from functools import cache
 
+from knotloom.errors import OverBudget
 from knotloom.knots import table
 from knotloom.knots.floer import knot_floer_homology, mirror_ranks
 from knotloom.knots.index import alexander_key
@@ -42,8 +43,12 @@ def determinant(ranks: Mapping[tuple[int, int], int]) -> int:
 
 def identify(pd: Sequence[Sequence[int]]) -> str:
     """The table name of the knot of ``pd`` (``0_1`` for the unknot), with
-    ``(mirror)`` when it is the mirror image of the table's knot."""
-    hfk = knot_floer_homology(pd)
+    ``(mirror)`` when it is the mirror image of the table's knot; ``unknown``
+    with the reason when no table knot, or no homology within the budget, fits."""
+    try:
+        hfk = knot_floer_homology(pd)
+    except OverBudget as skipped:
+        return f"unknown ({skipped})"
     ranks = hfk["ranks"]
     if ranks == {(0, 0): 1}:
         return UNKNOT

@@ -21,7 +21,7 @@ from typing import Any
 
 from numpy.typing import ArrayLike
 
-from knotloom.errors import StrandsTouch
+from knotloom.errors import OverBudget, StrandsTouch
 from knotloom.knots.code import Code, canonical
 from knotloom.knots.floer import _hfk, _pd_key, floer_summary, mirror_ranks
 from knotloom.verify.curves import _clean, close_over_the_top
@@ -93,10 +93,13 @@ def verify_curve(
     the expected knot's: equal when ``exact``, otherwise equal or equal to the
     mirror's. Equal ranks are strong evidence, not a proof (knot Floer homology
     is not a complete invariant). When ``code`` is given, the Gauss code of the
-    open string's own projection (closure excluded) is compared with it up to
-    relabelling of the crossings, over/under only (no rotation, no mirror,
-    handedness ignored). Strands that touch make the verdict negative and are
-    reported in ``invariant``, not decided.
+    open string's own projection (closure excluded) is compared with it first,
+    up to relabelling of the crossings (no rotation, no mirror), with its
+    crossing signs when ``code`` has them. Knot Floer homology runs only within
+    :data:`~knotloom.knots.floer.HFK_BUDGET`; beyond it the matching code is
+    the verdict (it proves the curve is ``code``'s diagram), and ``invariant``
+    says that the homology was skipped. Strands that touch make the verdict
+    negative and are reported in ``invariant``, not decided.
     """
     pts = _clean(points)
     key = _pd_key(pd)
@@ -119,7 +122,7 @@ def verify_curve(
         )
     gauss_match = None
     signs_match = False
-    if code is not None:
+    if code is not None:  # linear in the crossings, so it runs first and always
         passages = [(lab, over) for lab, over in proj.passages if lab in own_labels]
         mine = canonical(Code.from_entries(passages)) if passages else ()
         gauss_match = mine == canonical(code)
@@ -128,8 +131,29 @@ def verify_curve(
             found_signs = _signs_in_order(passages, sign)
             wanted = _signs_in_order(code.entries(), dict(enumerate(code.handedness, start=1)))
             signs_match = found_signs == wanted
-    expected = _hfk(key)
-    found = _hfk(_pd_key(proj.pd()))
+    try:
+        expected = _hfk(key)
+        found = _hfk(_pd_key(proj.pd()))
+    except OverBudget as skipped:
+        # the code, matched crossing for crossing, is itself the proof: the
+        # curve is the planned diagram, and with the signs its mirror image too
+        proved = bool(gauss_match) and (signs_match or not exact)
+        why = (
+            "the signed Gauss code matches the plan's, crossing for crossing"
+            if signs_match
+            else "the Gauss code matches the plan's (up to mirror)"
+            if gauss_match
+            else "and no matching code proves the knot: undecided"
+        )
+        return Verification(
+            knot_match=proved,
+            invariant=f"{skipped}; {why}",
+            chirality="exact" if signs_match else "up to mirror",
+            gauss_match=gauss_match,
+            crossings=len(own),
+            min_separation_mm=min_sep,
+            mirror=False,
+        )
     same = found["ranks"] == expected["ranks"]
     mirrored = not same and found["ranks"] == mirror_ranks(expected["ranks"])
     summary = f"knot Floer homology: {floer_summary(found)}"
