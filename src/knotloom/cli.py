@@ -71,7 +71,7 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     _pictures_option(p)
     _plan_options(p)
-    from knotloom.layout.lead import LEAD_OUT_SHARE
+    from knotloom.layout.defaults import LEAD_OUT_SHARE
 
     p.add_argument(
         "--lead-out",
@@ -234,7 +234,7 @@ class _Version(argparse.Action):
 
 
 def _plan_options(p: argparse.ArgumentParser) -> None:
-    from knotloom.layout.types import DIAMETER_MM, PITCH_MM
+    from knotloom.layout.defaults import DIAMETER_MM, PITCH_MM
 
     p.add_argument(
         "--method",

@@ -5,16 +5,25 @@
 lines, :mod:`~knotloom.layout.orthogonal`) and :mod:`~knotloom.layout.align`
 (the paper's ALIGN). :func:`drawing_realises` checks any of them;
 :func:`lead_out` leaves the tip string to spare past its last crossing.
+Names load on first use (PEP 562), so the defaults cost no numpy.
 """
 
-from knotloom.layout.align import align_layout
-from knotloom.layout.lead import LEAD_OUT_SHARE, lead_out
-from knotloom.layout.methods import lay_out
-from knotloom.layout.orthogonal import OrthogonalDrawing, draw
-from knotloom.layout.realises import drawing_realises
-from knotloom.layout.sequences import straight_pieces, toward_tip
-from knotloom.layout.straight import straight_layout
-from knotloom.layout.types import DIAMETER_MM, PITCH_MM, ROD_DIAMETER_MM, Layout, Method, WeftLine
+from __future__ import annotations
+
+import importlib
+from typing import TYPE_CHECKING, Any
+
+from knotloom.layout.defaults import DIAMETER_MM, LEAD_OUT_SHARE, PITCH_MM, ROD_DIAMETER_MM
+
+if TYPE_CHECKING:
+    from knotloom.layout.align import align_layout
+    from knotloom.layout.lead import lead_out
+    from knotloom.layout.methods import lay_out
+    from knotloom.layout.orthogonal import OrthogonalDrawing, draw
+    from knotloom.layout.realises import drawing_realises
+    from knotloom.layout.sequences import straight_pieces, toward_tip
+    from knotloom.layout.straight import straight_layout
+    from knotloom.layout.types import Layout, Method, WeftLine
 
 __all__ = [
     "DIAMETER_MM",
@@ -34,3 +43,27 @@ __all__ = [
     "straight_pieces",
     "toward_tip",
 ]
+
+_HOME = {
+    "align_layout": "align",
+    "lead_out": "lead",
+    "lay_out": "methods",
+    "OrthogonalDrawing": "orthogonal",
+    "draw": "orthogonal",
+    "drawing_realises": "realises",
+    "straight_pieces": "sequences",
+    "toward_tip": "sequences",
+    "straight_layout": "straight",
+    "Layout": "types",
+    "Method": "types",
+    "WeftLine": "types",
+}
+
+
+def __getattr__(name: str) -> Any:
+    home = _HOME.get(name)
+    if home is None:
+        raise AttributeError(f"module 'knotloom.layout' has no attribute {name!r}")
+    value = getattr(importlib.import_module(f"knotloom.layout.{home}"), name)
+    globals()[name] = value
+    return value

@@ -31,14 +31,10 @@ import dataclasses
 import numpy as np
 
 from knotloom.geometry import point_segment_distances
+from knotloom.layout.defaults import LEAD_OUT_SHARE
 from knotloom.layout.types import Layout
 
 __all__ = ["LEAD_OUT_SHARE", "lead_out"]
-
-LEAD_OUT_SHARE = 0.06
-"""A lead-out past the last crossing as a share of the string's length, above
-the 3.6% a simulated pass stretched the string (and the few percent a braided
-cord stretches under a hand's pull): the share measured above."""
 
 
 def lead_out(lay: Layout, share: float = LEAD_OUT_SHARE) -> Layout:

@@ -10,16 +10,12 @@ import numpy as np
 from knotloom.geometry import min_clearance
 from knotloom.knots.diagram import Diagram
 from knotloom.knots.weave import Weave
+from knotloom.layout.defaults import DIAMETER_MM, PITCH_MM, ROD_DIAMETER_MM
 
 __all__ = ["DIAMETER_MM", "PITCH_MM", "ROD_DIAMETER_MM", "Layout", "Method", "WeftLine"]
 
 Method = Literal["orthogonal", "align"]
 """The layout methods :func:`~knotloom.layout.methods.lay_out` offers."""
-
-DIAMETER_MM = 4.0
-ROD_DIAMETER_MM = 10.0
-# room for a rod between two strands, with a string's width to spare on each side
-PITCH_MM = ROD_DIAMETER_MM + 4 * DIAMETER_MM + 4.0
 
 
 @dataclass(frozen=True)
