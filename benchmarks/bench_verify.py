@@ -44,6 +44,7 @@ def run(pd: list[list[int]], out: Path) -> tuple[float, float, dict[str, object]
     start = time.perf_counter()
     pid = os.fork()
     if pid == 0:  # the child becomes the command, so its rusage is the command's alone
+        os.dup2(os.open(os.devnull, os.O_WRONLY), 1)
         os.execv(
             sys.executable,
             [sys.executable, "-m", "knotloom", "plan", f"pd:{pd}", "--out", str(out)],

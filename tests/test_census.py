@@ -1,8 +1,15 @@
 from __future__ import annotations
 
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
 import pytest
 
 from knotloom import best_weave, census, read_knot, weave
+from knotloom.errors import KnotInputError
 from knotloom.knots import table
 
 
@@ -115,3 +122,44 @@ def test_robot_without_simulate_is_one_line_and_exit_2(capsys: pytest.CaptureFix
 
     assert main(["census", "--robot", "panda"]) == 2
     assert capsys.readouterr().err.strip() == "knotloom: error: --robot needs --simulate"
+
+
+def _table_without_timings(path: Path) -> list[dict[str, object]]:
+    import pyarrow.parquet as pq
+
+    rows = pq.read_table(path).to_pylist()
+    return [{k: v for k, v in r.items() if k != "plan_seconds"} for r in rows]
+
+
+def test_a_census_killed_halfway_resumes_to_the_same_table(tmp_path: Path) -> None:
+    command = [sys.executable, "-m", "knotloom", "census", "--max-crossings", "10", "--plan"]
+    whole = tmp_path / "whole.parquet"
+    subprocess.run([*command, "--out", str(whole)], check=True, capture_output=True)
+    out = tmp_path / "killed.parquet"
+    parts = tmp_path / "killed.parquet.parts" / "plan"
+    child = subprocess.Popen([*command, "--out", str(out)], stdout=subprocess.DEVNULL)
+    deadline = time.monotonic() + 120
+    while len(list(parts.glob("part-*.parquet"))) < 4 and time.monotonic() < deadline:
+        time.sleep(0.05)
+    child.send_signal(signal.SIGKILL)
+    child.wait()
+    kept = sorted(p.name for p in parts.glob("part-*.parquet"))
+    assert 4 <= len(kept) < 10 and not out.exists(), "killed between the first and last chunk"
+    resumed = subprocess.run([*command, "--out", str(out)], check=True, capture_output=True)
+    assert resumed.returncode == 0
+    assert _table_without_timings(out) == _table_without_timings(whole)
+    assert not (tmp_path / "killed.parquet.parts").exists(), "gone once the table is written"
+
+
+def test_parts_of_another_census_are_refused(tmp_path: Path) -> None:
+    census.census(max_crossings=8, parts=tmp_path / "p")
+    with pytest.raises(KnotInputError, match="holds the parts of another batch"):
+        census.census(max_crossings=9, parts=tmp_path / "p")
+
+
+def test_a_sample_is_seeded_and_in_table_order() -> None:
+    a = census.sample(15, 14, size=50, seed=3)
+    assert a == census.sample(15, 14, size=50, seed=3) != census.sample(15, 14, size=50, seed=4)
+    order = {k.name: i for i, k in enumerate(table.knots(15))}
+    assert [order[k.name] for k in a] == sorted(order[k.name] for k in a)
+    assert {k.crossings for k in a} <= {14, 15}

@@ -262,3 +262,15 @@ def test_the_pictures_choices_are_the_writers() -> None:
         if a.dest == "pictures"
     )
     assert tuple(plan.choices) == output.PICTURES == tuple(output.PLAN_FILES)
+
+
+def test_files_take_the_users_umask(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:
+    import os
+
+    old = os.umask(0o027)
+    try:
+        assert run(capsys, "plan", "3_1", "--out", str(tmp_path))[0] == 0
+    finally:
+        os.umask(old)
+    for name in ("plan.json", "untangle.json", "layout.svg"):
+        assert (tmp_path / name).stat().st_mode & 0o777 == 0o640, name

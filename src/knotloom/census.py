@@ -16,14 +16,16 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import random
 import time
 from collections.abc import Callable, Sequence
-from concurrent.futures import ProcessPoolExecutor
 from dataclasses import dataclass
+from pathlib import Path
 from typing import Any, TypedDict, TypeVar, overload
 
 import numpy as np
 
+from knotloom.batch import Engine, Parts, run
 from knotloom.knots import table
 from knotloom.knots.notation import read_knot
 from knotloom.knots.weave import ENDS
@@ -43,6 +45,7 @@ __all__ = [
     "measure",
     "plan_rows",
     "plan_summary",
+    "sample",
     "signed_codes",
     "sim_rows",
     "summary",
@@ -267,6 +270,11 @@ def census(
     jobs: int = ...,
     chunk: int = ...,
     progress: Callable[[int], object] | None = ...,
+    *,
+    knots: Sequence[table.TableKnot] | None = ...,
+    engine: Engine = ...,
+    scheduler: str | None = ...,
+    parts: Path | None = ...,
 ) -> list[CensusRow]: ...
 
 
@@ -278,6 +286,10 @@ def census(
     progress: Callable[[int], object] | None = ...,
     *,
     work: Callable[[Sequence[table.TableKnot]], list[Row]],
+    knots: Sequence[table.TableKnot] | None = ...,
+    engine: Engine = ...,
+    scheduler: str | None = ...,
+    parts: Path | None = ...,
 ) -> list[Row]: ...
 
 
@@ -288,28 +300,52 @@ def census(
     chunk: int = 1000,
     progress: Callable[[int], object] | None = None,
     work: Callable[[Sequence[table.TableKnot]], list[Any]] = census_rows,
+    knots: Sequence[table.TableKnot] | None = None,
+    engine: Engine = "process",
+    scheduler: str | None = None,
+    parts: Path | None = None,
 ) -> list[Any]:
-    """``work`` (census rows by default) for every table knot up to
-    ``max_crossings``, in table order.
+    """``work`` (census rows by default) for ``knots``, by default every table
+    knot up to ``max_crossings``, in table order.
 
-    ``jobs > 1`` spreads chunks of ``chunk`` knots over a process pool;
-    ``progress`` is called with the number of knots each finished chunk held.
+    Chunks of ``chunk`` knots run on ``engine`` with ``jobs`` workers (see
+    :mod:`knotloom.batch`); ``progress`` is called with the number of knots
+    each finished chunk held. With ``parts``, a directory, every finished chunk
+    is kept there, and a census run again with the same knots and work resumes
+    from them.
     """
-    knots = table.knots(max_crossings)
+    knots = table.knots(max_crossings) if knots is None else knots
     chunks = [knots[i : i + chunk] for i in range(0, len(knots), chunk)]
-    rows: list[Any] = []
-    if jobs <= 1:
-        for part in chunks:
-            rows.extend(work(part))
-            if progress:
-                progress(len(part))
-        return rows
-    with ProcessPoolExecutor(max_workers=jobs) as pool:
-        for part, result in zip(chunks, pool.map(work, chunks), strict=True):
-            rows.extend(result)
-            if progress:
-                progress(len(part))
-    return rows
+    kept = None
+    if parts is not None:
+        inner = getattr(work, "func", work)  # a functools.partial, as sim_rows is given
+        batch = {
+            "work": inner.__name__,
+            "options": dict(getattr(work, "keywords", {})),
+            "knots": len(knots),
+            "first": knots[0].name if knots else "",
+            "last": knots[-1].name if knots else "",
+            "chunk": chunk,
+        }
+        parts.mkdir(parents=True, exist_ok=True)
+        kept = Parts(parts, batch, _ROWS[inner.__name__])
+    return run(work, chunks, engine, jobs, kept, progress, scheduler)
+
+
+def sample(
+    max_crossings: int = 13, min_crossings: int = 3, size: int | None = None, seed: int = 0
+) -> tuple[table.TableKnot, ...]:
+    """The table knots of ``min_crossings`` to ``max_crossings`` crossings, or a
+    seeded random ``size`` of them, in table order.
+
+    >>> [k.name for k in sample(8, 8, size=3, seed=1)]
+    ['8_3', '8_5', '8_19']
+    """
+    knots = [k for k in table.knots(max_crossings) if k.crossings >= min_crossings]
+    if size is None or size >= len(knots):
+        return tuple(knots)
+    chosen = sorted(random.Random(seed).sample(range(len(knots)), size))
+    return tuple(knots[i] for i in chosen)
 
 
 def plan_summary(rows: Sequence[PlanRow], weaves: Sequence[CensusRow]) -> list[dict[str, object]]:
@@ -449,3 +485,6 @@ def sim_rows(knots: Sequence[Any], robot: str = "none") -> list[SimRow]:
         seconds = (round(tie[4] + undo[4], 3), round(tie[5] + undo[5], 3))
         rows.append(SimRow(knot.name, robot, *tie[:4], *undo[:4], *seconds))
     return rows
+
+
+_ROWS: dict[str, type] = {"census_rows": CensusRow, "plan_rows": PlanRow, "sim_rows": SimRow}

@@ -11,6 +11,7 @@ import argparse
 import dataclasses
 import functools
 import os
+import shutil
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
@@ -185,8 +186,27 @@ def _build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_trajectory)
 
     p = sub.add_parser("census", help="re-grasp measures for every knot of the table")
-    p.add_argument("--max-crossings", type=int, default=13, metavar="N")
-    p.add_argument("--jobs", type=int, default=1, metavar="J", help="worker processes")
+    p.add_argument(
+        "--max-crossings", type=int, default=13, metavar="N", help="up to N crossings (3 to 15)"
+    )
+    p.add_argument("--min-crossings", type=int, default=3, metavar="N", help="from N crossings")
+    p.add_argument(
+        "--sample", type=int, metavar="K", help="a seeded random K of those knots, not all"
+    )
+    p.add_argument("--seed", type=int, default=0, help="the sample's seed (default 0)")
+    p.add_argument("--jobs", type=int, default=1, metavar="J", help="workers")
+    p.add_argument(
+        "--engine",
+        choices=("process", "ray", "dask"),
+        default="process",
+        help="where the workers run: the built-in process pool (default), or Ray or Dask "
+        "(pip install 'knotloom[engines]')",
+    )
+    p.add_argument(
+        "--scheduler",
+        metavar="ADDRESS",
+        help="with --engine ray or dask: the cluster to join, not a local one",
+    )
     p.add_argument(
         "--plan",
         action="store_true",
@@ -204,7 +224,11 @@ def _build_parser() -> argparse.ArgumentParser:
         help="with --simulate: the mocap hands (none) or these arms hold the string",
     )
     p.add_argument(
-        "--out", type=Path, metavar="FILE", help="write the rows to FILE.csv or FILE.parquet"
+        "--out",
+        type=Path,
+        metavar="FILE",
+        help="write the rows to FILE.csv or FILE.parquet; finished chunks are kept in "
+        "FILE.parts/ meanwhile, and a census killed halfway resumes from them",
     )
     p.set_defaults(run=_census)
     return parser
@@ -554,7 +578,6 @@ def _census(args: argparse.Namespace) -> None:
 
     from knotloom import census
     from knotloom.files import write_rows
-    from knotloom.knots import table
 
     out: Path | None = args.out
     if out is not None and out.suffix not in (".csv", ".parquet"):
@@ -563,44 +586,52 @@ def _census(args: argparse.Namespace) -> None:
         raise KnotInputError(
             "--max-crossings must be 3 to 15: the tables start at 3_1 and stop at 15 crossings"
         )
+    if not 3 <= args.min_crossings <= args.max_crossings:
+        raise KnotInputError("--min-crossings must be 3 to --max-crossings")
+    if args.sample is not None and args.sample < 1:
+        raise KnotInputError("--sample must be at least 1")
     if args.jobs < 1:
         raise KnotInputError("--jobs must be at least 1")
     if args.robot != "none" and not args.simulate:
         raise KnotInputError("--robot needs --simulate")
+    if args.scheduler and args.engine == "process":
+        raise KnotInputError("--scheduler needs --engine ray or dask")
     if out is not None:
         _writable_dir(out.parent)
-    total = len(table.knots(args.max_crossings))
+    knots = census.sample(args.max_crossings, args.min_crossings, args.sample, args.seed)
+    kept = None if out is None else out.with_name(out.name + ".parts")
     quiet = not sys.stderr.isatty()
-    with tqdm(total=total, unit="knot", disable=quiet, file=sys.stderr, desc="weave") as bar:
-        rows = census.census(args.max_crossings, jobs=args.jobs, progress=bar.update)
+
+    def batch(name: str, chunk: int, work: Any = census.census_rows) -> list[Any]:
+        with tqdm(total=len(knots), unit="knot", disable=quiet, file=sys.stderr, desc=name) as bar:
+            return census.census(
+                chunk=chunk,
+                progress=bar.update,
+                work=work,
+                knots=knots,
+                jobs=args.jobs,
+                engine=args.engine,
+                scheduler=args.scheduler,
+                parts=None if kept is None else kept / name,
+            )
+
+    rows: list[census.CensusRow] = batch("weave", 1000)
     columns: tuple[str, ...] = census.COLUMNS
     tuples = [r.as_tuple() for r in rows]
     plans: list[census.PlanRow] = []
     if args.plan:
-        with tqdm(total=total, unit="knot", disable=quiet, file=sys.stderr, desc="plan") as bar:
-            plans = census.census(
-                args.max_crossings,
-                jobs=args.jobs,
-                chunk=25,
-                progress=bar.update,
-                work=census.plan_rows,
-            )
+        plans = batch("plan", 25, census.plan_rows)
         columns += census.PLAN_COLUMNS
         tuples = [t + p.as_tuple() for t, p in zip(tuples, plans, strict=True)]
     sims: list[SimRow] = []
     if args.simulate:
-        with tqdm(total=total, unit="knot", disable=quiet, file=sys.stderr, desc="simulate") as bar:
-            sims = census.census(
-                args.max_crossings,
-                jobs=args.jobs,
-                chunk=4,
-                progress=bar.update,
-                work=functools.partial(census.sim_rows, robot=args.robot),
-            )
+        sims = batch("simulate", 4, functools.partial(census.sim_rows, robot=args.robot))
         columns += census.SIM_COLUMNS[1:]
         tuples = [t + dataclasses.astuple(s)[1:] for t, s in zip(tuples, sims, strict=True)]
     if out is not None:
         write_rows(out, columns, tuples)
+        if kept is not None:  # the whole table is written: its parts are done with
+            shutil.rmtree(kept, ignore_errors=True)
     print(_summary_text(census.summary(rows)))
     if sims:
         print()
