@@ -19,7 +19,6 @@ no mujoco, matplotlib or plotly, and the planner only when it is asked for).
 
 from __future__ import annotations
 
-import importlib
 from typing import TYPE_CHECKING, Any
 
 from knotloom.errors import (
@@ -30,6 +29,7 @@ from knotloom.errors import (
     StraightnessInfeasible,
     StrandsTouch,
 )
+from knotloom.lazy import lazy
 
 if TYPE_CHECKING:
     # identify, weave and untangle come from their own modules: each shares its
@@ -92,6 +92,9 @@ __all__ = [
 ]
 
 
+_stage = lazy(__name__, _HOME, globals())
+
+
 def __getattr__(name: str) -> Any:
     # PEP 562: import a stage's subpackage only when one of its names is used
     if name == "__version__":  # importlib.metadata costs 20 ms: only when asked
@@ -99,12 +102,7 @@ def __getattr__(name: str) -> Any:
 
         globals()[name] = version("knotloom")
         return globals()[name]
-    home = _HOME.get(name)
-    if home is None:
-        raise AttributeError(f"module 'knotloom' has no attribute {name!r}")
-    value = getattr(importlib.import_module(home), name)
-    globals()[name] = value
-    return value
+    return _stage(name)
 
 
 def __dir__() -> list[str]:

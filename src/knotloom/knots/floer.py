@@ -13,6 +13,7 @@ from functools import lru_cache
 from typing import Any
 
 from knotloom.errors import KnotInputError, OverBudget
+from knotloom.knots.pd import joined
 
 __all__ = [
     "HFK_BUDGET",
@@ -92,17 +93,7 @@ def pd_determinant(pd: Sequence[Sequence[int]]) -> int:
 
     if len(pd) < 2:
         return 1
-    parent: dict[int, int] = {}
-
-    def arc(edge: int) -> int:  # the arcs: edges joined through over-passes
-        parent.setdefault(edge, edge)
-        while parent[edge] != edge:
-            parent[edge] = parent[parent[edge]]
-            edge = parent[edge]
-        return edge
-
-    for _, b, _, d in pd:
-        parent[arc(b)] = arc(d)
+    arc = joined((b, d) for _, b, _, d in pd)  # the arcs: edges joined through over-passes
     arcs = sorted({arc(e) for x in pd for e in x})
     column = {a: i for i, a in enumerate(arcs)}
     matrix = np.zeros((len(pd), len(arcs)))

@@ -36,6 +36,7 @@ from knotloom.errors import KnotInputError
 from knotloom.knots import table
 from knotloom.knots.code import Code, with_signs_of
 from knotloom.knots.dt import dt_passages
+from knotloom.knots.pd import joined
 
 __all__ = ["from_dt", "from_gauss", "from_name", "from_pd", "read_knot"]
 
@@ -275,19 +276,8 @@ def from_pd(tree: Tree | list[tuple[int, int, int, int]]) -> Code:
 
 def _components(crossings: list[list[int]]) -> int:
     """Count link components: strands are joined through each crossing."""
-    parent: dict[int, int] = {}
-
-    def find(x: int) -> int:
-        parent.setdefault(x, x)
-        while parent[x] != x:
-            parent[x] = parent[parent[x]]
-            x = parent[x]
-        return x
-
-    for a, b, c, d in crossings:
-        parent[find(a)] = find(c)
-        parent[find(b)] = find(d)
-    return len({find(x) for x in parent})
+    find = joined(pair for a, b, c, d in crossings for pair in ((a, c), (b, d)))
+    return len({find(label) for x in crossings for label in x})
 
 
 def _show(item: object) -> str:

@@ -11,10 +11,12 @@ depend on neither.
 
 from __future__ import annotations
 
+from collections.abc import Callable, Iterable
+
 from knotloom.errors import KnotInputError
 from knotloom.knots.code import Code
 
-__all__ = ["PD", "CrossingEnds", "PieceEnd", "crossing_ends", "passage_ends", "pd_of"]
+__all__ = ["PD", "CrossingEnds", "PieceEnd", "crossing_ends", "joined", "passage_ends", "pd_of"]
 
 PD = list[tuple[int, int, int, int]]
 """A PD code in the KnotTheory convention: one ``X[a, b, c, d]`` per crossing."""
@@ -24,6 +26,28 @@ PieceEnd = tuple[int, int]
 
 CrossingEnds = tuple[PieceEnd, PieceEnd, PieceEnd, PieceEnd]
 """The four ends at a crossing, counter-clockwise from the incoming under-strand."""
+
+
+def joined(pairs: Iterable[tuple[int, int]]) -> Callable[[int], int]:
+    """The classes of strand labels that ``pairs`` join (union-find): a function
+    from a label to its class's representative.
+
+    >>> find = joined([(1, 2), (3, 4), (2, 3)])
+    >>> find(1) == find(4), find(1) == find(5)
+    (True, False)
+    """
+    parent: dict[int, int] = {}
+
+    def find(x: int) -> int:
+        parent.setdefault(x, x)
+        while parent[x] != x:
+            parent[x] = parent[parent[x]]
+            x = parent[x]
+        return x
+
+    for a, b in pairs:
+        parent[find(a)] = find(b)
+    return find
 
 
 def passage_ends(p: int) -> tuple[PieceEnd, PieceEnd]:

@@ -10,10 +10,10 @@ Names load on first use (PEP 562), so the defaults cost no numpy.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
 from knotloom.layout.defaults import DIAMETER_MM, LEAD_OUT_SHARE, PITCH_MM, ROD_DIAMETER_MM
+from knotloom.lazy import lazy
 
 if TYPE_CHECKING:
     from knotloom.layout.align import align_layout
@@ -60,10 +60,4 @@ _HOME = {
 }
 
 
-def __getattr__(name: str) -> Any:
-    home = _HOME.get(name)
-    if home is None:
-        raise AttributeError(f"module 'knotloom.layout' has no attribute {name!r}")
-    value = getattr(importlib.import_module(f"knotloom.layout.{home}"), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy(__name__, {n: f"knotloom.layout.{m}" for n, m in _HOME.items()}, globals())

@@ -8,9 +8,9 @@ SVG pictures imports neither.
 
 from __future__ import annotations
 
-import importlib
-from typing import TYPE_CHECKING, Any
+from typing import TYPE_CHECKING
 
+from knotloom.lazy import lazy
 from knotloom.pictures.canvas import Canvas, to_png
 from knotloom.pictures.steps import StepPanel, step_panels, untangle_panels
 from knotloom.pictures.svg import layout_svg
@@ -44,11 +44,4 @@ _HOME = {
     "report_html": "knotloom.pictures.report",
 }
 
-
-def __getattr__(name: str) -> Any:
-    home = _HOME.get(name)
-    if home is None:
-        raise AttributeError(f"module 'knotloom.pictures' has no attribute {name!r}")
-    value = getattr(importlib.import_module(home), name)
-    globals()[name] = value
-    return value
+__getattr__ = lazy(__name__, _HOME, globals())
