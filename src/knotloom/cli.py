@@ -18,7 +18,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
 from knotloom.errors import KnotInputError
-from knotloom.files import json_text
+from knotloom.files import json_text, plural
 from knotloom.knots.weave import Weave
 
 __all__ = ["main"]
@@ -414,7 +414,7 @@ def _plan(args: argparse.Namespace) -> int:
     title = result.knot.name or str(code)
     output.write_plan(args.out, result, undo, title=title, pictures=args.pictures)
     print(_plan_text(result, args.out, output.PLAN_FILES[args.pictures]))
-    print(f"untangling: {len(undo.pulls)} pull(s), ends in {output.remaining_knot(undo)}")
+    print(f"untangling: {plural(len(undo.pulls), 'pull')}, ends in {output.remaining_knot(undo)}")
     return 0 if result.verified and undo.untied else 1
 
 
@@ -473,7 +473,7 @@ def _untangle(args: argparse.Namespace) -> int:
         raise KnotInputError(f"{args.curve}: {error}") from None
     output.write_untangle(args.out, undo, pictures=args.pictures)
     left = output.remaining_knot(undo)
-    print(f"{undo.start_knot}: {len(undo.pulls)} pull(s); what is left is {left}")
+    print(f"{undo.start_knot}: {plural(len(undo.pulls), 'pull')}; what is left is {left}")
     for n, pull in enumerate(undo.pulls, 1):
         print(
             f"  pull {n}: {len(pull.cells)} cells on the {pull.side}, grasp at "

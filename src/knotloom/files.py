@@ -10,7 +10,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path", "json_text", "write_rows"]
+__all__ = ["atomic_path", "json_text", "plural", "write_rows"]
 
 
 @contextmanager
@@ -38,6 +38,15 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
         os.replace(tmp, target)
     finally:
         tmp.unlink(missing_ok=True)
+
+
+def plural(count: int, noun: str, nouns: str | None = None) -> str:
+    """``count`` and the noun in the number it takes.
+
+    >>> plural(1, "pull"), plural(2, "pull"), plural(0, "re-grasp")
+    ('1 pull', '2 pulls', '0 re-grasps')
+    """
+    return f"{count} {noun if count == 1 else nouns or noun + 's'}"
 
 
 def _umask() -> int:

@@ -20,7 +20,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, get_args
 
 from knotloom.errors import KnotInputError
-from knotloom.files import atomic_path, json_text
+from knotloom.files import atomic_path, json_text, plural
 from knotloom.pictures.canvas import to_png
 from knotloom.pictures.steps import StepPanel, step_panels, untangle_panels
 from knotloom.pictures.svg import layout_svg
@@ -129,7 +129,7 @@ def _facts(result: Plan, undo: Untangle) -> dict[str, object]:
         "segments": f"{lay.segments} (3k-2 = {lay.bound})",
         "fixtures": f"{fix.rods} rods, {fix.supports} supports",
         "verified": f"{result.verified}: {result.verification.invariant}",
-        "untangling": f"{len(undo.pulls)} pull(s), left: {remaining_knot(undo)}",
+        "untangling": f"{plural(len(undo.pulls), 'pull')}, left: {remaining_knot(undo)}",
     }
 
 

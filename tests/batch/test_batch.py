@@ -2,10 +2,14 @@ from __future__ import annotations
 
 import dataclasses
 import importlib.util
+import json
+import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from knotloom import census
 from knotloom.batch import Parts, run
@@ -60,3 +64,26 @@ def test_an_engine_gives_the_process_pools_rows_or_says_what_it_needs(engine: st
         return
     rows = census.census(max_crossings=9, chunk=20, jobs=2, engine=engine)
     assert rows == census.census(max_crossings=9, chunk=20)
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.binary(max_size=200))
+def test_a_corrupt_part_is_run_again_not_trusted(junk: bytes) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        parts = Parts(Path(tmp), {"squares": 1}, Row)
+        (Path(tmp) / "part-000000.parquet").write_bytes(junk)
+        assert run(_square, [[1, 2]], parts=parts) == _square([1, 2])
+        assert parts.read(0) == _square([1, 2])
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.text(max_size=80))
+def test_a_corrupt_manifest_is_refused_in_one_line(text: str) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "batch.json").write_text(text)
+        try:
+            Parts(Path(tmp), {"squares": 1}, Row)
+        except KnotInputError as error:
+            assert "\n" not in str(error)
+        else:
+            assert json.loads(text) == {"squares": 1}

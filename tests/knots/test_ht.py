@@ -1,6 +1,8 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from knotloom.errors import KnotInputError
 from knotloom.knots import ht, read_knot, table
@@ -36,3 +38,26 @@ def test_the_tables_hold_every_knot_of_14_and_15_crossings() -> None:
     knots = table.knots(15)
     assert len(knots) == 313230
     assert sum(1 for k in knots if k.crossings == 14) == 46972
+
+
+@settings(max_examples=80, deadline=None)
+@given(st.from_regex(r"\A[Kk]?1[3-7][anAN]_?[0-9]{1,7}\Z"))
+def test_any_name_of_the_tables_form_resolves_or_says_why_in_one_line(name: str) -> None:
+    try:
+        code = read_knot(name)
+    except KnotInputError as error:
+        assert "\n" not in str(error)
+    else:
+        assert code.crossings in (13, 14, 15)
+
+
+@settings(max_examples=200, deadline=None)
+@given(st.text(alphabet="abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ.01", max_size=40))
+def test_a_corrupt_dt_text_is_refused_in_one_line(text: str) -> None:
+    try:
+        dt, flips = ht.decode(text)
+    except KnotInputError as error:
+        assert "\n" not in str(error)
+    else:
+        assert sorted(abs(v) for v in dt) == list(range(2, 2 * len(dt) + 1, 2))
+        assert len(flips) in (0, len(dt)) and set(flips) <= {0, 1}

@@ -39,9 +39,11 @@ def run(
     done: dict[int, list[Any]] = {}
     if parts is not None:
         for i in parts.finished():
-            done[i] = parts.read(i)
-            if progress:
-                progress(len(chunks[i]))
+            rows = parts.read(i)
+            if rows is not None and i < len(chunks):
+                done[i] = rows
+                if progress:
+                    progress(len(chunks[i]))
     todo = [i for i in range(len(chunks)) if i not in done]
     for i, rows in completed(work, {i: chunks[i] for i in todo}, engine, jobs, scheduler):
         if parts is not None:

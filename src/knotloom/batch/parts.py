@@ -75,11 +75,18 @@ class Parts:
         with atomic_path(self._path(chunk)) as tmp:
             pq.write_table(pa.table(columns, schema=schema), tmp)
 
-    def read(self, chunk: int) -> list[Any]:
+    def read(self, chunk: int) -> list[Any] | None:
+        """The chunk's rows, or None (and the part gone) if the part cannot be
+        read as rows of this batch: it is run again rather than trusted."""
+        import pyarrow as pa
         import pyarrow.parquet as pq
 
-        data = pq.read_table(self._path(chunk)).to_pylist()
-        return [self.row(**row) for row in data]
+        try:
+            data = pq.read_table(self._path(chunk)).to_pylist()
+            return [self.row(**row) for row in data]
+        except (OSError, pa.ArrowException, TypeError):
+            self._path(chunk).unlink(missing_ok=True)
+            return None
 
     def remove(self) -> None:
         """Delete the directory once the batch's own output is written."""

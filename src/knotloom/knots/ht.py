@@ -49,9 +49,18 @@ def decode(text: str) -> tuple[list[int], list[int]]:
     """A knot's DT code and flips from the tables' alphabetical form."""
     word, _, flips = text.partition(".")
     values = [ord(c) - 96 if c.islower() else 64 - ord(c) for c in word]
-    if len(values) < 3 or values[1] != 1 or values[2] != values[0] != len(values) - 3:
+    dt = [2 * v for v in values[3:]]
+    n = len(dt)
+    if (
+        len(values) < 3
+        or values[1] != 1
+        or values[2] != values[0] != n
+        or sorted(abs(v) for v in dt) != list(range(2, 2 * n + 1, 2))
+        or len(flips) not in (0, n)
+        or set(flips) - {"0", "1"}
+    ):
         raise KnotInputError(f"not a knot's DT code in the tables' form: {text!r}")
-    return [2 * v for v in values[3:]], [int(f) for f in flips]
+    return dt, [int(f) for f in flips]
 
 
 @cache
