@@ -274,3 +274,29 @@ def test_files_take_the_users_umask(capsys: pytest.CaptureFixture[str], tmp_path
         os.umask(old)
     for name in ("plan.json", "untangle.json", "layout.svg"):
         assert (tmp_path / name).stat().st_mode & 0o777 == 0o640, name
+
+
+@pytest.mark.parametrize(
+    ("argv", "needs"),
+    [
+        (["weave", "13n_5000"], set()),
+        (["plan", "3_1", "--out", "{tmp}"], {"highspy", "spherogram"}),
+    ],
+)
+def test_a_command_imports_only_what_it_needs(
+    tmp_path: Path, argv: list[str], needs: set[str]
+) -> None:
+    import subprocess
+    import sys
+
+    args = [a.format(tmp=tmp_path / "p") for a in argv]
+    script = (
+        "import sys; from knotloom.cli import main; main(sys.argv[1:]); "
+        "print(' '.join(sorted({m.split('.')[0] for m in sys.modules})))"
+    )
+    done = subprocess.run(
+        [sys.executable, "-c", script, *args], check=True, capture_output=True, text=True
+    )
+    loaded = set(done.stdout.splitlines()[-1].split())
+    assert not loaded & {"matplotlib", "plotly", "mujoco", "scipy", "jsonschema"}
+    assert needs <= loaded
