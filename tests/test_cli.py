@@ -300,3 +300,14 @@ def test_a_command_imports_only_what_it_needs(
     loaded = set(done.stdout.splitlines()[-1].split())
     assert not loaded & {"matplotlib", "plotly", "mujoco", "scipy", "jsonschema"}
     assert needs <= loaded
+
+
+def test_help_is_plain_words_and_a_plans_json_names_its_directory(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    from knotloom.cli import _plan_dir
+
+    with pytest.raises(SystemExit):
+        main(["--help"])
+    assert "``" not in capsys.readouterr().out
+    assert _plan_dir(str(tmp_path / "plan.json")) == _plan_dir(str(tmp_path)) == tmp_path

@@ -1,4 +1,6 @@
-"""The ``knotloom`` command: a thin shell around the library's stages.
+"""knotloom plans how a robot, or a person, ties and untangles a knot in a string.
+
+The command line is a thin shell around the library's stages.
 
 Bad input is one line on stderr and exit status 2; nothing is written then.
 Each command imports the stages it runs when it runs, so that ``weave`` never
@@ -102,7 +104,9 @@ def _build_parser() -> argparse.ArgumentParser:
         help="write DIR/untangle.json and DIR/steps/",
     )
     _pictures_option(p)
-    p.add_argument("--diameter", type=_positive, default=4.0, metavar="MM")
+    p.add_argument(
+        "--diameter", type=_positive, default=4.0, metavar="MM", help="string diameter (default 4)"
+    )
     p.set_defaults(run=_untangle)
 
     p = sub.add_parser("verify", help="check that a 3D curve is a given knot")
@@ -117,7 +121,12 @@ def _build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_verify)
 
     p = sub.add_parser("simulate", help="tie (or untangle) a plan in MuJoCo and verify the result")
-    p.add_argument("dir", type=Path, metavar="DIR", help="a directory written by knotloom plan")
+    p.add_argument(
+        "dir",
+        type=_plan_dir,
+        metavar="DIR",
+        help="a directory written by knotloom plan, or its plan.json",
+    )
     p.add_argument("--untangle", action="store_true", help="run untangle.json from the tied knot")
     p.add_argument(
         "--closed-loop",
@@ -164,7 +173,12 @@ def _build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_simulate)
 
     p = sub.add_parser("trajectory", help="joint trajectories of real robot arms for a plan")
-    p.add_argument("dir", type=Path, metavar="DIR", help="a directory written by knotloom plan")
+    p.add_argument(
+        "dir",
+        type=_plan_dir,
+        metavar="DIR",
+        help="a directory written by knotloom plan, or its plan.json",
+    )
     p.add_argument(
         "--robot", required=True, choices=("scara", "panda", "panda-pair"), help="the arm(s)"
     )
@@ -232,6 +246,12 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(run=_census)
     return parser
+
+
+def _plan_dir(text: str) -> Path:
+    """A plan's directory, given as itself or as the path of its plan.json."""
+    path = Path(text)
+    return path.parent if path.name == "plan.json" or path.suffix == ".json" else path
 
 
 def _pictures_option(p: argparse.ArgumentParser) -> None:

@@ -3,6 +3,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 
 import numpy as np
+import pytest
 
 from knotloom.knots import read_knot
 from knotloom.pictures.canvas import Canvas, to_png
@@ -21,7 +22,7 @@ def _string_pieces(svg: str) -> list[ET.Element]:
 def test_the_layout_panel_breaks_the_string_once_per_under_passage() -> None:
     p = plan(read_knot("double-coin"))
     first, warp, *_ = step_panels(p.fixtures, p.motion)
-    assert len(_string_pieces(first.svg)) == 1 + p.weave.code.crossings
+    assert len(_string_pieces(first.svg)) == 1 + p.layout.weave.code.crossings
     dashed = [e for e in _string_pieces(warp.svg) if e.get("stroke-dasharray")]
     assert len(dashed) == 1, "the string not laid yet is drawn once, dashed"
 
@@ -50,3 +51,47 @@ def test_panels_rasterise_to_png_with_their_labels() -> None:
     p = plan(read_knot("3_1"))
     png = to_png(step_panels(p.fixtures, p.motion)[0].svg, dpi=30)
     assert png[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def _segments_through(svg: str, q: np.ndarray) -> list[np.ndarray]:
+    """The directions of the string's drawn pieces that pass through ``q``."""
+    out = []
+    for piece in _string_pieces(svg):
+        pts = np.array(
+            [[float(v) for v in xy.split(",")] for xy in piece.get("points", "").split()]
+        )
+        for a, b in zip(pts[:-1], pts[1:], strict=True):
+            d = b - a
+            t = np.clip(np.dot(q - a, d) / max(np.dot(d, d), 1e-12), 0, 1)
+            if np.linalg.norm(a + t * d - q) < 0.02:
+                out.append(d / np.linalg.norm(d))
+    return out
+
+
+@pytest.mark.parametrize("name", ["double-coin", "7_1", "8_19"])
+def test_every_panel_draws_each_crossing_over_and_under_as_planned(name: str) -> None:
+    p = plan(read_knot(name))
+    fix, code = p.fixtures, p.layout.weave.code
+    pts = fix.array[:, :2]
+    index = fix.passage_points()
+    for panel in step_panels(fix, p.motion):
+        root = ET.fromstring(panel.svg)
+        s1 = next(c for c in root.iter(SVG + "circle") if c.get("fill") == STRING)
+        shift = np.array([float(s1.get("cx", 0)) - pts[0, 0], float(s1.get("cy", 0)) + pts[0, 1]])
+        svg_pts = np.column_stack([shift[0] + pts[:, 0], shift[1] - pts[:, 1]])
+        laid_upto = len(pts)
+        for e in _string_pieces(panel.svg):
+            if e.get("stroke-dasharray"):  # the part not laid yet: no crossing made there
+                first = np.array([float(v) for v in e.get("points", "").split()[0].split(",")])
+                laid_upto = int(np.argmin(np.linalg.norm(svg_pts - first, axis=1)))
+        not_yet = {lab for pos, (lab, _) in enumerate(code.entries()) if index[pos] > laid_upto}
+        for pos, (label, over) in enumerate(code.entries()):
+            if label in not_yet:
+                continue
+            i = index[pos]
+            q = svg_pts[i]
+            along = pts[i + 1] - pts[i - 1]
+            along = np.array([along[0], -along[1]]) / np.linalg.norm(along)
+            through = [abs(float(np.dot(d, along))) for d in _segments_through(panel.svg, q)]
+            drawn = any(c > 0.99 for c in through)
+            assert drawn == over, f"{name} {panel.name}: crossing {code.user(label)}"

@@ -85,8 +85,23 @@ class Canvas:
             f'height="{2 * half:.2f}" fill="{fill}"/>'
         )
 
-    def arrow(self, start: Point, end: Point, color: str, width: float) -> None:
-        (x0, y0), (x1, y1) = self.xy(start), self.xy(end)
+    def arrow(
+        self, start: Point, end: Point, color: str, width: float, under: Sequence[Point] = ()
+    ) -> None:
+        """An arrow from ``start`` to ``end``, broken on either side of each
+        point of ``under`` (where what it shows passes under a strand)."""
+        a = np.asarray(start, dtype=float)[:2]
+        b = np.asarray(end, dtype=float)[:2]
+        length = max(float(np.linalg.norm(b - a)), 1e-9)
+        half = width * 2.5 / length
+        shares = sorted(float(np.dot(np.asarray(q, dtype=float)[:2] - a, b - a)) / length**2
+                        for q in under)  # fmt: skip
+        pieces, low = [], 0.0
+        for t in shares:
+            if t - half > low:
+                pieces.append((low, t - half))
+            low = max(low, t + half)
+        pieces.append((low, 1.0))
         head = "head" + color.lstrip("#")
         if head not in self._heads:  # one arrowhead per colour: resvg has no context-stroke
             self._heads.add(head)
@@ -95,10 +110,13 @@ class Canvas:
                 'markerWidth="3.5" markerHeight="3.5" orient="auto">'
                 f'<path d="M0,0 L10,5 L0,10 z" fill="{color}"/></marker></defs>'
             )
-        self._parts.append(
-            f'<line x1="{x0:.2f}" y1="{y0:.2f}" x2="{x1:.2f}" y2="{y1:.2f}" stroke="{color}" '
-            f'stroke-width="{width:.2f}" stroke-linecap="round" marker-end="url(#{head})"/>'
-        )
+        for n, (t0, t1) in enumerate(pieces):
+            (x0, y0), (x1, y1) = self.xy(a + t0 * (b - a)), self.xy(a + t1 * (b - a))
+            tip = f' marker-end="url(#{head})"' if n == len(pieces) - 1 else ""
+            self._parts.append(
+                f'<line x1="{x0:.2f}" y1="{y0:.2f}" x2="{x1:.2f}" y2="{y1:.2f}" stroke="{color}" '
+                f'stroke-width="{width:.2f}" stroke-linecap="round"{tip}/>'
+            )
 
     def text(
         self,

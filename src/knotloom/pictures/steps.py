@@ -93,7 +93,12 @@ def step_panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) 
             StepPanel(f"{2 * n:02d}-warp-{ph.sequence}", _board(fix, title, ph.span[0]).svg())
         )
         canvas = _board(fix, f"{2 * n + 1}. Re-grasp, then one straight weft pass")
-        canvas.arrow(ph.waypoints[0], ph.waypoints[-1], WEFT, width * 1.2)
+        passes_under = [  # the pass's own passages that go under: the arrow breaks there
+            pts[i]
+            for i, over in zip(fix.passage_points(), lay.weave.code.over, strict=True)
+            if not over and ph.span[0] <= i <= ph.span[1]
+        ]
+        canvas.arrow(ph.waypoints[0], ph.waypoints[-1], WEFT, width * 1.2, passes_under)
         out.append(StepPanel(f"{2 * n + 1:02d}-weft-{ph.sequence}", canvas.svg()))
     if undo is not None:
         out += untangle_panels(undo, first=len(out) + 1, pitch=lay.pitch)
