@@ -1,5 +1,6 @@
 from __future__ import annotations
 
+import itertools
 import xml.etree.ElementTree as ET
 
 import numpy as np
@@ -60,7 +61,7 @@ def _segments_through(svg: str, q: np.ndarray) -> list[np.ndarray]:
         pts = np.array(
             [[float(v) for v in xy.split(",")] for xy in piece.get("points", "").split()]
         )
-        for a, b in zip(pts[:-1], pts[1:], strict=True):
+        for a, b in itertools.pairwise(pts):
             d = b - a
             t = np.clip(np.dot(q - a, d) / max(np.dot(d, d), 1e-12), 0, 1)
             if np.linalg.norm(a + t * d - q) < 0.02:
