@@ -311,3 +311,41 @@ def test_help_is_plain_words_and_a_plans_json_names_its_directory(
         main(["--help"])
     assert "``" not in capsys.readouterr().out
     assert _plan_dir(str(tmp_path / "plan.json")) == _plan_dir(str(tmp_path)) == tmp_path
+
+
+def test_plan_keeps_out_of_a_directory_it_did_not_write(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    mine = tmp_path / "notes.txt"
+    mine.write_text("the user's own")
+    code, out, err = run(capsys, "plan", "3_1", "--out", str(tmp_path))
+    assert code == 2 and not out and "did not write" in err and len(err.splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
+    assert run(capsys, "plan", "3_1", "--out", str(tmp_path), "--force")[0] == 0
+    assert mine.read_text() == "the user's own" and (tmp_path / "plan.json").exists()
+
+
+def test_a_second_plan_replaces_exactly_the_first_ones_files(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    assert run(capsys, "plan", "3_1", "--out", str(tmp_path / "fresh"))[0] == 0
+    fresh = {p.name for p in (tmp_path / "fresh" / "steps").iterdir()}
+    again = tmp_path / "again"
+    assert run(capsys, "plan", "13n_5000", "--out", str(again))[0] == 0
+    assert len(list((again / "steps").iterdir())) > len(fresh)
+    assert run(capsys, "plan", "3_1", "--out", str(again))[0] == 0
+    assert {p.name for p in (again / "steps").iterdir()} == fresh, "no panel of 13n_5000 left"
+    listed = json.loads((again / "knotloom-files.json").read_text())["files"]
+    assert {f"steps/{n}" for n in fresh} <= set(listed)
+    assert run(capsys, "plan", "3_1", "--out", str(again), "--pictures", "none")[0] == 0
+    assert not (again / "steps").exists() and not (again / "layout.svg").exists()
+
+
+@pytest.mark.parametrize("where", ["/proc/knotloom-test", "{file}/sub"])
+def test_an_unwritable_out_is_one_line_before_any_planning(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, where: str
+) -> None:
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    code, out, err = run(capsys, "plan", "3_1", "--out", where.format(file=blocker))
+    assert code == 2 and not out and len(err.strip().splitlines()) == 1

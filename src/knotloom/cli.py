@@ -10,12 +10,13 @@ loads the planner, MuJoCo or matplotlib.
 from __future__ import annotations
 
 import argparse
+import contextlib
 import dataclasses
 import functools
 import os
 import shutil
 import sys
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
@@ -70,9 +71,10 @@ def _build_parser() -> argparse.ArgumentParser:
         type=Path,
         required=True,
         metavar="DIR",
-        help="write DIR/plan.json, DIR/untangle.json and the pictures --pictures asks for",
+        help="write DIR/plan.json, DIR/untangle.json and the pictures --pictures asks for "
+        "(a new or empty DIR, or one knotloom wrote, whose old files are replaced)",
     )
-    _pictures_option(p)
+    _out_options(p)
     _plan_options(p)
     from knotloom.layout.defaults import LEAD_OUT_SHARE
 
@@ -103,7 +105,7 @@ def _build_parser() -> argparse.ArgumentParser:
         metavar="DIR",
         help="write DIR/untangle.json and DIR/steps/",
     )
-    _pictures_option(p)
+    _out_options(p)
     p.add_argument(
         "--diameter", type=_positive, default=4.0, metavar="MM", help="string diameter (default 4)"
     )
@@ -254,6 +256,15 @@ def _plan_dir(text: str) -> Path:
     return path.parent if path.name == "plan.json" or path.suffix == ".json" else path
 
 
+def _out_options(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "--force",
+        action="store_true",
+        help="write into --out even when it holds files knotloom did not write",
+    )
+    _pictures_option(p)
+
+
 def _pictures_option(p: argparse.ArgumentParser) -> None:
     p.add_argument(
         "--pictures",
@@ -400,6 +411,21 @@ def _trajectory(args: argparse.Namespace) -> int:
     return 0
 
 
+@contextlib.contextmanager
+def _claimed(out: Path, force: bool) -> Iterator[None]:
+    """``out`` checked before any work (:func:`knotloom.output.claim`), and taken
+    away again if the run made it and fails before writing into it."""
+    from knotloom import output
+
+    made = output.claim(out, force)
+    try:
+        yield
+    except BaseException:
+        if made and out.is_dir() and not any(out.iterdir()):
+            out.rmdir()
+        raise
+
+
 def _writable_dir(out: Path) -> None:
     """Refuse an --out that cannot be a directory, before any work is done."""
     for parent in (out, *out.parents):
@@ -420,19 +446,19 @@ def _plan(args: argparse.Namespace) -> int:
             f"--pitch {args.pitch:g} leaves no room for a "
             f"{args.diameter:g} mm string: use at least 3 diameters"
         )
-    _writable_dir(args.out)
-    result = plan(
-        code,
-        open_string=args.open,
-        method=args.method,
-        end=None if args.end == "best" else args.end,
-        pitch=args.pitch,
-        diameter=args.diameter,
-        lead_out_share=args.lead_out,
-    )
-    undo = untangle(result.fixtures.array, diameter=args.diameter)
-    title = result.knot.name or str(code)
-    output.write_plan(args.out, result, undo, title=title, pictures=args.pictures)
+    with _claimed(args.out, args.force):
+        result = plan(
+            code,
+            open_string=args.open,
+            method=args.method,
+            end=None if args.end == "best" else args.end,
+            pitch=args.pitch,
+            diameter=args.diameter,
+            lead_out_share=args.lead_out,
+        )
+        undo = untangle(result.fixtures.array, diameter=args.diameter)
+        title = result.knot.name or str(code)
+        output.write_plan(args.out, result, undo, title=title, pictures=args.pictures)
     print(_plan_text(result, args.out, output.PLAN_FILES[args.pictures]))
     print(f"untangling: {plural(len(undo.pulls), 'pull')}, ends in {output.remaining_knot(undo)}")
     return 0 if result.verified and undo.untied else 1
@@ -482,16 +508,16 @@ def _untangle(args: argparse.Namespace) -> int:
 
     if (args.knot is None) == (args.curve is None):
         raise KnotInputError("give a knot or --from CURVE, not both and not neither")
-    _writable_dir(args.out)
-    if args.curve is not None:
-        points = read_curve(args.curve)
-    else:
-        points = plan(read_knot(args.knot), diameter=args.diameter).fixtures.array
-    try:
-        undo = untangle(points, diameter=args.diameter)
-    except ValueError as error:  # a curve with no generic projection
-        raise KnotInputError(f"{args.curve}: {error}") from None
-    output.write_untangle(args.out, undo, pictures=args.pictures)
+    with _claimed(args.out, args.force):
+        if args.curve is not None:
+            points = read_curve(args.curve)
+        else:
+            points = plan(read_knot(args.knot), diameter=args.diameter).fixtures.array
+        try:
+            undo = untangle(points, diameter=args.diameter)
+        except ValueError as error:  # a curve with no generic projection
+            raise KnotInputError(f"{args.curve}: {error}") from None
+        output.write_untangle(args.out, undo, pictures=args.pictures)
     left = output.remaining_knot(undo)
     print(f"{undo.start_knot}: {plural(len(undo.pulls), 'pull')}; what is left is {left}")
     for n, pull in enumerate(undo.pulls, 1):

@@ -6,7 +6,10 @@ beside them (with ``--render`` also :data:`RENDER_FILES`) and ``knotloom
 trajectory DIR`` :data:`TRAJECTORY_FILES`, the reach map ``reach.png`` among
 them (with ``--rosbag`` also :data:`ROSBAG_FILES`).
 Every file is written atomically: a reader sees the old file or the whole new
-one, never half.
+one, never half. A directory knotloom writes lists what it wrote in
+:data:`MANIFEST`; :func:`claim` lets a plan into a new or empty directory or
+one with that list (whose old files the new plan replaces, and removes where
+it writes none), and refuses any other unless forced.
 
 >>> PLAN_FILES["svg"]
 ('plan.json', 'untangle.json', 'layout.svg', 'steps/')
@@ -15,6 +18,8 @@ one, never half.
 from __future__ import annotations
 
 import json
+import shutil
+import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, get_args
@@ -32,6 +37,7 @@ if TYPE_CHECKING:  # plan writing must not load MuJoCo, nor matplotlib unless as
     from knotloom.sim import Scene, Simulation
 
 __all__ = [
+    "MANIFEST",
     "PICTURES",
     "PLAN_FILES",
     "RENDER_FILES",
@@ -40,6 +46,7 @@ __all__ = [
     "TRAJECTORY_FILES",
     "UNTANGLE_FILES",
     "Pictures",
+    "claim",
     "read_json",
     "remaining_knot",
     "write_plan",
@@ -68,6 +75,7 @@ PLAN_FILES: dict[Pictures, tuple[str, ...]] = {
     ),
 }
 UNTANGLE_FILES = ("untangle.json", "steps/")
+MANIFEST = "knotloom-files.json"
 SIM_FILES = ("scene.xml", "sim.json", "centreline.png")
 RENDER_FILES = ("frames/", "sim.gif")
 TRAJECTORY_FILES = ("trajectory.json", "trajectory.csv", "reach.png")
@@ -82,26 +90,36 @@ def remaining_knot(undo: Untangle) -> str:
 def write_plan(
     directory: Path, result: Plan, undo: Untangle, title: str, pictures: Pictures = "svg"
 ) -> None:
-    """Write :data:`PLAN_FILES` for ``result`` and its untangling into ``directory``."""
-    _write_text(directory / "plan.json", json_text(result.to_json()) + "\n")
-    _write_text(directory / "untangle.json", json_text(undo.to_json()) + "\n")
-    if pictures == "none":
-        return
-    _write_text(directory / "layout.svg", layout_svg(result.layout, title=title))
-    fix, moves = result.fixtures, result.motion
-    write_steps(directory / "steps", step_panels(fix, moves, undo), png=pictures == "all")
-    if pictures != "all":
-        return
+    """Write :data:`PLAN_FILES` for ``result`` and its untangling into ``directory``,
+    in place of what knotloom wrote there before."""
+    written = [directory / "plan.json", directory / "untangle.json"]
+    _write_text(written[0], json_text(result.to_json()) + "\n")
+    _write_text(written[1], json_text(undo.to_json()) + "\n")
+    if pictures != "none":
+        written.append(directory / "layout.svg")
+        _write_text(written[-1], layout_svg(result.layout, title=title))
+        fix, moves = result.fixtures, result.motion
+        panels = step_panels(fix, moves, undo)
+        written += write_steps(directory / "steps", panels, png=pictures == "all")
+    if pictures == "all":
+        written += _write_3d(directory, result, undo, title)
+    _record(directory, written, replace=True)
+
+
+def _write_3d(directory: Path, result: Plan, undo: Untangle, title: str) -> list[Path]:
+    """The 3D view, the report and the pinboard: matplotlib's and plotly's."""
     import matplotlib.pyplot as plt  # half a second to import: for "all" alone
 
     from knotloom.pictures import report_html, view3d, write_pinboard
 
+    fix, moves = result.fixtures, result.motion
     fig = view3d(fix, title)
     with atomic_path(directory / "view3d.png") as tmp:
         fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
     plt.close(fig)
     _write_text(directory / "report.html", report_html(fix, moves, title, _facts(result, undo)))
     write_pinboard(directory / "pinboard.pdf", fix, moves, title)
+    return [directory / n for n in ("view3d.png", "report.html", "pinboard.pdf")]
 
 
 def write_steps(directory: Path, panels: list[StepPanel], png: bool = False) -> list[Path]:
@@ -135,9 +153,11 @@ def _facts(result: Plan, undo: Untangle) -> dict[str, object]:
 
 def write_untangle(directory: Path, undo: Untangle, pictures: Pictures = "svg") -> None:
     """Write :data:`UNTANGLE_FILES`: the pulls and two panels for each."""
-    _write_text(directory / "untangle.json", json_text(undo.to_json()) + "\n")
+    written = [directory / "untangle.json"]
+    _write_text(written[0], json_text(undo.to_json()) + "\n")
     if pictures != "none":
-        write_steps(directory / "steps", untangle_panels(undo), png=pictures == "all")
+        written += write_steps(directory / "steps", untangle_panels(undo), png=pictures == "all")
+    _record(directory, written, replace=True)
 
 
 def write_simulation(
@@ -151,6 +171,8 @@ def write_simulation(
     write_centreline(directory / "centreline.png", result, run)
     if frames is not None:
         frames.finish(directory / "sim.gif", fps=fps)
+    names = SIM_FILES + (RENDER_FILES if frames is not None else ())
+    _record(directory, [directory / n.rstrip("/") for n in names])
 
 
 def write_trajectory(
@@ -164,6 +186,8 @@ def write_trajectory(
     from knotloom.pictures.reach import reach_map  # loads MuJoCo: not for plan writing
     from knotloom.robots.trajectory import csv_text
 
+    names = TRAJECTORY_FILES + (ROSBAG_FILES if rosbag else ())
+    _record(directory, [directory / n.rstrip("/") for n in names])
     _write_text(directory / "trajectory.json", json_text(result.to_json()) + "\n")
     _write_text(directory / "trajectory.csv", csv_text(result))
     picture = reach_map(plan, result)
@@ -171,9 +195,6 @@ def write_trajectory(
         picture.figure.savefig(tmp, format="png", dpi=110, bbox_inches="tight")
     plt.close(picture.figure)
     if rosbag:
-        import shutil
-        import tempfile
-
         from knotloom.robots.rosbag import write_rosbag
 
         final = directory / "trajectory.bag"
@@ -199,6 +220,55 @@ def read_json(path: Path) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise KnotInputError(f"{path}: expected a JSON object")
     return value
+
+
+def claim(directory: Path, force: bool = False) -> bool:
+    """Check, before any work, that knotloom may write into ``directory`` and
+    can; returns whether it made the directory (so a run that fails can take
+    it away again). Refused in one line: a directory holding files knotloom
+    did not write (no :data:`MANIFEST`), unless ``force``, and one that cannot
+    be made or written."""
+    if directory.exists() and not directory.is_dir():
+        raise KnotInputError(f"{directory} is a file, not a directory")
+    existed = directory.exists()
+    if existed and not force and not (directory / MANIFEST).exists() and any(directory.iterdir()):
+        raise KnotInputError(
+            f"{directory} holds files knotloom did not write: give a new or empty directory, "
+            "or --force to write beside them"
+        )
+    try:
+        directory.mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryFile(dir=directory):
+            pass
+    except OSError as error:
+        raise KnotInputError(f"{directory} cannot be written: {error.strerror}") from None
+    return not existed
+
+
+def _record(directory: Path, written: list[Path], replace: bool = False) -> None:
+    """List ``written`` in the directory's manifest: with ``replace``, in place
+    of the files listed before, which are removed where not written again (a
+    previous plan's step panels); otherwise beside them."""
+    manifest = directory / MANIFEST
+    try:
+        old = json.loads(manifest.read_text()).get("files", [])
+    except (OSError, ValueError, AttributeError):
+        old = []
+    new = [p.relative_to(directory).as_posix() for p in written]
+    if replace:
+        for name in set(old) - set(new):
+            stale = directory / str(name)
+            if not stale.parent.resolve().is_relative_to(directory.resolve()):
+                continue  # a list that names files elsewhere is not followed
+            if stale.is_dir() and not stale.is_symlink():
+                shutil.rmtree(stale, ignore_errors=True)
+            else:
+                stale.unlink(missing_ok=True)
+        steps = directory / "steps"
+        if steps.is_dir() and not any(steps.iterdir()):
+            steps.rmdir()
+    files = new if replace else sorted(set(old) | set(new))
+    _write_text(manifest, json_text({"schema": "knotloom.files/1", "files": files}) + "\n")
 
 
 def _write_text(path: Path, text: str) -> None:
