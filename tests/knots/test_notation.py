@@ -85,7 +85,7 @@ def test_names_and_aliases() -> None:
         ("1+ 2- 1- 2+ 1+", "appears 3 times"),
         ("1+ 2+ 1- 2-  3- 3-", "under both times"),
         ("1+ x 1-", "'x' is not a crossing"),
-        ("8_99", "unknown knot name '8_99'; did you mean"),
+        ("8_99", "unknown knot name '8_99': the tables searched"),
         ("dubble-coin", "did you mean double-coin"),
         ("0_1", "unknot"),
         ("[[1, -2], [2, -1]]", "several components"),

@@ -158,7 +158,11 @@ def lookup(name: str) -> TableKnot | Alias:
     found = ht.find(text)
     if found is not None:
         return _ht_knot(*found)
-    raise KnotInputError(f"unknown knot name {text!r}{_suggest(text)}")
+    raise KnotInputError(
+        f"unknown knot name {text!r}: the tables searched are KnotInfo's, 3 to 13 crossings "
+        "(3_1, 13n_5110, or by DT name, 8a_12), and Hoste-Thistlethwaite's, 14 and 15 "
+        f"(K14a1, K15n81556){_suggest(text)}"
+    )
 
 
 def knot(name: str) -> TableKnot:
