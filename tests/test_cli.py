@@ -349,3 +349,12 @@ def test_an_unwritable_out_is_one_line_before_any_planning(
     blocker.write_text("")
     code, out, err = run(capsys, "plan", "3_1", "--out", where.format(file=blocker))
     assert code == 2 and not out and len(err.strip().splitlines()) == 1
+
+
+def test_a_code_of_a_table_knot_is_named(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code, text, _ = run(capsys, "plan", "[4, 8, 10, 2, 6]", "--out", str(tmp_path / "dt"))
+    assert code == 0 and text.startswith("code (5_2): 5 crossings")
+    code, text, _ = run(capsys, "plan", "O1- U2- O3- U1- O2- U3-", "--out", str(tmp_path / "l"))
+    assert code == 0 and text.startswith("code (3_1, its mirror image): 3 crossings")

@@ -457,20 +457,33 @@ def _plan(args: argparse.Namespace) -> int:
             lead_out_share=args.lead_out,
         )
         undo = untangle(result.fixtures.array, diameter=args.diameter)
-        title = result.knot.name or str(code)
+        title = result.knot.name or _recognised(result)
         output.write_plan(args.out, result, undo, title=title, pictures=args.pictures)
-    print(_plan_text(result, args.out, output.PLAN_FILES[args.pictures]))
+    print(_plan_text(result, args.out, output.PLAN_FILES[args.pictures], title))
     print(f"untangling: {plural(len(undo.pulls), 'pull')}, ends in {output.remaining_knot(undo)}")
     return 0 if result.verified and undo.untied else 1
 
 
-def _plan_text(result: Plan, out: Path, files: Sequence[str]) -> str:
+def _recognised(result: Plan) -> str:
+    """A code given without a name, named when the table has its knot: "code (5_2)"."""
+    from knotloom.knots import identify
+    from knotloom.planning import expected_pd
+
+    pd, exact = expected_pd(result.knot)
+    name = identify(pd)
+    if name.startswith("unknown") or name == "0_1":
+        return "code"
+    # a code without crossing signs is its knot or the mirror image alike
+    return f"code ({name.replace(' (mirror)', ', its mirror image' if exact else '')})"
+
+
+def _plan_text(result: Plan, out: Path, files: Sequence[str], title: str) -> str:
     lay, w, v = result.layout, result.weave, result.verification
     straight = sum(lay.straight)
     verdict = "verified" if result.verified else "NOT VERIFIED"
     return "\n".join(
         [
-            f"{result.knot.name or 'code'}: {w.code.crossings} crossings, cut {w.cut}, "
+            f"{title}: {w.code.crossings} crossings, cut {w.cut}, "
             f"tip at the {w.end} end ({result.chosen_by})",
             f"re-grasps m = {w.regrasps} (naive {w.naive_regrasps}); "
             f"{straight} of {len(lay.straight)} weaving sequences on one straight line"
