@@ -144,7 +144,7 @@ def _build_parser() -> argparse.ArgumentParser:
         help="with --closed-loop: the camera's error on each observed point (default 0.5 mm)",
     )
     p.add_argument("--seed", type=int, default=0, help="with --closed-loop: the noise's seed")
-    p.add_argument("--render", action="store_true", help="also write frames/ and sim.gif")
+    p.add_argument("--render", action="store_true", help="also write frames-MODE/ and sim-MODE.gif")
     p.add_argument("--fps", type=_rate, default=10.0, help="frames per simulated second")
     p.add_argument(
         "--robot",
@@ -745,7 +745,8 @@ def _simulate(args: argparse.Namespace) -> int:
             undo_json = output.read_json(directory / "untangle.json") if args.untangle else None
             shown, go = _prepared(args, plan_json, undo_json)
             _writable_dir(directory)
-        frames = FrameWriter(directory / "frames") if args.render else None
+        mode = "untangle" if args.untangle else "tie"
+        frames = FrameWriter(directory / f"frames-{mode}") if args.render else None
         try:
             if args.closed_loop:
                 shown, result, notes = _closed_loop(args, plan_json, frames)
@@ -758,8 +759,7 @@ def _simulate(args: argparse.Namespace) -> int:
     except Unreachable as error:
         print(f"knotloom: error: {error}", file=sys.stderr)
         return 1
-    output.write_simulation(directory, shown, result, frames, fps=args.fps)
-    files = output.SIM_FILES + (output.RENDER_FILES if frames is not None else ())
+    files = output.write_simulation(directory, shown, result, frames, fps=args.fps)
     print(_sim_text(result, directory, files))
     for line in notes:
         print(line)

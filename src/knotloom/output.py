@@ -1,10 +1,11 @@
 """What a plan directory holds and how it is written.
 
 ``knotloom plan KNOT --out DIR`` writes :data:`PLAN_FILES`, ``knotloom
-untangle`` :data:`UNTANGLE_FILES`, ``knotloom simulate DIR`` :data:`SIM_FILES`
-beside them (with ``--render`` also :data:`RENDER_FILES`) and ``knotloom
-trajectory DIR`` :data:`TRAJECTORY_FILES`, the reach map ``reach.png`` among
-them (with ``--rosbag`` also :data:`ROSBAG_FILES`).
+untangle`` :data:`UNTANGLE_FILES`, ``knotloom simulate DIR`` :func:`sim_files`
+beside them, named by what it simulated, so a tie and an untangling keep
+their own results, and ``knotloom trajectory DIR`` :data:`TRAJECTORY_FILES`,
+the reach map ``reach.png`` among them (with ``--rosbag`` also
+:data:`ROSBAG_FILES`).
 Every file is written atomically: a reader sees the old file or the whole new
 one, never half. A directory knotloom writes lists what it wrote in
 :data:`MANIFEST`; :func:`claim` lets a plan into a new or empty directory or
@@ -40,15 +41,14 @@ __all__ = [
     "MANIFEST",
     "PICTURES",
     "PLAN_FILES",
-    "RENDER_FILES",
     "ROSBAG_FILES",
-    "SIM_FILES",
     "TRAJECTORY_FILES",
     "UNTANGLE_FILES",
     "Pictures",
     "claim",
     "read_json",
     "remaining_knot",
+    "sim_files",
     "write_plan",
     "write_simulation",
     "write_steps",
@@ -76,8 +76,18 @@ PLAN_FILES: dict[Pictures, tuple[str, ...]] = {
 }
 UNTANGLE_FILES = ("untangle.json", "steps/")
 MANIFEST = "knotloom-files.json"
-SIM_FILES = ("scene.xml", "sim.json", "centreline.png")
-RENDER_FILES = ("frames/", "sim.gif")
+
+
+def sim_files(mode: str, render: bool = False) -> tuple[str, ...]:
+    """What ``simulate`` writes for a ``tie`` or ``untangle`` run.
+
+    >>> sim_files("tie", render=True)
+    ('scene-tie.xml', 'sim-tie.json', 'centreline-tie.png', 'frames-tie/', 'sim-tie.gif')
+    """
+    files = (f"scene-{mode}.xml", f"sim-{mode}.json", f"centreline-{mode}.png")
+    return files + ((f"frames-{mode}/", f"sim-{mode}.gif") if render else ())
+
+
 TRAJECTORY_FILES = ("trajectory.json", "trajectory.csv", "reach.png")
 ROSBAG_FILES = ("trajectory.bag/",)
 
@@ -162,17 +172,20 @@ def write_untangle(directory: Path, undo: Untangle, pictures: Pictures = "svg") 
 
 def write_simulation(
     directory: Path, run: Scene, result: Simulation, frames: FrameWriter | None, fps: float
-) -> None:
-    """Write :data:`SIM_FILES` (and, with ``frames``, :data:`RENDER_FILES`)."""
+) -> tuple[str, ...]:
+    """Write :func:`sim_files` for the run (with ``frames``, the rendered ones
+    too, which ``frames`` holds as ``frames-MODE/``); returns their names."""
     from knotloom.pictures import write_centreline
 
-    _write_text(directory / "scene.xml", run.xml)
-    _write_text(directory / "sim.json", json_text(result.to_json()) + "\n")
-    write_centreline(directory / "centreline.png", result, run)
+    names = sim_files(result.mode, render=frames is not None)
+    scene_file, sim_file, centreline, *rendered = names
+    _write_text(directory / scene_file, run.xml)
+    _write_text(directory / sim_file, json_text(result.to_json()) + "\n")
+    write_centreline(directory / centreline, result, run)
     if frames is not None:
-        frames.finish(directory / "sim.gif", fps=fps)
-    names = SIM_FILES + (RENDER_FILES if frames is not None else ())
+        frames.finish(directory / rendered[1], fps=fps)
     _record(directory, [directory / n.rstrip("/") for n in names])
+    return names
 
 
 def write_trajectory(

@@ -21,8 +21,8 @@ def trefoil_dir(plan_dir: Callable[..., Path]) -> Path:
     return plan_dir("3_1")
 
 
-def _sim(d: Path) -> dict[str, Any]:
-    value: dict[str, Any] = json.loads((d / "sim.json").read_text())
+def _sim(d: Path, mode: str = "tie") -> dict[str, Any]:
+    value: dict[str, Any] = json.loads((d / f"sim-{mode}.json").read_text())
     schema.validate(value)
     return value
 
@@ -42,7 +42,7 @@ def test_an_arm_ties_the_trefoil_and_lets_go_before_the_verdict(
     assert all(c["other"] == "string" for c in j["arm_contacts"])
     assert all(c["other"] != "string" for c in j["fixture_contacts"])
     # the arms really moved along: the scene written has their joints and grasps
-    m = mujoco.MjModel.from_xml_path(str(trefoil_dir / "scene.xml"))
+    m = mujoco.MjModel.from_xml_path(str(trefoil_dir / "scene-tie.xml"))
     for prefix in ("left/", "right/") if robot == "panda-pair" else ("arm/",):
         assert m.equality(prefix + "grasp").id >= 0
         assert any(m.joint(i).name.startswith(prefix) for i in range(m.njnt))
@@ -72,13 +72,13 @@ def test_an_arm_untangles_the_trefoil_with_the_rod_as_its_tool(
     assert main(["simulate", str(trefoil_dir), "--untangle", "--robot", robot]) == 0
     out = capsys.readouterr().out
     assert "3_1 untangle: success" in out and f"robot {robot}: 1 of 1 grasps" in out
-    j = _sim(trefoil_dir)
+    j = _sim(trefoil_dir, "untangle")
     assert j["success"] and j["mode"] == "untangle" and j["final_knot"] == "0_1"
     assert j["regrasps_planned"] == j["regrasps_executed"] == 1
     rod = [e for e in j["events"] if "rod" in e]
     # the rod was left standing in its cell for the pull and taken out after it
     assert "stands in its last cell" in rod[0] and "took the rod" in rod[-1]
-    m = mujoco.MjModel.from_xml_path(str(trefoil_dir / "scene.xml"))
+    m = mujoco.MjModel.from_xml_path(str(trefoil_dir / "scene-untangle.xml"))
     assert m.body("untangling_rod").id >= 0
     assert not any(m.body(i).name.startswith("pin") for i in range(m.nbody))
 
@@ -90,7 +90,7 @@ def test_the_arms_tie_and_untangle_the_issues_knots(tmp_path: Path, robot: str, 
     assert main(["plan", knot, "--out", str(tmp_path)]) == 0
     for mode in ([], ["--untangle"]):
         assert main(["simulate", str(tmp_path), "--robot", robot, *mode]) == 0
-        j = _sim(tmp_path)
+        j = _sim(tmp_path, "untangle" if mode else "tie")
         assert j["success"] and j["robot"] == robot
         assert j["regrasps_planned"] == j["regrasps_executed"] == 1
         assert not any("ghost" in e for e in j["events"])

@@ -88,15 +88,17 @@ def test_cli_simulate_writes_scene_and_result(tmp_path: Path) -> None:
     out = tmp_path / "k"
     assert main(["plan", "3_1", "--out", str(out)]) == 0
     assert main(["simulate", str(out), "--render", "--fps", "2"]) == 0
-    data = json.loads((out / "sim.json").read_text())
+    data = json.loads((out / "sim-tie.json").read_text())
     assert data["success"] and data["mode"] == "tie"
     schema.validate(data)
-    assert mujoco.MjModel.from_xml_string((out / "scene.xml").read_text()).nkey == 1
-    assert (out / "centreline.png").stat().st_size > 0
-    assert len(list((out / "frames").glob("*.png"))) >= 8
-    assert (out / "sim.gif").read_bytes()[:3] == b"GIF"
+    assert mujoco.MjModel.from_xml_string((out / "scene-tie.xml").read_text()).nkey == 1
+    assert (out / "centreline-tie.png").stat().st_size > 0
+    assert len(list((out / "frames-tie").glob("*.png"))) >= 8
+    assert (out / "sim-tie.gif").read_bytes()[:3] == b"GIF"
     assert main(["simulate", str(out), "--untangle"]) == 0
-    data = json.loads((out / "sim.json").read_text())
+    assert json.loads((out / "sim-tie.json").read_text())["mode"] == "tie", "the tie's result stays"
+    assert (out / "sim-tie.gif").exists() and not (out / "sim-untangle.gif").exists()
+    data = json.loads((out / "sim-untangle.json").read_text())
     assert data["final_knot"] == "0_1"
     schema.validate(data)
     assert data["mode"] == "untangle"
@@ -123,7 +125,7 @@ def test_corrupted_plan_files_exit_2_with_one_line(
     assert main(["simulate", str(d)]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and err.startswith("knotloom: error:")
-    assert not (d / "sim.json").exists() and not (d / "scene.xml").exists()
+    assert not list(d.glob("sim-*")) and not list(d.glob("scene-*"))
 
 
 def test_corrupted_real_plan_exits_2(tmp_path: Path, trefoil: tuple[dict, dict]) -> None:
