@@ -289,7 +289,7 @@ class _Version(argparse.Action):
 
 
 def _plan_options(p: argparse.ArgumentParser) -> None:
-    from knotloom.layout.defaults import DIAMETER_MM, PITCH_MM
+    from knotloom.layout.defaults import DIAMETER_MM, MAX_SLOPE, PITCH_MM
 
     p.add_argument(
         "--method",
@@ -311,6 +311,13 @@ def _plan_options(p: argparse.ArgumentParser) -> None:
         default=DIAMETER_MM,
         metavar="MM",
         help=f"string diameter in mm (default {DIAMETER_MM:g})",
+    )
+    p.add_argument(
+        "--max-slope",
+        type=_number(0.05, 4.0),
+        default=MAX_SLOPE,
+        metavar="S",
+        help=f"the steepest the string may climb, rise over run (default {MAX_SLOPE:g})",
     )
 
 
@@ -454,6 +461,7 @@ def _plan(args: argparse.Namespace) -> int:
             end=None if args.end == "best" else args.end,
             pitch=args.pitch,
             diameter=args.diameter,
+            max_slope=args.max_slope,
             lead_out_share=args.lead_out,
         )
         undo = untangle(result.fixtures.array, diameter=args.diameter)

@@ -26,13 +26,11 @@ import numpy as np
 
 from knotloom.errors import ShapeInfeasible
 from knotloom.geometry import arc_lengths, segment_distances
+from knotloom.layout.defaults import MAX_SLOPE
 from knotloom.layout.types import Layout
 from knotloom.planning.lp import INF, Row, minimise
 
 __all__ = ["MAX_SLOPE", "Shape", "heights"]
-
-MAX_SLOPE = 0.5
-
 
 @dataclass(frozen=True)
 class Shape:
@@ -128,7 +126,7 @@ def heights(
     if z is None:
         raise ShapeInfeasible(
             f"no heights keep {clearance:g} mm of clearance with slopes up to {max_slope:g}: "
-            "try a larger pitch or a steeper slope"
+            "try a larger pitch or a steeper slope (--pitch, --max-slope)"
         )
     needed = tuple(
         (k, _slope_needed(layout, clearance, max_slope, lines, k))
