@@ -203,7 +203,11 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("census", help="re-grasp measures for every knot of the table")
     p.add_argument(
-        "--max-crossings", type=int, default=13, metavar="N", help="up to N crossings (3 to 15)"
+        "--max-crossings",
+        type=int,
+        default=13,
+        metavar="N",
+        help="up to N crossings (3 to 15; 16 with snappy-16-knots installed)",
     )
     p.add_argument("--min-crossings", type=int, default=3, metavar="N", help="from N crossings")
     p.add_argument(
@@ -649,9 +653,13 @@ def _census(args: argparse.Namespace) -> None:
     out: Path | None = args.out
     if out is not None and out.suffix not in (".csv", ".parquet"):
         raise KnotInputError(f"--out {out}: the file must end in .csv or .parquet")
-    if not 3 <= args.max_crossings <= 15:
+    from knotloom.knots import ht
+
+    top = max((13, *ht.installed()))
+    if not 3 <= args.max_crossings <= top:
         raise KnotInputError(
-            "--max-crossings must be 3 to 15: the tables start at 3_1 and stop at 15 crossings"
+            f"--max-crossings must be 3 to {top}: the tables installed start at 3_1 "
+            f"and stop at {top} crossings"
         )
     if not 3 <= args.min_crossings <= args.max_crossings:
         raise KnotInputError("--min-crossings must be 3 to --max-crossings")

@@ -1,8 +1,11 @@
 """The Hoste-Thistlethwaite tables beyond KnotInfo's: 46,972 prime knots of 14
-crossings and 253,293 of 15, named ``K14a1`` to ``K15n168030``.
+crossings and 253,293 of 15, named ``K14a1`` to ``K15n168030``, and those of
+16 crossings where ``snappy-16-knots`` is installed.
 
-They come from the ``snappy-15-knots`` package, one SQLite file read directly
-(snappy itself is not needed). Each knot is stored as its DT code in the
+They come from the ``snappy-15-knots`` package (and ``snappy-16-knots``), one
+SQLite file each, read directly (snappy itself is not needed).
+``snappy-16-knots`` downloads its data while it installs, so it is not a
+dependency: a machine with no network cannot install it. Each knot is stored as its DT code in the
 alphabetical form of the tables: letters ``a``-``z`` are 1-26 and ``A``-``Z``
 are -1 to -26; the first letter is the number of crossings, the second the
 number of components, then each component's length, then the DT entries
@@ -25,10 +28,14 @@ from functools import cache
 
 from knotloom.errors import KnotInputError
 
-__all__ = ["CROSSINGS", "decode", "find", "pd", "rows", "spelling"]
+__all__ = ["SOURCES", "decode", "find", "installed", "pd", "rows", "spelling"]
 
-#: The crossing numbers these tables add to KnotInfo's.
-CROSSINGS = (14, 15)
+#: Where each crossing number's knots are: the package and its SQLite file.
+SOURCES = {
+    14: ("snappy_15_knots", "15_knots.sqlite"),
+    15: ("snappy_15_knots", "15_knots.sqlite"),
+    16: ("snappy_16_knots", "16_knots.sqlite"),
+}
 _NAME = re.compile(r"^k?(1[4-9]|[2-9]\d)([an])_?(\d+)$", re.IGNORECASE)
 
 
@@ -64,45 +71,58 @@ def decode(text: str) -> tuple[list[int], list[int]]:
 
 
 @cache
-def _db() -> sqlite3.Connection | None:
+def _db(package: str, file: str) -> sqlite3.Connection | None:
     from importlib import resources
 
     try:
-        path = resources.files("snappy_15_knots") / "sqlite_files" / "15_knots.sqlite"
+        path = resources.files(package) / "sqlite_files" / file
     except ModuleNotFoundError:
+        return None
+    if not path.is_file():
         return None
     return sqlite3.connect(f"file:{path}?mode=ro", uri=True, check_same_thread=False)
 
 
+def installed() -> tuple[int, ...]:
+    """The crossing numbers whose tables are installed here."""
+    return tuple(n for n, source in SOURCES.items() if _db(*source) is not None)
+
+
+def _table(crossings: int, spelt: str) -> sqlite3.Connection:
+    if crossings not in SOURCES:
+        raise KnotInputError(f"{spelt}: knotloom's tables stop at {max(SOURCES)} crossings")
+    db = _db(*SOURCES[crossings])
+    if db is None:
+        package = SOURCES[crossings][0].replace("_", "-")
+        raise KnotInputError(
+            f"{spelt} needs the {crossings}-crossing tables: pip install {package}"
+        )
+    return db
+
+
 def find(name: str) -> tuple[str, str] | None:
-    """The tables' name and DT text of a 14- or 15-crossing knot, or None if
-    the name is not of that form.
+    """The tables' name and DT text of a knot of 14 crossings or more, or None
+    if the name is not of that form.
 
     Raises :class:`KnotInputError` for a name of the form that the tables do
-    not hold, or when ``snappy-15-knots`` is not installed.
+    not hold, or whose table is not installed.
     """
     spelt = spelling(name)
     if spelt is None:
         return None
-    if int(spelt[1:3]) > max(CROSSINGS):
-        raise KnotInputError(f"{spelt}: knotloom's tables stop at {max(CROSSINGS)} crossings")
-    db = _db()
-    if db is None:
-        raise KnotInputError(f"{spelt} needs the 15-crossing tables: pip install snappy-15-knots")
-    row = db.execute("SELECT DT FROM HT_links WHERE name = ? AND cusps = 1", (spelt,)).fetchone()
+    db = _table(int(spelt[1:3]), spelt)
+    row = db.execute("SELECT DT FROM HT_links WHERE name = ?", (spelt,)).fetchone()
     if row is None:
         raise KnotInputError(f"unknown knot name {name.strip()!r}: the tables have no {spelt}")
     return spelt, str(row[0])
 
 
 def rows(crossings: int) -> Iterator[tuple[str, str]]:
-    """The name and DT text of every knot of the tables with this many crossings."""
-    db = _db()
-    if db is None:
-        raise KnotInputError("the 14- and 15-crossing tables need: pip install snappy-15-knots")
+    """The name and DT text of every knot of the tables with this many crossings
+    (``K`` names: the tables' links are named ``L``)."""
+    db = _table(crossings, f"K{crossings}")
     yield from db.execute(
-        "SELECT name, DT FROM HT_links WHERE cusps = 1 AND name GLOB ? ORDER BY id",
-        (f"K{crossings}[an]*",),
+        "SELECT name, DT FROM HT_links WHERE name GLOB ? ORDER BY id", (f"K{crossings}[an]*",)
     )
 
 

@@ -81,7 +81,7 @@ def knots(max_crossings: int = 13) -> tuple[TableKnot, ...]:
     found = _knotinfo()
     if max_crossings < 13:
         return tuple(k for k in found if k.crossings <= max_crossings)
-    for crossings in ht.CROSSINGS:
+    for crossings in ht.installed():
         if crossings <= max_crossings:
             found += _beyond(crossings)
     return found

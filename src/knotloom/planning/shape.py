@@ -32,6 +32,7 @@ from knotloom.planning.lp import INF, Row, minimise
 
 __all__ = ["MAX_SLOPE", "Shape", "heights"]
 
+
 @dataclass(frozen=True)
 class Shape:
     """The layout with heights: ``points`` in mm, from S1 to the tip."""
