@@ -10,7 +10,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 
-__all__ = ["atomic_path", "json_text", "plural", "write_rows"]
+__all__ = ["atomic_path", "json_text", "plural", "user_umask", "write_rows"]
 
 
 @contextmanager
@@ -34,7 +34,7 @@ def atomic_path(path: str | os.PathLike[str]) -> Iterator[Path]:
     try:
         yield tmp
         if tmp.exists():  # a writer may have put a directory or nothing there
-            tmp.chmod(0o666 & ~_umask())
+            tmp.chmod(0o666 & ~user_umask())
         os.replace(tmp, target)
     finally:
         tmp.unlink(missing_ok=True)
@@ -49,7 +49,8 @@ def plural(count: int, noun: str, nouns: str | None = None) -> str:
     return f"{count} {noun if count == 1 else nouns or noun + 's'}"
 
 
-def _umask() -> int:
+def user_umask() -> int:
+    """The process's umask."""
     mask = os.umask(0)  # the only way to read it is to set it, so set it straight back
     os.umask(mask)
     return mask

@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from knotloom.files import atomic_path
+from knotloom.files import atomic_path, user_umask
 from knotloom.pictures.svg import ROD, STRING, SUPPORT, WEFT
 from knotloom.planning.fixtures import Fixtures
 
@@ -101,6 +101,7 @@ class FrameWriter:
         if self.directory.exists():
             shutil.rmtree(self.directory)
         self._tmp.rename(self.directory)
+        self.directory.chmod(0o777 & ~user_umask())  # mkdtemp made it private
 
 
 def write_centreline(path: Path, result: Simulation, scene: Scene) -> None:
