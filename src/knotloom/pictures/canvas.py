@@ -19,7 +19,7 @@ from html import escape
 
 import numpy as np
 
-__all__ = ["BACKGROUND", "Canvas", "Point", "to_png"]
+__all__ = ["BACKGROUND", "Canvas", "Point", "broken_runs", "to_png"]
 
 BACKGROUND = "#fbfaf7"
 Point = Sequence[float] | np.ndarray
@@ -142,20 +142,8 @@ class Canvas:
         so over and under read as on a knot diagram; from ``dashed_from`` on,
         thin and dashed (not laid yet)."""
         end = len(points) if dashed_from < 0 else dashed_from + 1
-        gap = width * 1.6
-        runs: list[list[np.ndarray]] = [[points[0]]]
-        for i in range(1, end):
-            if i in under:
-                a, b, c = points[i - 1], points[i], points[min(i + 1, len(points) - 1)]
-                runs[-1].append(
-                    b + (a - b) * min(1.0, gap / max(float(np.linalg.norm(a - b)), 1e-9))
-                )
-                runs.append([b + (c - b) * min(1.0, gap / max(float(np.linalg.norm(c - b)), 1e-9))])
-            else:
-                runs[-1].append(points[i])
-        for run in runs:
-            if len(run) > 1:
-                self.polyline(run, color, width)
+        for run in broken_runs(points[:end], under, width * 1.6):
+            self.polyline(run, color, width)
         if dashed_from >= 0:
             self.polyline(points[dashed_from:], color, width / 2, dash=width)
 
@@ -204,6 +192,25 @@ def to_png(svg: str, dpi: float = 110) -> bytes:
             sans_serif_family="DejaVu Sans",
         )
     )
+
+
+def broken_runs(points: np.ndarray, under: set[int], gap: float) -> list[list[np.ndarray]]:
+    """The pieces of a polyline drawn with a gap of ``gap`` on either side of
+    each point in ``under``: how a knot diagram shows an under-strand.
+
+    >>> [len(r) for r in broken_runs(np.array([[0, 0], [10, 0], [20, 0]]), {1}, 2.0)]
+    [2, 2]
+    """
+    runs: list[list[np.ndarray]] = [[points[0]]]
+    last = len(points) - 1
+    for i in range(1, len(points)):
+        if i in under:
+            a, b, c = points[i - 1], points[i], points[min(i + 1, last)]
+            runs[-1].append(b + (a - b) * min(1.0, gap / max(float(np.linalg.norm(a - b)), 1e-9)))
+            runs.append([b + (c - b) * min(1.0, gap / max(float(np.linalg.norm(c - b)), 1e-9))])
+        else:
+            runs[-1].append(points[i])
+    return [run for run in runs if len(run) > 1]
 
 
 def _under_positions(pts: np.ndarray, run: np.ndarray) -> list[float]:

@@ -1,7 +1,14 @@
-"""The pinboard template: the layout at 1:1 on A4 pages, for tying by hand."""
+"""The pinboard template: the layout at 1:1 on A4 pages, for tying by hand.
+
+The string breaks on either side of every crossing it passes under, as in the
+step panels; the crossings, S1 and the tip are labelled as text a PDF reader
+can search (TrueType fonts, not Type 3), the steps are numbered circles keyed
+in each page's header, and two steps that start at one point are set apart.
+"""
 
 from __future__ import annotations
 
+import textwrap
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -14,6 +21,7 @@ from matplotlib.backends.backend_pdf import PdfPages
 from matplotlib.figure import Figure
 
 from knotloom.files import atomic_path
+from knotloom.pictures.canvas import broken_runs
 from knotloom.pictures.figures import draw_fixtures
 from knotloom.pictures.svg import STRING, WEFT
 from knotloom.planning.fixtures import Fixtures
@@ -35,6 +43,14 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
     cols = max(1, int(np.ceil((hi[0] - lo[0] - 15) / step[0])))
     rows = max(1, int(np.ceil((hi[1] - lo[1] - 15) / step[1])))
     numbered = _numbered_steps(fix, moves)
+    key = (
+        "Steps: "
+        + "; ".join(f"{n} {_SAYS[ph.kind]}" for n, ph in enumerate(moves.phases, 1))
+        + ". The string breaks where it passes under; each support is marked with its height."
+    )
+    cord = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
+    key += f" Cut {cord + 100:.0f} mm of cord: the path in 3D is {cord:.0f} mm, and 100 mm to hold."
+    key = textwrap.fill(key, 140)
     for r in range(rows):
         for c in range(cols):
             x0, y0 = lo[0] + c * step[0], lo[1] + (rows - 1 - r) * step[1]
@@ -47,7 +63,24 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
             ax.set_aspect("equal")
             ax.axis("off")
             draw_fixtures(ax, fix)
-            ax.plot(pts[:, 0], pts[:, 1], color=STRING, lw=fix.shape.layout.diameter * 72 / 25.4)
+            lay = fix.shape.layout
+            index = fix.passage_points()
+            under = {i for i, over in zip(index, lay.weave.code.over, strict=True) if not over}
+            for run in broken_runs(pts[:, :2], under, 2.5 * lay.diameter):
+                xy = np.asarray(run)
+                ax.plot(xy[:, 0], xy[:, 1], color=STRING, lw=lay.diameter * 72 / 25.4)
+            seen: set[int] = set()
+            for p, label in enumerate(lay.weave.code.labels):
+                if label not in seen:
+                    seen.add(label)
+                    x, y = pts[index[p], :2]
+                    ax.annotate(lay.weave.code.user(label), (x + 4, y - 9), fontsize=9,
+                                weight="bold", color=STRING)  # fmt: skip
+            for name, (x, y) in (("S1", pts[0, :2]), ("tip", pts[-1, :2])):
+                ax.annotate(name, (x + 4, y + 4), fontsize=9, color=STRING)
+            for f in fix.items:
+                if f.kind == "support":
+                    ax.annotate(f"{f.height:.0f} mm", (f.x + f.radius + 1, f.y + 2), fontsize=7)
             for line in fix.shape.layout.weft_lines:
                 a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]
                 ax.plot([a[0], b[0]], [a[1], b[1]], color=WEFT, lw=6, alpha=0.35)
@@ -70,7 +103,7 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
                 0.985,
                 f"{title}: page row {r + 1} of {rows}, column {c + 1} of "
                 f"{cols}. Print at 100% (no fit to page); lay the crosses of "
-                "neighbouring pages on each other.",
+                "neighbouring pages on each other.\n" + key,
                 ha="center",
                 va="top",
                 fontsize=7,
@@ -80,11 +113,22 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
             yield fig
 
 
+_SAYS = {
+    "lay_warp": "lay the warp",
+    "kink": "make the kink",
+    "regrasp": "re-grasp",
+    "weave": "pull the tip through",
+}
+
+
 def _numbered_steps(fix: Fixtures, moves: MotionPlan) -> list[tuple[int, tuple[float, float]]]:
-    """Where each step starts on the board: 1 at S1, then every phase in order."""
-    out = []
+    """Where each step starts on the board, in order; a step starting where an
+    earlier one does is set 9 mm to the right, so no marker hides another."""
+    out: list[tuple[int, tuple[float, float]]] = []
     for n, ph in enumerate(moves.phases, 1):
         x, y = ph.waypoints[0][:2]
+        while any(abs(x - u) < 8 and abs(y - v) < 8 for _, (u, v) in out):
+            x += 9
         out.append((n, (x, y)))
     return out
 
@@ -92,7 +136,11 @@ def _numbered_steps(fix: Fixtures, moves: MotionPlan) -> list[tuple[int, tuple[f
 def write_pinboard(path: Path, fix: Fixtures, moves: MotionPlan, title: str) -> int:
     """Write the pinboard template PDF atomically; returns the number of pages."""
     pages = 0
-    with atomic_path(path) as tmp, PdfPages(tmp) as pdf:
+    with (
+        matplotlib.rc_context({"pdf.fonttype": 42}),  # TrueType: the labels are searchable
+        atomic_path(path) as tmp,
+        PdfPages(tmp) as pdf,
+    ):
         for fig in pinboard_pages(fix, moves, title):
             pdf.savefig(fig)
             plt.close(fig)
