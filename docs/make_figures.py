@@ -1,14 +1,17 @@
 """Remake the README's plan pictures from the plans themselves.
 
-    python docs/make_figures.py
+    python docs/make_figures.py [--check]
 
 Plans the double coin and 7_1 with ``--pictures all`` into a temporary
 directory, as a user would, and copies the pictures the README shows into
-``docs/double-coin/``, ``docs/7_1/`` and ``docs/*-layout.svg``.
+``docs/double-coin/``, ``docs/7_1/`` and ``docs/*-layout.svg``. With
+``--check`` it copies nothing and fails if an SVG there differs from what the
+plans draw now (the PNGs, matplotlib's, differ from one version to the next).
 """
 
 from __future__ import annotations
 
+import argparse
 import shutil
 import subprocess
 import sys
@@ -24,6 +27,10 @@ SHOWN = {
 
 
 def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--check", action="store_true", help="compare, do not copy")
+    check = parser.parse_args().check
+    stale = []
     with tempfile.TemporaryDirectory() as tmp:
         for knot, files in SHOWN.items():
             out = Path(tmp) / knot
@@ -33,14 +40,18 @@ def main() -> None:
                 check=True, capture_output=True,
             )  # fmt: skip
             target = DOCS / knot
+            pairs = [(out / ("steps" if n[0].isdigit() else "") / n, target / n) for n in files]
+            pairs.append((out / "layout.svg", DOCS / f"{knot}-layout.svg"))
+            if check:
+                stale += [str(d) for s, d in pairs if d.suffix == ".svg" and
+                          (not d.exists() or d.read_bytes() != s.read_bytes())]  # fmt: skip
+                continue
             target.mkdir(exist_ok=True)
-            for old in target.glob("0*.png"):  # panels are SVG now
-                old.unlink()
-            for name in files:
-                source = out / ("steps" if name[0].isdigit() else "") / name
-                shutil.copyfile(source, target / name)
-            shutil.copyfile(out / "layout.svg", DOCS / f"{knot}-layout.svg")
-            print(f"{knot}: {', '.join(files)} and {knot}-layout.svg")
+            for source, destination in pairs:
+                shutil.copyfile(source, destination)
+            print(f"{knot}: {', '.join(d.name for _, d in pairs)}")
+    if stale:
+        sys.exit(f"stale, remake them with python docs/make_figures.py: {', '.join(stale)}")
 
 
 if __name__ == "__main__":

@@ -88,3 +88,12 @@ def test_report_loads_in_a_real_browser(planned: Path) -> None:
         browser.close()
     assert canvases >= 1
     assert errors == []
+
+
+def test_the_readmes_pictures_are_what_the_plans_draw_now() -> None:
+    import subprocess
+    import sys
+
+    script = Path(__file__).resolve().parents[2] / "docs" / "make_figures.py"
+    done = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
+    assert done.returncode == 0, done.stderr
