@@ -15,6 +15,7 @@ the end gives the removal order, so one pass over the code per cut, as in
 from __future__ import annotations
 
 import dataclasses
+import hashlib
 import json
 import random
 import time
@@ -323,8 +324,7 @@ def census(
             "work": inner.__name__,
             "options": dict(getattr(work, "keywords", {})),
             "knots": len(knots),
-            "first": knots[0].name if knots else "",
-            "last": knots[-1].name if knots else "",
+            "names": hashlib.sha256(" ".join(k.name for k in knots).encode()).hexdigest(),
             "chunk": chunk,
         }
         parts.mkdir(parents=True, exist_ok=True)
