@@ -139,6 +139,7 @@ def test_plan_writes_plan_and_svg(capsys: pytest.CaptureFixture[str], tmp_path: 
     assert code == 0 and not err
     assert "verified" in text and "12 segments against 3k-2 = 22" in text
     assert sorted(p.name for p in out.iterdir()) == [
+        "knotloom-files.json",
         "layout.svg",
         "plan.json",
         "steps",
@@ -249,7 +250,11 @@ def test_pictures_none_writes_the_plan_alone(
 ) -> None:
     code, text, _ = run(capsys, "plan", "3_1", "--out", str(tmp_path), "--pictures", "none")
     assert code == 0 and "wrote plan.json and untangle.json in" in text
-    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan.json", "untangle.json"]
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        "knotloom-files.json",
+        "plan.json",
+        "untangle.json",
+    ]
 
 
 def test_the_pictures_choices_are_the_writers() -> None:

@@ -469,19 +469,19 @@ def _plan(args: argparse.Namespace) -> int:
             lead_out_share=args.lead_out,
         )
         undo = untangle(result.fixtures.array, diameter=args.diameter)
-        title = result.knot.name or _recognised(result)
+        title = result.knot.name or _recognised(result, closed=not args.open)
         output.write_plan(args.out, result, undo, title=title, pictures=args.pictures)
     print(_plan_text(result, args.out, output.PLAN_FILES[args.pictures], title))
     print(f"untangling: {plural(len(undo.pulls), 'pull')}, ends in {output.remaining_knot(undo)}")
     return 0 if result.verified and undo.untied else 1
 
 
-def _recognised(result: Plan) -> str:
+def _recognised(result: Plan, closed: bool) -> str:
     """A code given without a name, named when the table has its knot: "code (5_2)"."""
     from knotloom.knots import identify
     from knotloom.planning import expected_pd
 
-    pd, exact = expected_pd(result.knot)
+    pd, exact = expected_pd(result.knot, closed=closed)
     name = identify(pd)
     if name.startswith("unknown") or name == "0_1":
         return "code"
