@@ -511,7 +511,8 @@ def _plan_text(result: Plan, out: Path, files: Sequence[str], title: str) -> str
             ),
             f"{verdict}: {v.invariant} ({v.chirality}), Gauss code "
             f"{'matches' if v.gauss_match else 'differs'}",
-            f"fixtures: {result.fixtures.rods} rods, {result.fixtures.supports} supports on "
+            f"fixtures: {plural(result.fixtures.rods, 'rod')}, "
+            f"{plural(result.fixtures.supports, 'support')} on "
             f"{result.fixtures.table_area[0]:.0f} x {result.fixtures.table_area[1]:.0f} mm; "
             f"re-grasps {result.motion.regrasps} (naive {result.motion.naive_regrasps}, "
             f"one crossing at a time {result.motion.one_by_one_regrasps}); "

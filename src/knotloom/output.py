@@ -155,8 +155,8 @@ def _facts(result: Plan, undo: Untangle) -> dict[str, object]:
         f"one by one {moves.one_by_one_regrasps})",
         "weaving sequences straight": f"{sum(lay.straight)} of {len(lay.straight)}",
         "segments": f"{lay.segments} (3k-2 = {lay.bound})",
-        "fixtures": f"{fix.rods} rods, {fix.supports} supports",
-        "verified": f"{result.verified}: {result.verification.invariant}",
+        "fixtures": f"{plural(fix.rods, 'rod')}, {plural(fix.supports, 'support')}",
+        "verified": f"{'yes' if result.verified else 'no'}: {result.verification.invariant}",
         "untangling": f"{plural(len(undo.pulls), 'pull')}, left: {remaining_knot(undo)}",
     }
 

@@ -76,17 +76,30 @@ def test_report_loads_in_a_real_browser(planned: Path) -> None:
                 "--no-first-run",
             ],
         )
-        page = browser.new_page(viewport={"width": 1100, "height": 900})
-        page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-        page.on("pageerror", lambda e: errors.append(str(e)))
-        page.goto((planned / "report.html").as_uri())
-        page.wait_for_selector("#view3d .gl-container canvas", timeout=30000)
-        page.wait_for_timeout(1000)
-        ARTIFACTS.mkdir(exist_ok=True)
-        page.screenshot(path=str(ARTIFACTS / "report.png"), full_page=True)
-        canvases = page.locator("#view3d canvas").count()
+        fits = []
+        for name, width, height in (("report", 1100, 900), ("report-phone", 390, 844)):
+            page = browser.new_page(viewport={"width": width, "height": height})
+            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
+            page.on("pageerror", lambda e: errors.append(str(e)))
+            page.goto((planned / "report.html").as_uri())
+            page.wait_for_selector("#view3d .gl-container canvas", timeout=30000)
+            page.wait_for_timeout(1000)
+            ARTIFACTS.mkdir(exist_ok=True)
+            page.screenshot(path=str(ARTIFACTS / f"{name}.png"), full_page=True)
+            assert page.locator("#view3d canvas").count() >= 1
+            view = page.locator("#view3d").bounding_box()
+            plot = page.locator("#view3d .main-svg").first.bounding_box()
+            assert view is not None and plot is not None
+            # the 3D view fits the page's width and its plot is not cut off below
+            fits.append(
+                view["width"] <= width
+                and plot["y"] + plot["height"] <= view["y"] + view["height"] + 1
+            )
+            steps = page.locator("ol li").all_inner_texts()
+            assert steps and all("_" not in s for s in steps), steps
+            assert "True" not in page.locator("table").inner_text()
         browser.close()
-    assert canvases >= 1
+    assert fits == [True, True]
     assert errors == []
 
 

@@ -24,6 +24,7 @@ from knotloom.files import atomic_path
 from knotloom.pictures.canvas import broken_runs
 from knotloom.pictures.figures import draw_fixtures
 from knotloom.pictures.svg import STRING, WEFT
+from knotloom.pictures.words import SAYS
 from knotloom.planning.fixtures import Fixtures
 from knotloom.planning.motion import MotionPlan
 
@@ -45,7 +46,7 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
     numbered = _numbered_steps(fix, moves)
     key = (
         "Steps: "
-        + "; ".join(f"{n} {_SAYS[ph.kind]}" for n, ph in enumerate(moves.phases, 1))
+        + "; ".join(f"{n} {SAYS[ph.kind]}" for n, ph in enumerate(moves.phases, 1))
         + ". The string breaks where it passes under; each support is marked with its height."
     )
     cord = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
@@ -111,14 +112,6 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
             ax.plot([x0 + 10, x0 + 60], [y0 + 3, y0 + 3], color="black", lw=1.5)
             ax.annotate("50 mm", (x0 + 35, y0 + 5), ha="center", fontsize=7)
             yield fig
-
-
-_SAYS = {
-    "lay_warp": "lay the warp",
-    "kink": "make the kink",
-    "regrasp": "re-grasp",
-    "weave": "pull the tip through",
-}
 
 
 def _numbered_steps(fix: Fixtures, moves: MotionPlan) -> list[tuple[int, tuple[float, float]]]:

@@ -4,10 +4,12 @@ from __future__ import annotations
 
 import json
 from collections.abc import Mapping
+from html import escape
 
 import numpy as np
 
 from knotloom.pictures.svg import ROD, STRING, SUPPORT, WEFT
+from knotloom.pictures.words import SAYS
 from knotloom.planning.fixtures import Fixtures
 from knotloom.planning.motion import MotionPlan
 
@@ -73,17 +75,20 @@ def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: Mapping[s
                 )
             )
     fig = go.Figure(data=traces, frames=frames)
-    fig.update_layout(
-        title=title,
+    fig.update_layout(  # no title of its own: the page's heading is the knot's name
         scene={
             "aspectmode": "data",
             "xaxis_title": "x (mm)",
             "yaxis_title": "y (mm)",
             "zaxis_title": "z (mm)",
+            "camera": {"eye": {"x": 1.6, "y": 1.6, "z": 1.3}},  # back far enough to see it all
         },
         updatemenus=[
             {
                 "type": "buttons",
+                "x": 0,
+                "y": 1.08,
+                "xanchor": "left",  # above the scene, not over it
                 "buttons": [
                     {
                         "label": "play the weft pass",
@@ -94,19 +99,33 @@ def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: Mapping[s
             }
         ],
         margin={"l": 0, "r": 0, "t": 40, "b": 0},
+        legend={"orientation": "h", "y": 0},  # under the scene, not beside it
     )
-    body = fig.to_html(include_plotlyjs=True, full_html=False, div_id="view3d")
-    facts = "".join(f"<tr><th>{k}</th><td>{v}</td></tr>" for k, v in summary.items())
+    # a height of its own, the width of the page: in a div of no height plotly
+    # drew past the bottom, clipped
+    body = fig.to_html(
+        include_plotlyjs=True,
+        full_html=False,
+        div_id="view3d",
+        default_width="100%",
+        default_height="min(75vh, 640px, 100vw)",  # square on a phone: the scene fits
+        config={"responsive": True},
+    )
+    facts = "".join(
+        f"<tr><th>{escape(k)}</th><td>{escape(str(v))}</td></tr>" for k, v in summary.items()
+    )
     steps = "".join(
-        f"<li>{p.kind.replace('_', ' ')}"
-        f"{' of sequence ' + str(p.sequence) if p.sequence else ''}"
-        f"{': ' + p.note if p.note else ''}</li>"
+        f"<li>{SAYS[p.kind]}"
+        f"{' (weaving sequence ' + str(p.sequence) + ')' if p.sequence else ''}"
+        f"{': ' + escape(p.note) if p.note else ''}</li>"
         for p in moves.phases
     )
+    title = escape(title)
     return (
         f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{title}</title>"
-        "<style>body{font-family:sans-serif;margin:1em 2em}th{text-align:left;"
-        "padding-right:1em}</style></head><body>"
+        "<meta name='viewport' content='width=device-width, initial-scale=1'>"
+        "<style>body{font-family:sans-serif;margin:1em;max-width:60em}th{text-align:left;"
+        "padding-right:1em;vertical-align:top}</style></head><body>"
         f"<h1>{title}</h1><table>{facts}</table>{body}<h2>Steps</h2><ol>{steps}</ol>"
         f"<script>window.knotloom = {json.dumps({'phases': len(moves.phases)})};</script>"
         "</body></html>"

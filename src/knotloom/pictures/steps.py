@@ -21,6 +21,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from knotloom.files import plural
 from knotloom.pictures.canvas import Canvas
 from knotloom.pictures.svg import CELL, CENTRED, ROD, STRING, SUPPORT, WEFT, label_crossings
 from knotloom.planning.fixtures import Fixtures
@@ -81,7 +82,8 @@ def step_panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) 
     lay = fix.shape.layout
     pts = fix.array
     width = max(lay.diameter, lay.pitch / 10)
-    canvas = _board(fix, f"1. Layout and fixtures: {fix.rods} rods, {fix.supports} supports")
+    rods, supports = plural(fix.rods, "rod"), plural(fix.supports, "support")
+    canvas = _board(fix, f"1. Layout and fixtures: {rods}, {supports}")
     for line in lay.weft_lines:
         a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]
         canvas.polyline([a, b], WEFT, width * 3, opacity=0.3)
