@@ -422,6 +422,13 @@ def _trajectory(args: argparse.Namespace) -> int:
     return 0
 
 
+def _stage(doing: str) -> None:
+    """What a long command is doing now, on one line of a terminal (nothing when
+    stderr is a file or a pipe); an empty ``doing`` clears the line."""
+    if sys.stderr.isatty():
+        print(f"\r\033[K{doing + '...' if doing else ''}", end="", file=sys.stderr, flush=True)
+
+
 @contextlib.contextmanager
 def _claimed(out: Path, force: bool) -> Iterator[None]:
     """``out`` checked before any work (:func:`knotloom.output.claim`), and taken
@@ -458,6 +465,7 @@ def _plan(args: argparse.Namespace) -> int:
             f"{args.diameter:g} mm string: use at least 3 diameters"
         )
     with _claimed(args.out, args.force):
+        _stage("laying out, lifting into 3D and verifying")
         result = plan(
             code,
             open_string=args.open,
@@ -468,9 +476,12 @@ def _plan(args: argparse.Namespace) -> int:
             max_slope=args.max_slope,
             lead_out_share=args.lead_out,
         )
+        _stage("planning the untangling")
         undo = untangle(result.fixtures.array, diameter=args.diameter)
         title = result.knot.name or _recognised(result, closed=not args.open)
+        _stage("writing the plan and its pictures")
         output.write_plan(args.out, result, undo, title=title, pictures=args.pictures)
+        _stage("")
     print(_plan_text(result, args.out, output.PLAN_FILES[args.pictures], title))
     print(f"untangling: {plural(len(undo.pulls), 'pull')}, ends in {output.remaining_knot(undo)}")
     return 0 if result.verified and undo.untied else 1
