@@ -363,3 +363,23 @@ def test_a_code_of_a_table_knot_is_named(
     assert code == 0 and text.startswith("code (5_2): 5 crossings")
     code, text, _ = run(capsys, "plan", "O1- U2- O3- U1- O2- U3-", "--out", str(tmp_path / "l"))
     assert code == 0 and text.startswith("code (3_1, its mirror image): 3 crossings")
+
+
+def test_on_a_terminal_plan_says_its_stages_and_clears_the_line(tmp_path: Path) -> None:
+    import os
+    import pty
+    import subprocess
+    import sys
+
+    leader, follower = pty.openpty()
+    done = subprocess.run(
+        [sys.executable, "-m", "knotloom", "plan", "3_1", "--out", str(tmp_path)],
+        stdout=subprocess.PIPE,
+        stderr=follower,
+        check=True,
+    )
+    os.close(follower)
+    said = os.read(leader, 4096).decode()
+    os.close(leader)
+    assert "laying out" in said and "writing the plan" in said and said.endswith("\x1b[K")
+    assert b"laying out" not in done.stdout, "the stages go to the terminal, not the output"
