@@ -96,3 +96,44 @@ def test_every_panel_draws_each_crossing_over_and_under_as_planned(name: str) ->
             through = [abs(float(np.dot(d, along))) for d in _segments_through(panel.svg, q)]
             drawn = any(c > 0.99 for c in through)
             assert drawn == over, f"{name} {panel.name}: crossing {code.user(label)}"
+
+
+@pytest.mark.parametrize("name", ["double-coin", "7_1", "8_19"])
+def test_the_pinboard_draws_each_crossing_over_and_under_as_planned(name: str) -> None:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.colors as mcolors
+
+    from knotloom.pictures.pinboard import pinboard_pages
+
+    p = plan(read_knot(name))
+    fix, code = p.fixtures, p.layout.weave.code
+    pts = fix.array[:, :2]
+    index = fix.passage_points()
+    labels: set[str] = set()
+    for fig in pinboard_pages(fix, p.motion, name):
+        ax = fig.axes[0]
+        runs = [
+            np.column_stack(line.get_data())
+            for line in ax.lines
+            if mcolors.to_hex(line.get_color()) == STRING and len(line.get_xdata()) > 1
+        ]
+        labels |= {t.get_text() for t in ax.texts}
+        for pos, (_, over) in enumerate(code.entries()):
+            q = pts[index[pos]]
+            if not (ax.get_xlim()[0] < q[0] < ax.get_xlim()[1]):
+                continue
+            if not (ax.get_ylim()[0] < q[1] < ax.get_ylim()[1]):
+                continue
+            along = pts[index[pos] + 1] - pts[index[pos] - 1]
+            along /= np.linalg.norm(along)
+            drawn = False
+            for run in runs:
+                for a, b in itertools.pairwise(run):
+                    d = b - a
+                    t = np.clip(np.dot(q - a, d) / max(np.dot(d, d), 1e-12), 0, 1)
+                    if np.linalg.norm(a + t * d - q) < 0.02:
+                        drawn |= abs(float(np.dot(d / np.linalg.norm(d), along))) > 0.99
+            assert drawn == over, f"{name}: crossing {code.user(code.labels[pos])}"
+    assert {code.user(c) for c in code.labels} | {"S1", "tip"} <= labels
