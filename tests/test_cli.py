@@ -383,3 +383,10 @@ def test_on_a_terminal_plan_says_its_stages_and_clears_the_line(tmp_path: Path) 
     os.close(leader)
     assert "laying out" in said and "writing the plan" in said and said.endswith("\x1b[K")
     assert b"laying out" not in done.stdout, "the stages go to the terminal, not the output"
+
+
+def test_the_segment_bound_is_claimed_from_3_crossings(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    code, text, _ = run(capsys, "plan", "1+ 2- 1- 2+", "--open", "--out", str(tmp_path))
+    assert code == 0 and "(3k-2 bounds 3 crossings or more)" in text and "against 3k-2" not in text

@@ -511,8 +511,13 @@ def _plan_text(result: Plan, out: Path, files: Sequence[str], title: str) -> str
             f"re-grasps m = {w.regrasps} (naive {w.naive_regrasps}); "
             f"{straight} of {len(lay.straight)} weaving sequences on one straight line"
             + "".join(f"; sequence {i} is not" for i, ok in enumerate(lay.straight, 1) if not ok),
-            f"layout ({lay.method}): {lay.segments} segments against 3k-2 = {lay.bound}, "
-            f"{lay.bends} bends, grid {lay.grid[0]} x {lay.grid[1]} at {lay.pitch:g} mm, "
+            f"layout ({lay.method}): {lay.segments} segments "
+            + (  # the paper's bound is for knots of 3 crossings or more, which a layout keeps
+                f"against 3k-2 = {lay.bound}, "
+                if w.code.crossings >= 3
+                else "(3k-2 bounds 3 crossings or more), "
+            )
+            + f"{lay.bends} bends, grid {lay.grid[0]} x {lay.grid[1]} at {lay.pitch:g} mm, "
             f"string {lay.length_mm:.0f} mm, clearance {lay.min_clearance_mm:.0f} mm",
             f"shape: {result.shape.height_mm:.1f} mm high; at every crossing the centrelines "
             f"are {result.shape.separation_mm:g} mm apart or more"
