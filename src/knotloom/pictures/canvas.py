@@ -151,23 +151,9 @@ class Canvas:
         """A 3D string seen from above: wherever two of its pieces cross, the
         lower one breaks, so over and under read as the string lies."""
         pts = np.asarray(points, dtype=float)
-        run = np.concatenate(
-            [[0.0], np.cumsum(np.linalg.norm(np.diff(pts[:, :2], axis=0), axis=1))]
-        )
-        gap = width * 1.6
-        cuts = sorted(
-            {round(at, 6) for at in _under_positions(pts, run)}
-        )  # a crossing at a vertex is found from both of its pieces
-        keep: list[tuple[float, float]] = []
-        start = 0.0
-        for at in cuts:
-            if at - gap > start:
-                keep.append((start, at - gap))
-            start = max(start, at + gap)
-        keep.append((start, float(run[-1])))
-        for a, b in keep:
-            if b > a:
-                self.polyline(_stretch(pts[:, :2], run, a, b), color, width)
+        run = _arc_lengths(pts[:, :2])
+        for piece in _gapped(pts[:, :2], run, _under_positions(pts, run), width * 1.6):
+            self.polyline(piece, color, width)
 
     def svg(self) -> str:
         """The finished document."""
@@ -201,16 +187,31 @@ def broken_runs(points: np.ndarray, under: set[int], gap: float) -> list[list[np
     >>> [len(r) for r in broken_runs(np.array([[0, 0], [10, 0], [20, 0]]), {1}, 2.0)]
     [2, 2]
     """
-    runs: list[list[np.ndarray]] = [[points[0]]]
-    last = len(points) - 1
-    for i in range(1, len(points)):
-        if i in under:
-            a, b, c = points[i - 1], points[i], points[min(i + 1, last)]
-            runs[-1].append(b + (a - b) * min(1.0, gap / max(float(np.linalg.norm(a - b)), 1e-9)))
-            runs.append([b + (c - b) * min(1.0, gap / max(float(np.linalg.norm(c - b)), 1e-9))])
-        else:
-            runs[-1].append(points[i])
-    return [run for run in runs if len(run) > 1]
+    xy = np.asarray(points, dtype=float)
+    run = _arc_lengths(xy)
+    return _gapped(xy, run, [float(run[i]) for i in under if i < len(xy)], gap)
+
+
+def _arc_lengths(xy: np.ndarray) -> np.ndarray:
+    return np.concatenate([[0.0], np.cumsum(np.linalg.norm(np.diff(xy, axis=0), axis=1))])
+
+
+def _gapped(
+    xy: np.ndarray, run: np.ndarray, unders: list[float], gap: float
+) -> list[list[np.ndarray]]:
+    """The polyline ``xy`` (arc lengths ``run``) less ``gap`` on either side of
+    each arc length in ``unders``."""
+    # a crossing at a vertex of a loose string is found from both its pieces: once is enough
+    cuts = sorted({round(at, 6) for at in unders})
+    pieces: list[list[np.ndarray]] = []
+    start = 0.0
+    for at in cuts:
+        if at - gap > start:
+            pieces.append(_stretch(xy, run, start, at - gap))
+        start = max(start, at + gap)
+    if float(run[-1]) > start:
+        pieces.append(_stretch(xy, run, start, float(run[-1])))
+    return pieces
 
 
 def _under_positions(pts: np.ndarray, run: np.ndarray) -> list[float]:
