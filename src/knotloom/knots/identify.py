@@ -38,7 +38,7 @@ def determinant(ranks: Mapping[tuple[int, int], int]) -> int:
     >>> determinant({(-1, -2): 1, (0, -1): 1, (1, 0): 1})
     3
     """
-    return abs(sum((-1) ** (m % 2) * r * (-1) ** (a % 2) for (a, m), r in ranks.items()))
+    return abs(sum(c * (-1) ** (a % 2) for a, c in alexander(ranks).items()))
 
 
 def identify(pd: Sequence[Sequence[int]]) -> str:
