@@ -61,18 +61,13 @@ Pictures = Literal["none", "svg", "all"]
 PICTURES: tuple[Pictures, ...] = get_args(Pictures)
 #: The files a plan writes for each choice of pictures (``steps/`` holds SVG,
 #: and with ``all`` also PNG, panels).
+_JSON = ("plan.json", "untangle.json")
+_SVG = ("layout.svg", "steps/")
+_DRAWN = ("view3d.png", "report.html", "pinboard.pdf")  # matplotlib's and plotly's
 PLAN_FILES: dict[Pictures, tuple[str, ...]] = {
-    "none": ("plan.json", "untangle.json"),
-    "svg": ("plan.json", "untangle.json", "layout.svg", "steps/"),
-    "all": (
-        "plan.json",
-        "untangle.json",
-        "layout.svg",
-        "steps/",
-        "view3d.png",
-        "report.html",
-        "pinboard.pdf",
-    ),
+    "none": _JSON,
+    "svg": _JSON + _SVG,
+    "all": _JSON + _SVG + _DRAWN,
 }
 UNTANGLE_FILES = ("untangle.json", "steps/")
 MANIFEST = "knotloom-files.json"
@@ -129,7 +124,7 @@ def _write_3d(directory: Path, result: Plan, undo: Untangle, title: str) -> list
     plt.close(fig)
     _write_text(directory / "report.html", report_html(fix, moves, title, _facts(result, undo)))
     write_pinboard(directory / "pinboard.pdf", fix, moves, title)
-    return [directory / n for n in ("view3d.png", "report.html", "pinboard.pdf")]
+    return [directory / n for n in _DRAWN]
 
 
 def write_steps(directory: Path, panels: list[StepPanel], png: bool = False) -> list[Path]:

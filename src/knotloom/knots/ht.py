@@ -5,12 +5,14 @@ crossings and 253,293 of 15, named ``K14a1`` to ``K15n168030``, and those of
 They come from the ``snappy-15-knots`` package (and ``snappy-16-knots``), one
 SQLite file each, read directly (snappy itself is not needed).
 ``snappy-16-knots`` downloads its data while it installs, so it is not a
-dependency: a machine with no network cannot install it. Each knot is stored as its DT code in the
-alphabetical form of the tables: letters ``a``-``z`` are 1-26 and ``A``-``Z``
-are -1 to -26; the first letter is the number of crossings, the second the
-number of components, then each component's length, then the DT entries
-halved, an upper-case letter marking a negative entry; after a ``.``, one flip
-bit per crossing fixes the planar embedding, and with it the mirror image.
+dependency: a machine with no network cannot install it.
+
+Each knot is stored as its DT code in the alphabetical form of the tables:
+letters ``a``-``z`` are 1-26 and ``A``-``Z`` are -1 to -26; the first letter is
+the number of crossings, the second the number of components, then each
+component's length, then the DT entries halved, an upper-case letter marking a
+negative entry; after a ``.``, one flip bit per crossing fixes the planar
+embedding, and with it the mirror image.
 
 >>> decode("cacbca.001")
 ([4, 6, 2], [0, 0, 1])
