@@ -390,3 +390,12 @@ def test_the_segment_bound_is_claimed_from_3_crossings(
 ) -> None:
     code, text, _ = run(capsys, "plan", "1+ 2- 1- 2+", "--open", "--out", str(tmp_path))
     assert code == 0 and "(3k-2 bounds 3 crossings or more)" in text and "against 3k-2" not in text
+
+
+def test_the_engine_choices_are_the_batchs() -> None:
+    from knotloom.batch import ENGINES
+    from knotloom.cli import _build_parser
+
+    census = _build_parser()._subparsers._group_actions[0].choices["census"]
+    engine = next(a for a in census._actions if a.dest == "engine")
+    assert tuple(engine.choices) == ENGINES
