@@ -2,6 +2,8 @@ from __future__ import annotations
 
 import itertools
 import xml.etree.ElementTree as ET
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pytest
@@ -98,42 +100,83 @@ def test_every_panel_draws_each_crossing_over_and_under_as_planned(name: str) ->
             assert drawn == over, f"{name} {panel.name}: crossing {code.user(label)}"
 
 
+def _pdf_string_runs(page: Any, pt_per_mm: float) -> list[np.ndarray]:
+    """The string's drawn pieces on a PDF page, in millimetres from the page's
+    lower left corner, read from the page's vector paths by their colour."""
+    rgb = tuple(int(STRING[i : i + 2], 16) / 255 for i in (1, 3, 5))
+    runs = []
+    for item in [*page.curves, *page.lines]:
+        colour = item.get("stroking_color")
+        if not isinstance(colour, tuple) or len(colour) != 3:
+            continue
+        if max(abs(a - b) for a, b in zip(colour, rgb, strict=True)) > 0.01:
+            continue
+        runs.append(np.array([(x, page.height - top) for x, top in item["pts"]]) / pt_per_mm)
+    return runs
+
+
+def _distance_to_polyline(q: np.ndarray, line: np.ndarray) -> np.ndarray:
+    """Each point of ``q``'s distance to the polyline ``line``."""
+    a, b = line[:-1], line[1:]
+    d = b - a
+    t = np.clip(
+        np.einsum("qsk,sk->qs", q[:, None, :] - a[None], d) / np.maximum((d * d).sum(1), 1e-12),
+        0,
+        1,
+    )
+    return np.linalg.norm(a[None] + t[..., None] * d[None] - q[:, None, :], axis=2).min(axis=1)
+
+
 @pytest.mark.parametrize("name", ["double-coin", "7_1", "8_19"])
-def test_the_pinboard_draws_each_crossing_over_and_under_as_planned(name: str) -> None:
-    import matplotlib
+def test_the_pinboard_pdf_draws_each_crossing_over_and_under_as_planned(
+    name: str, tmp_path: Path
+) -> None:
+    """Read back from the PDF itself: where the string is drawn on each page,
+    and its searchable text. The page's offset on the board is found by fitting
+    the drawn string onto the plan's, so the check trusts nothing but the file."""
+    import pdfplumber
 
-    matplotlib.use("Agg")
-    import matplotlib.colors as mcolors
-
-    from knotloom.pictures.pinboard import pinboard_pages
+    from knotloom.pictures.pinboard import MARGIN_MM, write_pinboard
 
     p = plan(read_knot(name))
     fix, code = p.fixtures, p.layout.weave.code
     pts = fix.array[:, :2]
     index = fix.passage_points()
-    labels: set[str] = set()
-    for fig in pinboard_pages(fix, p.motion, name):
-        ax = fig.axes[0]
-        runs = [
-            np.column_stack(line.get_data())
-            for line in ax.lines
-            if mcolors.to_hex(line.get_color()) == STRING and len(line.get_xdata()) > 1
-        ]
-        labels |= {t.get_text() for t in ax.texts}
-        for pos, (_, over) in enumerate(code.entries()):
-            q = pts[index[pos]]
-            if not (ax.get_xlim()[0] < q[0] < ax.get_xlim()[1]):
-                continue
-            if not (ax.get_ylim()[0] < q[1] < ax.get_ylim()[1]):
-                continue
-            along = pts[index[pos] + 1] - pts[index[pos] - 1]
-            along /= np.linalg.norm(along)
-            drawn = False
-            for run in runs:
-                for a, b in itertools.pairwise(run):
-                    d = b - a
-                    t = np.clip(np.dot(q - a, d) / max(np.dot(d, d), 1e-12), 0, 1)
-                    if np.linalg.norm(a + t * d - q) < 0.02:
-                        drawn |= abs(float(np.dot(d / np.linalg.norm(d), along))) > 0.99
-            assert drawn == over, f"{name}: crossing {code.user(code.labels[pos])}"
-    assert {code.user(c) for c in code.labels} | {"S1", "tip"} <= labels
+    pdf_path = tmp_path / "pinboard.pdf"
+    write_pinboard(pdf_path, fix, p.motion, name)
+    words: set[str] = set()
+    checked: set[int] = set()
+    with pdfplumber.open(pdf_path) as pdf:
+        for page in pdf.pages:
+            words |= {w["text"] for w in page.extract_words()}
+            runs = _pdf_string_runs(page, 72 / 25.4)
+            drawn = np.vstack(runs)
+            # an interior corner of a drawn piece is a corner of the plan's string
+            corner = next(r[1] for r in runs if len(r) > 2)
+            fits = [
+                corner - q
+                for q in pts
+                if _distance_to_polyline(drawn - (corner - q), pts).max() < 0.05
+            ]
+            assert fits, f"{name}: the PDF's string is not the plan's"
+            shift = fits[0]
+            assert all(np.linalg.norm(f - shift) < 0.05 for f in fits)
+            inner_lo = np.full(2, MARGIN_MM + 3)
+            inner_hi = np.array([page.width, page.height]) * 25.4 / 72 - MARGIN_MM - 3
+            for pos, (_, over) in enumerate(code.entries()):
+                q = pts[index[pos]] + shift
+                if not (np.all(q > inner_lo) and np.all(q < inner_hi)):
+                    continue  # clipped at this page's edge: another page shows it
+                along = pts[index[pos] + 1] - pts[index[pos] - 1]
+                along /= np.linalg.norm(along)
+                through = False
+                for run in runs:
+                    for a, b in itertools.pairwise(run):
+                        d = b - a
+                        t = np.clip(np.dot(q - a, d) / max(np.dot(d, d), 1e-12), 0, 1)
+                        if np.linalg.norm(a + t * d - q) < 0.05:
+                            through |= abs(float(np.dot(d / np.linalg.norm(d), along))) > 0.99
+                assert through == over, f"{name}: crossing {code.user(code.labels[pos])}"
+                checked.add(pos)
+    assert checked == set(range(len(code.entries()))), "every passage is on some page"
+    assert {code.user(c) for c in code.labels} | {"S1", "tip"} <= words
