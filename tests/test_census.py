@@ -139,11 +139,11 @@ def test_a_census_killed_halfway_resumes_to_the_same_table(tmp_path: Path) -> No
     parts = tmp_path / "killed.parquet.parts" / "plan"
     child = subprocess.Popen([*command, "--out", str(out)], stdout=subprocess.DEVNULL)
     deadline = time.monotonic() + 120
-    while len(list(parts.glob("part-*.parquet"))) < 4 and time.monotonic() < deadline:
+    while len(list(parts.glob("part-*.jsonl"))) < 4 and time.monotonic() < deadline:
         time.sleep(0.05)
     child.send_signal(signal.SIGKILL)
     child.wait()
-    kept = sorted(p.name for p in parts.glob("part-*.parquet"))
+    kept = sorted(p.name for p in parts.glob("part-*.jsonl"))
     assert 4 <= len(kept) < 10 and not out.exists(), "killed between the first and last chunk"
     resumed = subprocess.run([*command, "--out", str(out)], check=True, capture_output=True)
     assert resumed.returncode == 0

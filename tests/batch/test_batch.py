@@ -71,9 +71,26 @@ def test_an_engine_gives_the_process_pools_rows_or_says_what_it_needs(engine: st
 def test_a_corrupt_part_is_run_again_not_trusted(junk: bytes) -> None:
     with tempfile.TemporaryDirectory() as tmp:
         parts = Parts(Path(tmp), {"squares": 1}, Row)
-        (Path(tmp) / "part-000000.parquet").write_bytes(junk)
+        (Path(tmp) / "part-000000.jsonl").write_bytes(junk)
         assert run(_square, [[1, 2]], parts=parts) == _square([1, 2])
         assert parts.read(0) == _square([1, 2])
+
+
+@settings(max_examples=60, deadline=None)
+@given(
+    st.dictionaries(
+        st.sampled_from(["name", "value", "extra"]),
+        st.none() | st.booleans() | st.integers() | st.text(max_size=5) | st.lists(st.integers()),
+    )
+)
+def test_a_part_whose_rows_are_not_this_batchs_is_run_again(values: dict[str, object]) -> None:
+    ok = set(values) == {"name", "value"} and isinstance(values["name"], str)
+    ok = ok and type(values["value"]) is int  # JSON's number for a float field
+    with tempfile.TemporaryDirectory() as tmp:
+        parts = Parts(Path(tmp), {"squares": 1}, Row)
+        lines = [json.dumps({"rows": 1}), json.dumps(values)]
+        (Path(tmp) / "part-000000.jsonl").write_text("\n".join(lines) + "\n")
+        assert (parts.read(0) is not None) == ok
 
 
 @settings(max_examples=40, deadline=None)

@@ -1,10 +1,12 @@
-"""A batch's checkpoint: each finished chunk's rows as one Parquet part.
+"""A batch's checkpoint: each finished chunk's rows as one JSON-lines part.
 
 The directory holds ``batch.json``, what the batch is (a plain JSON object the
 caller gives, such as the census's range and chunk size), and
-``part-NNNNNN.parquet`` per finished chunk, each written atomically. A batch
+``part-NNNNNN.jsonl`` per finished chunk, each written atomically: a line
+giving the number of rows, then one JSON object per row. A batch
 that finds parts of another batch there refuses them rather than mixing rows.
-Rows are frozen dataclasses of one type, stored a column per field.
+Rows are frozen dataclasses of one type with plain fields; plain JSON keeps
+checkpoints free of the optional Parquet library.
 
 >>> import tempfile, pathlib, dataclasses
 >>> @dataclasses.dataclass(frozen=True)
@@ -32,7 +34,15 @@ from knotloom.files import atomic_path, json_text
 
 __all__ = ["Parts"]
 
-_PART = re.compile(r"^part-(\d{6})\.parquet$")
+# the field types a row may have, and what JSON gives back for each
+_PLAIN: dict[str, type | tuple[type, ...]] = {
+    "int": int,
+    "float": (int, float),
+    "bool": bool,
+    "str": str,
+}
+
+_PART = re.compile(r"^part-(\d{6})\.jsonl$")
 
 
 class Parts:
@@ -41,6 +51,8 @@ class Parts:
     def __init__(self, directory: Path, batch: Mapping[str, Any], row: type) -> None:
         self.directory = directory
         self.row = row
+        if any(str(f.type) not in _PLAIN for f in dataclasses.fields(row)):
+            raise TypeError(f"{row.__name__}: a part keeps only int, float, bool and str fields")
         manifest = directory / "batch.json"
         wanted = json.loads(json.dumps(dict(batch)))
         if manifest.exists():
@@ -63,30 +75,39 @@ class Parts:
         return sorted(int(m.group(1)) for m in found if m)
 
     def _path(self, chunk: int) -> Path:
-        return self.directory / f"part-{chunk:06d}.parquet"
+        return self.directory / f"part-{chunk:06d}.jsonl"
 
     def write(self, chunk: int, rows: Sequence[Any]) -> None:
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-
-        names = [f.name for f in dataclasses.fields(self.row)]
-        columns = {n: [getattr(r, n) for r in rows] for n in names}
-        schema = None if rows else pa.schema([(n, pa.null()) for n in names])
+        """Keep one finished chunk's rows."""
+        lines = [json.dumps({"rows": len(rows)})]  # so that a cut-short part shows
+        lines += [json.dumps(dataclasses.asdict(r), ensure_ascii=False) for r in rows]
         with atomic_path(self._path(chunk)) as tmp:
-            pq.write_table(pa.table(columns, schema=schema), tmp)
+            tmp.write_text("".join(line + "\n" for line in lines))
 
     def read(self, chunk: int) -> list[Any] | None:
         """The chunk's rows, or None (and the part gone) if the part cannot be
         read as rows of this batch: it is run again rather than trusted."""
-        import pyarrow as pa
-        import pyarrow.parquet as pq
-
+        path = self._path(chunk)
         try:
-            data = pq.read_table(self._path(chunk)).to_pylist()
-            return [self.row(**row) for row in data]
-        except (OSError, pa.ArrowException, TypeError):
-            self._path(chunk).unlink(missing_ok=True)
+            head, *lines = path.read_text().splitlines()
+            if json.loads(head) != {"rows": len(lines)}:
+                raise ValueError("rows missing")
+            return [self._row(json.loads(line)) for line in lines]
+        except (OSError, ValueError, TypeError):
+            path.unlink(missing_ok=True)
             return None
+
+    def _row(self, values: Any) -> Any:
+        """A row from its JSON object, each value of its field's plain type."""
+        fields = dataclasses.fields(self.row)
+        if not isinstance(values, dict) or set(values) != {f.name for f in fields}:
+            raise TypeError("not a row of this batch")
+        for f in fields:
+            kind = _PLAIN[str(f.type)]
+            value = values[f.name]
+            if not isinstance(value, kind) or (kind is not bool and isinstance(value, bool)):
+                raise TypeError(f"{f.name}: not {f.type}")
+        return self.row(**values)
 
     def remove(self) -> None:
         """Delete the directory once the batch's own output is written."""
