@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import csv
+import importlib.util
 import json
 from pathlib import Path
 
@@ -119,6 +120,19 @@ def test_census_writes_parquet(capsys: pytest.CaptureFixture[str], tmp_path: Pat
     assert run(capsys, "census", "--max-crossings", "8", "--jobs", "2", "--out", str(out))[0] == 0
     t = pq.read_table(out)
     assert t.num_rows == 35 and t.column("name")[0].as_py() == "3_1"
+
+
+def test_census_parquet_without_the_extra_is_refused_before_work(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    real = importlib.util.find_spec
+    monkeypatch.setattr(
+        importlib.util, "find_spec", lambda name, *a: None if name == "pyarrow" else real(name, *a)
+    )
+    out = tmp_path / "c.parquet"
+    code, _, err = run(capsys, "census", "--max-crossings", "8", "--out", str(out))
+    assert code == 2 and "pip install 'knotloom[parquet]'" in err and len(err.splitlines()) == 1
+    assert not list(tmp_path.iterdir())
 
 
 @settings(

@@ -13,6 +13,7 @@ import argparse
 import contextlib
 import dataclasses
 import functools
+import importlib.util
 import os
 import shutil
 import sys
@@ -247,7 +248,8 @@ def _build_parser() -> argparse.ArgumentParser:
         "--out",
         type=Path,
         metavar="FILE",
-        help="write the rows to FILE.csv or FILE.parquet; finished chunks are kept in "
+        help="write the rows to FILE.csv or FILE.parquet (with knotloom[parquet]); finished "
+        "chunks are kept in "
         "FILE.parts/ meanwhile, and a census killed halfway resumes from them",
     )
     p.set_defaults(run=_census)
@@ -670,6 +672,11 @@ def _census(args: argparse.Namespace) -> None:
     out: Path | None = args.out
     if out is not None and out.suffix not in (".csv", ".parquet"):
         raise KnotInputError(f"--out {out}: the file must end in .csv or .parquet")
+    if out is not None and out.suffix == ".parquet" and importlib.util.find_spec("pyarrow") is None:
+        raise KnotInputError(
+            f"--out {out}: Parquet needs pyarrow: pip install 'knotloom[parquet]', "
+            "or write .csv, which needs nothing"
+        )
     from knotloom.knots import ht
 
     top = max((13, *ht.installed()))
