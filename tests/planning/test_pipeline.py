@@ -7,6 +7,7 @@ from hypothesis import strategies as st
 
 from knotloom import KnotInputError, plan, read_knot
 from knotloom.knots import table
+from knotloom.planning.pipeline import Plan, with_chirality
 
 
 def test_double_coin_plan() -> None:
@@ -143,3 +144,28 @@ def test_no_configuration_for_a_pull_that_crosses_itself() -> None:
     p = plan(read_knot("12n_844"))
     assert not p.layout.straight[1] and p.weave.weft_self_crossings[1]
     assert p.configurations == () and p.verified
+
+
+def _figures(p: Plan) -> tuple[object, ...]:
+    return (p.layout.weave.cut, p.fixtures.table_area, p.fixtures.array.round(3).tobytes())
+
+
+@pytest.mark.parametrize("name", ["5_2", "6_3", "7_6"])
+def test_5_2_by_name_by_pd_code_and_by_dt_code_gets_one_plan(name: str) -> None:
+    knot = table.knot(name)
+    by_name = plan(read_knot(name))
+    for code in ("pd:" + knot.pd, "dt:" + knot.dt):
+        again = plan(read_knot(code))
+        assert _figures(again) == _figures(by_name), code
+        assert again.verified
+
+
+def test_a_code_beyond_the_table_gets_one_plan_from_any_start_or_direction() -> None:
+    # the granny knot, 3_1 # 3_1: the table holds prime knots only
+    code = read_knot("1+ 2- 3+ 1- 2+ 3- 4+ 5- 6+ 4- 5+ 6-")
+    signed = with_chirality(code)
+    one = plan(signed)
+    for other in (signed.rotated(5), signed.reversed().rotated(3), signed.turned_over()):
+        again = plan(other)
+        assert again.fixtures.array.round(3).tobytes() == one.fixtures.array.round(3).tobytes()
+        assert again.verified

@@ -109,6 +109,25 @@ class Code:
             notation=self.notation,
         )
 
+    def reversed(self) -> Code:
+        """The same closed knot traversed the other way from the same start.
+        Labels and signs are kept: reversing both strands of a crossing leaves
+        its sign.
+
+        >>> str(Code.from_entries([(1, True), (2, False), (1, False), (2, True)]).reversed())
+        '2+ 1- 2- 1+'
+        """
+        return dataclasses.replace(self, labels=self.labels[::-1], over=self.over[::-1])
+
+    def turned_over(self) -> Code:
+        """The same knot seen from below: every passage's over and under swap
+        and every crossing keeps its sign (the knot is turned over, not mirrored).
+
+        >>> str(Code.from_entries([(1, True), (2, False), (1, False), (2, True)]).turned_over())
+        '1- 2+ 1+ 2-'
+        """
+        return dataclasses.replace(self, over=tuple(not o for o in self.over))
+
     def crossing_passages(self) -> list[tuple[int, int]]:
         """(under position, over position) of each crossing 1..k."""
         found: dict[int, list[int]] = {}

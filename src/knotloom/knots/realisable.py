@@ -29,6 +29,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from knotloom.knots.canonical import diagram_key
 from knotloom.knots.code import Code
 from knotloom.knots.weave import ENDS, End, Weave, fewest, laid_over_first, weave
 
@@ -56,23 +57,28 @@ def passes_under(w: Weave) -> tuple[int, ...]:
     )
 
 
-def candidates(code: Code, open_string: bool = False, end: End | None = None) -> list[Weave]:
+def candidates(
+    code: Code, open_string: bool = False, end: End | None = None, by_diagram: bool = False
+) -> list[Weave]:
     """Cuts and ends in the order a plan tries them.
 
     A weaving sequence whose pull would cross itself cannot be one straight
     line, so weaves without such a sequence come first; then fewer weaving
     sequences, fewer warp crossings (or kink) whose laying passes the tip under
     a laid strand (each costs a re-grasp), the longest first sequence, the
-    smallest cut, the right end.
+    smallest cut, the right end. With ``by_diagram`` the cut is ranked by the
+    cut code's :func:`~knotloom.knots.canonical.diagram_key` instead, so the
+    order does not depend on where the code started or how it is numbered.
     """
     cuts = [0] if open_string or end is not None else range(len(code.labels))
     ends = (end,) if end is not None else ENDS
     found = [weave(code, e, cut) for cut in cuts for e in ends]
 
-    def rank(w: Weave) -> tuple[bool, int, int, int, int, int]:
+    def rank(w: Weave) -> tuple[object, ...]:
         first = len(w.weaving_sequences[0]) if w.weaving_sequences else 0
         under = len(passes_under(w))
-        return (any(w.weft_self_crossings), w.regrasps, under, -first, w.cut, ENDS.index(w.end))
+        cut = diagram_key(w.code) if by_diagram else w.cut
+        return (any(w.weft_self_crossings), w.regrasps, under, -first, cut, ENDS.index(w.end))
 
     return sorted(found, key=rank)
 

@@ -31,6 +31,7 @@ __all__ = [
     "knots",
     "looks_like_name",
     "lookup",
+    "with_determinant",
     "with_invariants",
 ]
 
@@ -111,6 +112,15 @@ def with_invariants(genus: int, tau: int, det: int, alexander: str) -> list[Tabl
         f"SELECT {_FIELDS} FROM knots WHERE genus = ? AND tau = ? AND det = ? "
         "AND alexander = ? ORDER BY rowid",
         (genus, tau, det, alexander),
+    )
+    return [TableKnot(*row) for row in rows]
+
+
+def with_determinant(crossings: int, det: int) -> list[TableKnot]:
+    """The knots of this crossing number and determinant, in table order."""
+    rows = index.connect().execute(
+        f"SELECT {_FIELDS} FROM knots WHERE crossings = ? AND det = ? ORDER BY rowid",
+        (crossings, det),
     )
     return [TableKnot(*row) for row in rows]
 

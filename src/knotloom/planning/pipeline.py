@@ -23,8 +23,10 @@ import numpy as np
 
 from knotloom import schema
 from knotloom.knots import table
+from knotloom.knots.canonical import oriented, table_diagram
 from knotloom.knots.code import Code
 from knotloom.knots.diagram import realise
+from knotloom.knots.notation import read_knot
 from knotloom.knots.realisable import Realisable, candidates, realisable
 from knotloom.knots.weave import End, Weave
 from knotloom.layout.lead import lead_out
@@ -222,11 +224,23 @@ def plan(
 ) -> Plan:
     """Plan the knot: the cut and end are searched unless ``end`` is given
     (then the code is cut as written); with ``lead_out_share`` the tip is led
-    on past its last crossing (:func:`~knotloom.layout.lead.lead_out`)."""
+    on past its last crossing (:func:`~knotloom.layout.lead.lead_out`).
+
+    A closed knot's code, searched, is planned by the diagram it draws: as the
+    table's knot when it draws that knot's diagram, else run and turned as
+    :func:`~knotloom.knots.canonical.oriented` says and with its cuts ranked
+    by the diagram. So one diagram gets one plan, whether given by name, PD or
+    DT code, from whichever start, in whichever direction, however numbered."""
     exact = fixes_chirality(code)
     signed = with_chirality(code, closed=not open_string)
+    by_diagram = code.name is None and end is None and not open_string
+    if by_diagram:  # a code, not a name: planned by the diagram it draws
+        drawn = table_diagram(code)
+        signed = read_knot(drawn) if drawn else oriented(signed)
+        by_diagram = drawn is None  # a table knot's diagram is planned as its name
     pd, _ = expected_pd(signed, closed=not open_string)
-    ranked = candidates(signed, open_string)  # every cut and end: the layout's and WEAVE's
+    # every cut and end: the layout's and WEAVE's
+    ranked = candidates(signed, open_string, by_diagram=by_diagram)
     chosen, layout, chosen_by = choose_layout(
         signed, open_string, method, end, pitch, diameter, found=ranked if end is None else None
     )
