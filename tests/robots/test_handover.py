@@ -69,20 +69,26 @@ def test_a_pair_reaches_every_waypoint_within_1_mm(
     d = mujoco.MjData(cell.model)
     idx = [cell.qpos_index(a) for a in range(r.arms)]
     tools: list[np.ndarray] = []
+    floors: list[float] = []  # where the fingertips, turned as the tool is, clear the table
     for row in np.vstack([p.positions for p in t.phases]):
         for a in range(r.arms):
             d.qpos[idx[a]] = row[a * r.dofs : (a + 1) * r.dofs]
         mujoco.mj_kinematics(cell.model, d)
         tools += [d.site(cell.site(a)).xpos * 1000 for a in range(r.arms)]
-    tool_mm = np.array(tools)
+        floors += [cell.floor_mm(d.site(cell.site(a)).xmat.reshape(3, 3)) for a in range(r.arms)]
+    tool_mm, floor_mm = np.array(tools), np.array(floors)
+    assert (tool_mm[:, 2] > floor_mm - 1.0).all(), "the fingertips stay off the table"
     for ph in plan["phases"]:
         # a hand-over is the release point and the new grasp; the points between
         # are a lone hand's way over the top, which no hand of a pair travels
         ws = ph["waypoints"]
         if ph["kind"] == "regrasp":
             ws = [ws[0], ws[-1]]
-        for w in ws:
-            assert np.linalg.norm(tool_mm - w, axis=1).min() < 1.0, (ph["kind"], w)
+        for w in ws:  # the point itself, or above it as far as the fingertips need
+            target = np.column_stack(
+                [np.tile(w[:2], (len(floor_mm), 1)), np.maximum(w[2], floor_mm)]
+            )
+            assert np.linalg.norm(tool_mm - target, axis=1).min() < 1.0, (ph["kind"], w)
 
 
 def test_the_arms_never_touch(pair: tuple[dict[str, Any], Trajectory]) -> None:

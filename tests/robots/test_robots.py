@@ -56,7 +56,8 @@ def test_trajectory_keeps_limits_and_reaches_every_waypoint(planned: Path, name:
     assert (np.diff(times) > 0).all()
     fd = np.abs(np.diff(q, axis=0) / np.diff(times)[:, None])
     assert (fd <= t.velocity_limits * 1.05).all()  # the samples agree with the velocities
-    # forward kinematics of the sampled joints passes within 1 mm of every plan waypoint
+    # forward kinematics of the sampled joints passes within 1 mm of every plan
+    # waypoint, or of the point above it where the fingertips clear the table
     from knotloom.robots.workcell import workcell
 
     cell = workcell(plan, r, bases)
@@ -68,8 +69,9 @@ def test_trajectory_keeps_limits_and_reaches_every_waypoint(planned: Path, name:
         mujoco.mj_kinematics(cell.model, d)
         tool.append(d.site(cell.site(0)).xpos * 1000)
     tool_mm = np.array(tool)
+    assert (tool_mm[:, 2] > cell.floor_mm() - 1.0).all()
     for ph in plan["phases"]:
-        for w in ph["waypoints"]:
+        for w in cell.tool_points(np.array(ph["waypoints"])):
             assert np.linalg.norm(tool_mm - w, axis=1).min() < 1.0, (ph["kind"], w)
     assert t.margins().min() > 0
 

@@ -81,12 +81,14 @@ def assignments(phases: Sequence[Mapping[str, Any]], arms: int) -> list[tuple[in
     return out
 
 
-_Path = tuple[int, Array, list[Array | None]]
+_Path = tuple[int, Array, Array, list[Array | None]]
 
 
-def _arm_points(phases: Sequence[Mapping[str, Any]], bases: Sequence[Base]) -> list[list[_Path]]:
-    """For each arm, (phase index, points, the tool orientations to try, or
-    None for straight down) of the paths it must reach."""
+def _arm_points(phases: Sequence[Mapping[str, Any]], cell: Workcell) -> list[list[_Path]]:
+    """For each arm, (phase index, tool points, the plan's points they work,
+    the tool orientations to try, or None for straight down) of the paths it
+    must reach."""
+    bases = cell.bases
     arms = len(bases)
     out: list[list[_Path]] = [[] for _ in range(arms)]
     for k, (ph, who) in enumerate(zip(phases, assignments(phases, arms), strict=True)):
@@ -95,11 +97,13 @@ def _arm_points(phases: Sequence[Mapping[str, Any]], bases: Sequence[Base]) -> l
             # their hands leaning apart as the trajectory has them
             yaws = bases[who[0]].yaw_deg, bases[who[1]].yaw_deg
             ways = [handover_rotations(pts[0], pts[-1], *yaws, flips=(f, f)) for f in (False, True)]
-            out[who[0]].append((k, pts[:1], [w[0][None] for w in ways]))
-            out[who[1]].append((k, pts[-1:], [w[1][None] for w in ways]))
+            keep = cell.tool_points(pts[:1], [w[0] for w in ways])
+            take = cell.tool_points(pts[-1:], [w[1] for w in ways])
+            out[who[0]].append((k, keep, pts[:1], [w[0][None] for w in ways]))
+            out[who[1]].append((k, take, pts[-1:], [w[1][None] for w in ways]))
         else:
             dense = densify(pts, CHECK_STEP_MM) if len(pts) > 1 else pts
-            out[who[0]].append((k, dense, [None]))
+            out[who[0]].append((k, cell.tool_points(dense), dense, [None]))
     return out
 
 
@@ -125,7 +129,7 @@ def check(plan: Mapping[str, Any], r: Robot, bases: Sequence[Base]) -> Check:
     phases = plan.get("phases", [])
     cell = workcell(plan, r, bases)
     worst = math.inf
-    for arm, paths in enumerate(_arm_points(phases, bases)):
+    for arm, paths in enumerate(_arm_points(phases, cell)):
         problem = _check_arm(cell, arm, paths, phases)
         if isinstance(problem, str):
             return Check(False, -math.inf, problem)
@@ -146,11 +150,11 @@ def _check_arm(
     base = cell.bases[arm]
     side = "the" if r.arms == 1 else f"the {cell.prefixes[arm].rstrip('/')}"
     arm_text = f"{side} {r.arm} arm at {base.text()}"
-    for k, pts, options in paths:
+    for k, pts, asked, options in paths:
         first = ""
         for rots in options:  # the first orientation that works
             sol = solver.solve(pts, qpos, rotations=rots)
-            problem = _problem(r, sol, pts, idx, f"{phase_label(k, phases[k])}", arm_text)
+            problem = _problem(r, sol, asked, idx, f"{phase_label(k, phases[k])}", arm_text)
             if not problem:
                 break
             first = first or problem
@@ -162,7 +166,8 @@ def _check_arm(
 
 
 def _problem(r: Robot, sol: PathSolution, pts: Array, idx: Array, phase: str, arm: str) -> str:
-    """The message for the first point of ``pts`` that ``sol`` misses, or ''."""
+    """The message for the first of the plan's points ``pts`` whose tool
+    point ``sol`` misses, or ''."""
     margins, ratio = _margin_ratio(r, sol.qpos[:, idx])
     for i, p in enumerate(pts):
         x, y, z = p

@@ -362,8 +362,8 @@ class _Builder:
             keep, take = handover_rotations(pts[0], pts[-1], *yaws, tilt, flips)
             try:
                 if held:
-                    self.path("follow", old, k, pts[:1], [keep])
-                self.approach(new, k, pts[-1], take)
+                    self.path("follow", old, k, self.cell.tool_points(pts[:1], [keep]), [keep])
+                self.approach(new, k, self.cell.tool_points(pts[-1:], [take])[0], take)
                 if held:
                     self.leave(old, k)
             except Unreachable as error:
@@ -419,7 +419,7 @@ def trajectory(
     holding: int | None = None
     who = assignments(phases, r.arms)
     for k, ph in enumerate(phases):
-        pts = np.asarray(ph["waypoints"], dtype=float).reshape(-1, 3)
+        pts = cell.tool_points(np.asarray(ph["waypoints"], dtype=float))
         kind = ph.get("kind")
         if kind == "regrasp" and len(who[k]) == 2 and regrasp == "handover":
             b.handover(k, pts, who[k], holding is not None)

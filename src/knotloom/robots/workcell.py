@@ -13,6 +13,8 @@ scene.
 
 from __future__ import annotations
 
+import functools
+import itertools
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -24,10 +26,51 @@ import numpy as np
 from knotloom.robots.arms import arm_spec
 from knotloom.robots.model import Robot
 
-__all__ = ["MM", "TABLE_HALF_MM", "Base", "Workcell", "attach_arm", "prefixes", "workcell"]
+__all__ = [
+    "FINGERTIP_CLEAR_MM",
+    "MM",
+    "TABLE_HALF_MM",
+    "Base",
+    "Workcell",
+    "attach_arm",
+    "finger_corners_mm",
+    "fingertip_reach_mm",
+    "prefixes",
+    "workcell",
+]
 
 MM = 1e-3
 TABLE_HALF_MM = 1500.0  # the table reaches past any base placement considers
+#: How high over the table the fingertips stay. A hand whose fingers reach
+#: past its tool holds a cord lying on the table low in its pads, so its tool
+#: stays that much higher than the string point it works at.
+FINGERTIP_CLEAR_MM = 1.0
+_DOWN = np.diag([1.0, -1.0, -1.0])  # the tool's z straight down, its x along the board's
+
+
+def finger_corners_mm(
+    m: mujoco.MjModel, d: mujoco.MjData, site: int, bodies: Sequence[int]
+) -> np.ndarray:
+    """The corners of the finger boxes (the box geoms of ``bodies``) in the
+    tool site's frame, in mm: one row per corner."""
+    origin, frame = d.site_xpos[site], d.site_xmat[site].reshape(3, 3)
+    signs = np.array(list(itertools.product((-1.0, 1.0), repeat=3)))
+    out = [np.zeros((0, 3))]
+    for g in range(m.ngeom):
+        if int(m.geom_bodyid[g]) in bodies and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
+            rot, half = d.geom_xmat[g].reshape(3, 3), m.geom_size[g]
+            world = d.geom_xpos[g] + (signs * half) @ rot.T
+            out.append((world - origin) @ frame / MM)
+    return np.vstack(out)
+
+
+def fingertip_reach_mm(
+    m: mujoco.MjModel, d: mujoco.MjData, site: int, bodies: Sequence[int]
+) -> float:
+    """How far the finger boxes reach past the tool site along its z axis, in
+    mm (0 when they end above it)."""
+    corners = finger_corners_mm(m, d, site, bodies)
+    return max(0.0, float(corners[:, 2].max())) if len(corners) else 0.0
 
 
 @dataclass(frozen=True)
@@ -79,6 +122,34 @@ class Workcell:
 
     def arm_geoms(self, arm: int) -> tuple[str, ...]:
         return tuple(self.prefixes[arm] + g for g in self.robot.collision_geoms)
+
+    @functools.cached_property
+    def _finger_corners(self) -> np.ndarray:
+        m = self.model
+        d = mujoco.MjData(m)
+        for k in range(len(self.bases)):
+            d.qpos[self.qpos_index(k)] = self.robot.home
+        mujoco.mj_forward(m, d)
+        names = [self.prefixes[0] + j for j in self.robot.finger_joints]
+        bodies = [int(m.jnt_bodyid[m.joint(j).id]) for j in names]
+        return finger_corners_mm(m, d, m.site(self.site(0)).id, bodies)
+
+    def floor_mm(self, rotation: np.ndarray | None = None) -> float:
+        """The lowest the tool goes, turned by ``rotation`` (the tool's axes
+        in the world, by default straight down): the fingertips stay
+        :data:`FINGERTIP_CLEAR_MM` over the table."""
+        rot = _DOWN if rotation is None else np.asarray(rotation)
+        below = -(self._finger_corners @ rot.T)[:, 2]
+        return max(0.0, float(below.max(initial=0.0))) + FINGERTIP_CLEAR_MM
+
+    def tool_points(self, pts: np.ndarray, rotations: Sequence[np.ndarray] = ()) -> np.ndarray:
+        """Where the tool goes to work the string at ``pts``: no lower than
+        :meth:`floor_mm` for any of ``rotations`` (straight down by default),
+        so a cord on the table is held low in the fingers."""
+        out = np.array(pts, dtype=float).reshape(-1, 3)
+        floor = max(self.floor_mm(r) for r in rotations) if len(rotations) else self.floor_mm()
+        out[:, 2] = np.maximum(out[:, 2], floor)
+        return out
 
 
 def _fixture_geoms(spec: mujoco.MjSpec, fixtures: Sequence[Mapping[str, Any]]) -> list[str]:

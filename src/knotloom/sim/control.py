@@ -28,6 +28,7 @@ import numpy as np
 from tqdm import tqdm
 
 from knotloom.robots.ik import Solver, tool_rotation
+from knotloom.robots.workcell import FINGERTIP_CLEAR_MM, fingertip_reach_mm
 from knotloom.sim import run as _run
 from knotloom.sim.arms import LIFT_MM, ArmScene, closed_fingers, joint_addresses, open_fingers
 from knotloom.sim.passes import PassWatch
@@ -425,7 +426,7 @@ class Driver:
 
             def down(u: float, start: Array = start) -> Array:  # onto the vertex where it is now
                 now: Array = self.rope.points(d)[vertex] / MM
-                now[2] = max(now[2], arm.reach_past + 1.0)  # the fingertips clear of the table
+                now[2] = max(now[2], arm.reach_past + FINGERTIP_CLEAR_MM)
                 return start + (now - start) * min_jerk(u)
 
             self.move_tool(arm, down, 0.6, label + ":descend")
@@ -484,15 +485,7 @@ class Driver:
     def fingertips_past(self, arm: Arm) -> float:
         """How far the fingers' boxes reach past the tool site along its z
         axis (mm; 0 when they end above it)."""
-        m, d = self.m, self.d
-        site, z = d.site_xpos[arm.site], d.site_xmat[arm.site].reshape(3, 3)[:, 2]
-        far = 0.0
-        for g in range(m.ngeom):
-            if int(m.geom_bodyid[g]) in arm.fingers and m.geom_type[g] == mujoco.mjtGeom.mjGEOM_BOX:
-                rot, half = d.geom_xmat[g].reshape(3, 3), m.geom_size[g]
-                reach = abs(rot.T @ z) @ half + (d.geom_xpos[g] - site) @ z
-                far = max(far, float(reach) / MM)
-        return far
+        return fingertip_reach_mm(self.m, self.d, arm.site, arm.fingers)
 
     def grasp_yaws(self, arm: Arm, before: Array, at: Array, posts: Array) -> list[float]:
         """The tool yaws to try, in turn, for a grasp at ``at`` of the strand
