@@ -35,8 +35,11 @@ def run(robot: str, max_crossings: int, jobs: int) -> None:
     subprocess.run(cmd, check=True, env=os.environ | {"MUJOCO_GL": "egl"})
 
 
-def run_knots(robot: str, names: list[str]) -> None:
-    """Only these knots (a batch too long for the time at hand), in this process."""
+def run_knots(robot: str, names: list[str], keep_others: bool = False) -> None:
+    """Only these knots (a batch too long for the time at hand), in this
+    process; with ``keep_others`` their rows replace theirs in the batch's
+    file and every other row stays (only for a change that leaves the other
+    knots' plans and bases as they were: check that first)."""
     import dataclasses
 
     from knotloom import census
@@ -47,7 +50,13 @@ def run_knots(robot: str, names: list[str]) -> None:
     print(f"+ census.sim_rows({names}, robot={robot!r})", flush=True)
     got = census.sim_rows([table.knot(n) for n in names], robot=robot)
     out = RESULTS / f"sim-{robot}.csv"
-    write_rows(out, census.SIM_COLUMNS, [dataclasses.astuple(r) for r in got])
+    if not keep_others:
+        write_rows(out, census.SIM_COLUMNS, [dataclasses.astuple(r) for r in got])
+        return
+    new = {r.name: {k: str(v) for k, v in dataclasses.asdict(r).items()} for r in got}
+    old = rows(robot)  # the batch's own columns, the census's among them, stay
+    kept = [r | new.get(r["name"], {}) for r in old]
+    write_rows(out, list(old[0]), [list(r.values()) for r in kept])
 
 
 def rows(robot: str) -> list[dict[str, str]]:
@@ -108,12 +117,15 @@ def main() -> None:
     parser.add_argument("--max-crossings", type=int, default=8)
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--knots", help="with --run: only these knots, comma-separated")
+    parser.add_argument(
+        "--keep-others", action="store_true", help="with --knots: replace only their rows"
+    )
     args = parser.parse_args()
     if args.run:
         RESULTS.mkdir(exist_ok=True)
         for robot in args.robot or HOLDERS:
             if args.knots:
-                run_knots(robot, args.knots.split(","))
+                run_knots(robot, args.knots.split(","), args.keep_others)
             else:
                 run(robot, args.max_crossings, args.jobs)
     batches = {robot: rows(robot) for robot in HOLDERS if (RESULTS / f"sim-{robot}.csv").exists()}
