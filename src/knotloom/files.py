@@ -1,16 +1,55 @@
-"""Atomic file writing: a reader sees the old file or the whole new one, never half."""
+"""Files in and out: atomic writing, so that a reader sees the old file or the
+whole new one, never half; bounded reading, so that a file from elsewhere
+(a device, a FIFO, a huge or deeply nested JSON file) is refused in one line
+instead of hanging or crashing.
+
+>>> import tempfile, pathlib
+>>> target = pathlib.Path(tempfile.mkdtemp()) / "deep.json"
+>>> _ = target.write_text("[" * 100 + "]" * 100)
+>>> load_json(target, "curve file")
+Traceback (most recent call last):
+...
+knotloom.errors.KnotInputError: curve file ...deep.json: nested more than 64 deep
+"""
 
 from __future__ import annotations
 
 import csv
 import json
 import os
+import stat
+import sys
 import tempfile
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
+from typing import Any
 
-__all__ = ["atomic_path", "json_text", "plural", "user_umask", "write_rows"]
+from knotloom.errors import KnotInputError
+
+__all__ = [
+    "MAX_FILE_BYTES",
+    "MAX_JSON_DEPTH",
+    "atomic_path",
+    "clipped",
+    "json_text",
+    "load_json",
+    "parse_json",
+    "plural",
+    "read_bounded",
+    "read_text",
+    "text_of",
+    "user_umask",
+    "write_rows",
+]
+
+MAX_FILE_BYTES = 64 * 2**20
+"""The most knotloom reads of one file: 64 MiB, a code of two million crossings
+or a curve of a million points."""
+
+MAX_JSON_DEPTH = 64
+"""The deepest nesting of lists and objects a JSON file may have; knotloom's own
+files need fewer than ten levels."""
 
 
 @contextmanager
@@ -97,3 +136,184 @@ def write_rows(path: Path, columns: Sequence[str], rows: Sequence[Sequence[objec
             writer = csv.writer(f)
             writer.writerow(columns)
             writer.writerows(rows)
+
+
+def clipped(text: str, width: int = 40) -> str:
+    """``text`` cut to ``width`` characters, with an ellipsis where it was cut,
+    so that a message quoting the user's input stays one readable line.
+
+    >>> clipped("1+ 2- 3+"), clipped("x" * 50, 10)
+    ('1+ 2- 3+', 'xxxxxxxxx…')
+    """
+    return text if len(text) <= width else text[: width - 1] + "…"
+
+
+def _size(limit: int) -> str:
+    return f"{limit // 2**20} MiB" if limit >= 2**20 else f"{limit} bytes"
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a directory"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    if stat.S_ISCHR(mode) or stat.S_ISBLK(mode):
+        return "a device"
+    return "not a regular file"
+
+
+def read_bounded(path: str | os.PathLike[str], what: str, limit: int = MAX_FILE_BYTES) -> bytes:
+    """The bytes of the regular file at ``path``, at most ``limit`` of them.
+
+    A device (``/dev/zero``), a FIFO, a directory, a missing or unreadable file,
+    or one larger than ``limit`` is a :class:`~knotloom.errors.KnotInputError`
+    naming ``what`` the file was meant to be. The file is opened non-blocking,
+    so a FIFO put in its place after the check cannot block the read.
+
+    >>> read_bounded("/dev/zero", "curve")
+    Traceback (most recent call last):
+    ...
+    knotloom.errors.KnotInputError: cannot read curve /dev/zero: it is a device, not a regular file
+    """
+    where = f"{what} {os.fspath(path)}"
+    flags = os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
+    try:
+        mode = os.stat(path).st_mode
+        if not stat.S_ISREG(mode):
+            raise KnotInputError(f"cannot read {where}: it is {_kind(mode)}, not a regular file")
+        fd = os.open(path, flags)
+    except FileNotFoundError:
+        raise KnotInputError(f"cannot read {where}: no such file") from None
+    except OSError as error:
+        raise KnotInputError(f"cannot read {where}: {error.strerror or error}") from None
+    chunks: list[bytes] = []
+    try:
+        mode = os.fstat(fd).st_mode
+        if not stat.S_ISREG(mode):  # replaced between the stat and the open
+            raise KnotInputError(f"cannot read {where}: it is {_kind(mode)}, not a regular file")
+        total = 0
+        while chunk := os.read(fd, min(2**20, limit + 1 - total)):
+            chunks.append(chunk)
+            total += len(chunk)
+            if total > limit:
+                raise KnotInputError(f"cannot read {where}: it is larger than {_size(limit)}")
+    except OSError as error:
+        raise KnotInputError(f"cannot read {where}: {error.strerror or error}") from None
+    finally:
+        os.close(fd)
+    return b"".join(chunks)
+
+
+def text_of(data: bytes, what: str, limit: int = MAX_FILE_BYTES) -> str:
+    """``data`` decoded as UTF-8 (a byte-order mark is dropped), or a one-line
+    :class:`~knotloom.errors.KnotInputError`: more than ``limit`` bytes, UTF-16
+    or anything else that is not UTF-8.
+
+    >>> text_of(b"\\xef\\xbb\\xbf1+ 1-", "code")
+    '1+ 1-'
+    >>> text_of("1+ 1-".encode("utf-16"), "code")
+    Traceback (most recent call last):
+    ...
+    knotloom.errors.KnotInputError: code: UTF-16 text; save it as UTF-8
+    """
+    if len(data) > limit:
+        raise KnotInputError(f"{what}: larger than {_size(limit)}")
+    if data[:2] in (b"\xff\xfe", b"\xfe\xff"):
+        raise KnotInputError(f"{what}: UTF-16 text; save it as UTF-8")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as error:
+        raise KnotInputError(f"{what}: not UTF-8 text (byte {error.start + 1})") from None
+
+
+def read_text(path: str | os.PathLike[str], what: str, limit: int = MAX_FILE_BYTES) -> str:
+    """The UTF-8 text of a regular file of at most ``limit`` bytes
+    (:func:`read_bounded`, then :func:`text_of`)."""
+    return text_of(read_bounded(path, what, limit), f"{what} {os.fspath(path)}", limit)
+
+
+def _constant(name: str) -> float:
+    raise ValueError(name)  # NaN, Infinity, -Infinity: refused by parse_json
+
+
+def parse_json(text: str, what: str) -> Any:
+    """The JSON value of ``text``, with every number finite and within float
+    range, nested at most :data:`MAX_JSON_DEPTH` deep; anything else is a
+    one-line :class:`~knotloom.errors.KnotInputError` starting with ``what``.
+
+    >>> parse_json('{"points": [[0, 1e400, 2]]}', "curve.json")
+    Traceback (most recent call last):
+    ...
+    knotloom.errors.KnotInputError: curve.json: a number at points[0][1] is beyond float range
+    >>> parse_json("[NaN]", "curve.json")
+    Traceback (most recent call last):
+    ...
+    knotloom.errors.KnotInputError: curve.json: NaN is not a finite number
+    """
+    try:
+        value = json.loads(text, parse_constant=_constant)
+    except json.JSONDecodeError as error:
+        raise KnotInputError(
+            f"{what}: not valid JSON ({error.msg}, line {error.lineno} column {error.colno})"
+        ) from None
+    except RecursionError:
+        raise KnotInputError(f"{what}: nested more than {MAX_JSON_DEPTH} deep") from None
+    except ValueError as error:  # a constant, or an integer beyond int's digit limit
+        name = str(error)
+        if name in ("NaN", "Infinity", "-Infinity"):
+            raise KnotInputError(f"{what}: {name} is not a finite number") from None
+        raise KnotInputError(
+            f"{what}: a number has more than {sys.get_int_max_str_digits()} digits"
+        ) from None
+    problem = _unfit(value)
+    if problem is not None:
+        raise KnotInputError(f"{what}: {problem}")
+    return value
+
+
+_FLOAT_MAX = sys.float_info.max
+
+
+def _unfit(value: Any) -> str | None:
+    """What makes a parsed JSON value unfit, or None: nesting beyond the limit,
+    a number beyond float range. Walked with a stack, not recursion; the place
+    of a bad number is found by a second, slower walk."""
+    stack: list[tuple[Any, int]] = [([value], -1)]
+    pop, push = stack.pop, stack.append
+    while stack:
+        node, depth = pop()
+        if depth >= MAX_JSON_DEPTH:
+            return f"nested more than {MAX_JSON_DEPTH} deep"
+        for item in node.values() if type(node) is dict else node:
+            kind = type(item)
+            if kind is float:
+                if item - item:  # NaN for infinity: an overflowed literal
+                    return f"a number at {_where(value)} is beyond float range"
+            elif kind is list or kind is dict:
+                push((item, depth + 1))
+            elif kind is int and not -_FLOAT_MAX <= item <= _FLOAT_MAX:
+                return f"a number at {_where(value)} is beyond float range"
+    return None
+
+
+def _where(value: Any) -> str:
+    """The path of the first number beyond float range in ``value``, as
+    ``points[3][1]``."""
+    stack: list[tuple[Any, str]] = [(value, "")]
+    while stack:
+        node, at = stack.pop()
+        if isinstance(node, dict | list):
+            items = node.items() if isinstance(node, dict) else enumerate(node)
+            named = [(v, f"{at}[{k}]" if isinstance(k, int) else f"{at}.{clipped(k, 20)}")
+                     for k, v in items]  # fmt: skip
+            stack.extend(reversed(named))
+        elif type(node) in (int, float) and not -_FLOAT_MAX <= node <= _FLOAT_MAX:
+            return at.lstrip(".") or "the top"
+    return "?"
+
+
+def load_json(path: str | os.PathLike[str], what: str, limit: int = MAX_FILE_BYTES) -> Any:
+    """The JSON value of a regular file: :func:`read_text`, then :func:`parse_json`."""
+    return parse_json(read_text(path, what, limit), f"{what} {os.fspath(path)}")
