@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import ast
+import time
 
 import pytest
 import spherogram
@@ -8,8 +9,10 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from knotloom import Code, KnotInputError, read_knot
-from knotloom.knots import table
+from knotloom.errors import KnotloomError
+from knotloom.knots import notation, table
 from knotloom.knots.code import same_diagram
+from strategies import UNICODE_DIGITS, gauss_codes, hostile_texts, knot_texts, trees
 
 TREFOIL = ((1, 2, 3, 1, 2, 3), (True, False, True, False, True, False))
 
@@ -130,55 +133,6 @@ def test_dt_agrees_with_spherogram(sample: list[table.TableKnot]) -> None:
 # --- property tests: random and corrupted codes never crash the reader -----------------
 
 
-@st.composite
-def gauss_codes(draw: st.DrawFn) -> list[int]:
-    k = draw(st.integers(1, 14))
-    entries = [(lab, sign) for lab in range(1, k + 1) for sign in (1, -1)]
-    order = draw(st.permutations(entries))
-    return [lab * sign for lab, sign in order]
-
-
-def _corrupt(draw: st.DrawFn, tokens: list[str]) -> list[str]:
-    tokens = list(tokens)
-    for _ in range(draw(st.integers(0, 3))):
-        action = draw(st.sampled_from(["drop", "dup", "swap", "junk", "flip"]))
-        if not tokens:
-            break
-        i = draw(st.integers(0, len(tokens) - 1))
-        if action == "drop":
-            del tokens[i]
-        elif action == "dup":
-            tokens.insert(i, tokens[i])
-        elif action == "swap":
-            j = draw(st.integers(0, len(tokens) - 1))
-            tokens[i], tokens[j] = tokens[j], tokens[i]
-        elif action == "junk":
-            tokens[i] = draw(st.sampled_from(["x", "+", "--", "1^^+", "0", "[", "]", "é", "2.5"]))
-        else:
-            tokens[i] = tokens[i].translate(str.maketrans("+-", "-+"))
-    return tokens
-
-
-@st.composite
-def knot_texts(draw: st.DrawFn) -> str:
-    signed = draw(gauss_codes())
-    style = draw(st.sampled_from(["paper", "list", "signed", "dt", "pd", "name"]))
-    if style == "paper":
-        tokens = [f"{abs(x)}{'+' if x > 0 else '-'}" for x in signed]
-        return " ".join(_corrupt(draw, tokens))
-    if style == "list":
-        return "[" + ", ".join(_corrupt(draw, [str(x) for x in signed])) + "]"
-    if style == "signed":
-        hand = {abs(x): draw(st.sampled_from("+-")) for x in signed}
-        tokens = [f"{'O' if x > 0 else 'U'}{abs(x)}{hand[abs(x)]}" for x in signed]
-        return " ".join(_corrupt(draw, tokens))
-    knot = draw(st.sampled_from(table.knots()[:400]))
-    if style == "name":
-        return draw(st.sampled_from([knot.name, knot.name + "x", "K" + knot.dt_name, knot.dt_name]))
-    text = knot.dt if style == "dt" else knot.pd
-    return style + ":" + ",".join(_corrupt(draw, text.split(",")))
-
-
 @settings(max_examples=400, deadline=None)
 @given(knot_texts())
 def test_any_text_gives_a_code_or_one_clear_error(text: str) -> None:
@@ -197,3 +151,210 @@ def test_valid_gauss_codes_round_trip(signed: list[int]) -> None:
     code = read_knot(str(signed))
     again = read_knot(str(code))
     assert (again.labels, again.over) == (code.labels, code.over)
+
+
+# --- issue 14: parsers linear in their input; every malformed input one line ---------
+
+
+def _answer(text: str) -> tuple[float, str]:
+    """Seconds read_knot takes on ``text``, and its code or one-line error."""
+    start = time.perf_counter()
+    try:
+        answer = str(read_knot(text))
+    except KnotInputError as error:
+        answer = str(error)
+        assert "\n" not in answer
+    return time.perf_counter() - start, answer
+
+
+# generous: these took 120 s and more when a pattern backtracked; linear, they take ms
+SECONDS = 5.0
+
+
+def test_regex_backtracking_on_O1_plus_30_times_then_x() -> None:
+    seconds, answer = _answer("O1+" * 30 + "x")
+    assert seconds < SECONDS
+    assert "unknown knot name" in answer
+
+
+@pytest.mark.parametrize(
+    "word",
+    [
+        "O1+" * 3333 + "x",
+        "1+" * 5000 + "1",
+        "1^+" * 3333 + "x",
+        "a" * 10_000,
+        "1" * 10_000,
+        "O" * 10_000 + "+",
+        "+-" * 5000,
+        "X[" * 5000,
+        "pd" + " " * 10_000 + "!",
+        "dt:" + " " * 10_000 + ":" + " " * 10_000 + "x",
+        "PD" + " " * 10_000 + ":" + " " * 10_000,
+    ],
+)
+def test_regex_backtracking_a_word_of_ten_thousand_characters(word: str) -> None:
+    seconds, answer = _answer(word)
+    assert seconds < SECONDS, f"{seconds:.1f} s for {word[:20]!r}..."
+    assert answer
+
+
+def test_regex_backtracking_a_signed_code_without_spaces_missing_its_last_sign() -> None:
+    knot = table.knot("13n_5110")
+    code = read_knot(knot.name)
+    signs = "+-"
+    text = "".join(
+        f"{'O' if o else 'U'}{lab}{signs[code.handedness[lab - 1] < 0]}"  # type: ignore[index]
+        for lab, o in code.entries()
+    )
+    assert read_knot(text).crossings == 13  # the whole word is a code
+    seconds, answer = _answer(text[:-1])
+    assert seconds < SECONDS
+    assert answer.endswith(f"its last crossing 'U{code.labels[-1]}' has no sign (+ or -)") or (
+        answer.endswith(f"its last crossing 'O{code.labels[-1]}' has no sign (+ or -)")
+    )
+
+
+def test_a_code_of_a_hundred_thousand_crossings_is_read_in_linear_time() -> None:
+    def torus(n: int) -> str:  # T(2, n)'s Gauss code
+        return " ".join(f"{i % n + 1}{'+-'[i % 2]}" for i in range(2 * n))
+
+    seconds = {}
+    for n in (10_001, 100_001):
+        start = time.process_time()
+        assert read_knot(torus(n)).crossings == n
+        seconds[n] = time.process_time() - start
+    assert seconds[100_001] < 40 * max(seconds[10_001], 0.01)  # 10x the input, not 100x
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "\u00b9+ \u00b2- \u00b3+ \u00b9- \u00b2+ \u00b3-",
+        "1+ \u00b211- 1- \u00b211+",
+        "\u00b211",
+        "[\u0661, -\u0662, \u0663, -\u0661, \u0662, -\u0663]",
+        "O\u0661+ U\u0661+",
+        "dt: [\u0664, 6, 2]",
+        "pd: [[\u0661,5,2,4],[3,1,4,6],[5,3,6,2]]",
+        "\uff11+ \uff11-",
+    ],
+)
+def test_unicode_digits_in_a_code_are_one_clear_line(text: str) -> None:
+    with pytest.raises(KnotInputError, match=r"is not a digit 0-9|unknown knot name") as error:
+        read_knot(text)
+    assert "\n" not in str(error.value)
+
+
+def test_unicode_digits_are_never_read_as_ascii() -> None:
+    # int() reads Arabic-Indic digits; a code using them must not become 1 and 2
+    for digits in UNICODE_DIGITS:
+        with pytest.raises(KnotInputError):
+            read_knot(f"{digits[0]}+ {digits[1]}- {digits[0]}- {digits[1]}+")
+    with pytest.raises(KnotInputError):
+        read_knot("K14a\u0661")  # K14a1 is in the tables: the Unicode 1 is not a 1
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        f"{'1' * 5000}+ 2- {'1' * 5000}- 2+",
+        f"[{'1' * 5000}, -2, -{'1' * 5000}, 2]",
+        f"O{'1' * 5000}+ U{'1' * 5000}+",
+        f"pd: [[1,5,2,4],[3,1,4,6],[5,3,6,{'2' * 5000}]]",
+        f"dt: [4, 6, {'2' * 5000}]",
+        "1234567890+ 2- 1234567890- 2+",
+        "abcdefghij+ b- abcdefghij- b+",
+    ],
+)
+def test_a_label_of_5000_digits_in_every_notation_says_the_limit(text: str) -> None:
+    with pytest.raises(KnotInputError, match=f"at most {notation.MAX_LABEL}") as error:
+        read_knot(text)
+    message = str(error.value)
+    assert "\n" not in message and len(message) < 200
+
+
+def test_the_largest_label_is_read() -> None:
+    top = "9" * notation.MAX_LABEL
+    assert read_knot(f"{top}+ 1- {top}- 1+").user_labels == (top, "1")
+
+
+def test_a_label_of_5000_digits_given_as_an_int() -> None:
+    with pytest.raises(KnotInputError, match="at most 9 digits"):
+        notation.from_pd([(1, 5, 2, 10**5000), (3, 1, 4, 6), (5, 3, 6, 2)])
+    with pytest.raises(KnotInputError, match="at most 9 digits"):
+        notation.from_gauss(["1+", 10**5000])
+
+
+@pytest.mark.parametrize(
+    "text",
+    [
+        "1+ 2- 01- 2+",
+        "1+ 01- 1- 01+",
+        "[1, -2, -01, 2]",
+        "[01, -2, -1, 2]",
+        "O1+ U2+ U01+ O2+",
+        "pd: [[1,5,2,4],[3,01,4,6],[5,3,6,2]]",
+        "0+ 00-",
+    ],
+)
+def test_merged_labels_1_and_01_are_refused(text: str) -> None:
+    with pytest.raises(KnotInputError, match="would be one crossing: write each label one way"):
+        read_knot(text)
+
+
+def test_labels_spelt_one_way_with_a_leading_zero_are_read() -> None:
+    code = read_knot("01+ 02- 03+ 01- 02+ 03-")
+    assert code.user_labels == ("1", "2", "3")
+    assert read_knot("10+ 2- 10- 2+").user_labels == ("10", "2")  # a zero inside is no spelling
+
+
+@pytest.mark.parametrize("depth", [17, 400, 5000, 100_000])
+def test_a_pd_element_nested_400_deep(depth: int) -> None:
+    text = "pd: [[1,5,2,4], " + "[" * depth + "1" + "]" * depth + "]"
+    with pytest.raises(KnotInputError, match=f"nested more than {notation.MAX_NESTING} deep"):
+        read_knot(text)
+    deep: list[object] = [1]
+    for _ in range(depth):
+        deep = [deep]
+    with pytest.raises(KnotInputError, match="malformed PD code"):
+        notation.from_pd([[1, 5, 2, 4], deep])  # a Python list, parsed by no one
+
+
+def test_brackets_up_to_the_limit_are_read() -> None:
+    depth = notation.MAX_NESTING
+    assert read_knot("[" * depth + "1+ 2- 1- 2+" + "]" * depth).crossings == 2
+
+
+def test_from_functions_take_text_too() -> None:
+    trefoil = read_knot("3_1")
+    assert same_diagram(notation.from_gauss("1+ 2- 3+ 1- 2+ 3-"), trefoil)
+    assert same_diagram(notation.from_dt("4 6 2"), trefoil, mirror=True)
+    assert same_diagram(
+        notation.from_pd("PD[X[1,5,2,4],X[3,1,4,6],X[5,3,6,2]]"), trefoil, mirror=True
+    )
+
+
+@settings(max_examples=300, deadline=None)
+@given(hostile_texts())
+def test_every_entry_point_turns_a_hostile_code_into_the_packages_error(text: str) -> None:
+    for read in (read_knot, notation.from_gauss, notation.from_pd, notation.from_dt):
+        try:
+            code = read(text)
+        except KnotloomError as error:
+            assert str(error) and "\n" not in str(error) and len(str(error)) < 400
+        else:
+            assert isinstance(code, Code)
+
+
+@settings(max_examples=200, deadline=None)
+@given(trees(), st.sampled_from(["from_gauss", "from_pd", "from_dt", "from_name"]))
+def test_every_from_function_turns_a_malformed_tree_into_the_packages_error(
+    tree: object, name: str
+) -> None:
+    try:
+        code = getattr(notation, name)(tree)
+    except KnotloomError as error:
+        assert str(error) and "\n" not in str(error) and len(str(error)) < 400
+    else:
+        assert isinstance(code, Code)

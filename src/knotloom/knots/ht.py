@@ -38,7 +38,8 @@ SOURCES = {
     15: ("snappy_15_knots", "15_knots.sqlite"),
     16: ("snappy_16_knots", "16_knots.sqlite"),
 }
-_NAME = re.compile(r"^k?(1[4-9]|[2-9]\d)([an])_?(\d+)$", re.IGNORECASE)
+# ASCII digits only, and a number short enough for int(): the names are K14a1 to K99n...
+_NAME = re.compile(r"^k?(1[4-9]|[2-9][0-9])([an])_?([0-9]{1,9})$", re.IGNORECASE)
 
 
 def spelling(name: str) -> str | None:

@@ -51,7 +51,7 @@ def fold(name: str) -> str:
     ('8a12', '8a12', '13n5110')
     """
     key = name.strip().lower().replace("-", "_")
-    key = re.sub(r"^k(?=\d)", "", key)
+    key = re.sub(r"^k(?=[0-9])", "", key)
     return key.replace("_", "")
 
 

@@ -15,11 +15,11 @@ also written ``K8a12``; beyond 13 crossings the only names, ``K14a1``,
 from __future__ import annotations
 
 import difflib
-import re
 from dataclasses import dataclass
 from functools import cache
 
 from knotloom.errors import KnotInputError
+from knotloom.files import clipped
 from knotloom.knots import ht, index
 from knotloom.knots.dt import signed_gauss
 
@@ -27,6 +27,7 @@ __all__ = [
     "ALIASES",
     "Alias",
     "TableKnot",
+    "crossings_run",
     "knot",
     "knots",
     "looks_like_name",
@@ -131,11 +132,34 @@ def looks_like_name(text: str) -> bool:
 
     >>> looks_like_name("8_18"), looks_like_name("K8a12"), looks_like_name("1+ 2- 1- 2+")
     (True, True, False)
+    >>> looks_like_name("1+2-O3+U1-2^+3-"), looks_like_name("1+2-3+1-2+3")
+    (False, True)
     """
-    text = text.strip()
-    if re.search(r"[\s,\[\]{}()]", text):
+    words = text.split(maxsplit=1)
+    if len(words) != 1 or any(c in words[0] for c in ",[]{}()"):
         return False
-    return not re.fullmatch(r"([OUou]?\w+?\^?[+\-\u2212])+", text)
+    return not crossings_run(words[0])
+
+
+_ONE_SIGN = str.maketrans({"-": "+", "\u2212": "+"})
+
+
+def crossings_run(word: str) -> bool:
+    """True when ``word`` is crossings written without spaces: labels (letters,
+    digits, _), each followed by an optional ``^`` and a sign. Split at the
+    signs rather than matched by a pattern, in time linear in the word.
+
+    >>> crossings_run("O1+U2-"), crossings_run("O1+U2"), crossings_run("double-coin")
+    (True, False, False)
+    """
+    pieces = word.translate(_ONE_SIGN).split("+")
+    if len(pieces) < 2 or pieces[-1]:
+        return False
+    for piece in pieces[:-1]:
+        label = piece[:-1] if piece.endswith("^") else piece
+        if not label.replace("_", "a").isalnum():
+            return False
+    return True
 
 
 def lookup(name: str) -> TableKnot | Alias:
@@ -159,9 +183,9 @@ def lookup(name: str) -> TableKnot | Alias:
     if found is not None:
         return _ht_knot(*found)
     raise KnotInputError(
-        f"unknown knot name {text!r}: the tables searched are KnotInfo's, 3 to 13 crossings "
-        "(3_1, 13n_5110, or by DT name, 8a_12), and Hoste-Thistlethwaite's, 14 and 15 "
-        f"(K14a1, K15n81556){_suggest(text)}"
+        f"unknown knot name {clipped(text)!r}: the tables searched are KnotInfo's, "
+        "3 to 13 crossings (3_1, 13n_5110, or by DT name, 8a_12), and "
+        f"Hoste-Thistlethwaite's, 14 and 15 (K14a1, K15n81556){_suggest(text)}"
     )
 
 
