@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, get_args
 
 from knotloom.errors import KnotInputError
-from knotloom.files import atomic_path, json_text, plural
+from knotloom.files import atomic_path, json_text, load_json, plural
 from knotloom.pictures.canvas import to_png
 from knotloom.pictures.steps import StepPanel, step_panels, untangle_panels
 from knotloom.pictures.svg import layout_svg
@@ -219,12 +219,9 @@ def write_trajectory(
 
 def read_json(path: Path) -> dict[str, Any]:
     """A JSON object from a plan directory; anything else is one line for the user."""
-    try:
-        value = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise KnotInputError(f"{path}: no such file (run knotloom plan first)") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise KnotInputError(f"{path}: not a JSON file ({error})") from None
+    if not path.exists() and not path.is_symlink():
+        raise KnotInputError(f"{path}: no such file (run knotloom plan first)")
+    value = load_json(path, "plan file")  # bounded: no device, FIFO, deep nesting or 1e400
     if not isinstance(value, dict):
         raise KnotInputError(f"{path}: expected a JSON object")
     return value

@@ -4,13 +4,14 @@ import ast
 import itertools
 import json
 import math
+import os
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 import pytest
 import spherogram
-from hypothesis import given, settings
+from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from knotloom import (
@@ -22,11 +23,13 @@ from knotloom import (
     read_knot,
     verify_curve,
 )
+from knotloom.errors import KnotloomError
 from knotloom.knots import table
 from knotloom.knots.code import canonical
 from knotloom.knots.floer import knot_floer, knot_floer_homology, mirror_ranks
 from knotloom.verify.curves import close_over_the_top
 from knotloom.verify.projection import TILTS, curve_code, curve_pd, project_curve
+from strategies import curve_files
 
 
 def pd_of(name: str) -> list[tuple[int, int, int, int]]:
@@ -552,7 +555,7 @@ def test_read_a_real_curve(tmp_path: Path) -> None:
         ("text.json", '[[0, 0, 0], [1, "a", 2]]', "not a number"),
         ("bool.json", "[[0, 0, 0], [1, true, 2]]", "not a number"),
         ("two.json", "[[0, 0], [1, 1]]", "three numbers"),
-        ("nan.json", "[[0, 0, 0], [1, NaN, 2]]", "point 2 is not finite"),
+        ("nan.json", "[[0, 0, 0], [1, NaN, 2]]", "NaN is not a finite number"),
         ("broken.json", "[[0, 0, 0], [1, 1", "not valid JSON"),
         ("keys.json", '{"curve": []}', '"points"'),
         ("scalar.json", '{"points": 3}', "list"),
@@ -574,6 +577,58 @@ def test_read_curve_errors(tmp_path: Path, name: str, text: str, message: str) -
 def test_read_curve_missing_file(tmp_path: Path) -> None:
     with pytest.raises(KnotInputError, match="cannot read"):
         read_curve(tmp_path / "nope.json")
+
+
+@pytest.mark.parametrize(
+    ("name", "text", "message"),
+    [
+        ("big.json", f"[[0, 0, 0], [1, {10**400}, 2]]", r"a number at \[1\]\[1\] is beyond float"),
+        ("big.json", "[[0, 0, 0], [1, 1e400, 2]]", "beyond float range"),
+        ("digits.json", f"[[0, 0, 0], [1, {'9' * 5000}, 2]]", "more than 4300 digits"),
+        ("big.csv", f"0,0,0\n1,{10**400},2\n", "point 2 is not finite"),
+        ("deep.json", "[" * 100_000 + "]" * 100_000, "nested more than 64 deep"),
+        ("deep.json", '{"points": ' * 100_000, "nested more than 64 deep"),
+        ("wide.csv", "0,0,0\n1," + "1" * 200_000 + ",2\n", "not a CSV file of points"),
+        ("digits.csv", "0,0,0\n\u0661,2,3\n", "line 2 has a value that is not a number"),
+    ],
+)
+def test_a_curve_file_with_a_coordinate_of_10_to_the_400_or_nested_100000_deep(
+    tmp_path: Path, name: str, text: str, message: str
+) -> None:
+    path = tmp_path / name
+    path.write_text(text)
+    with pytest.raises(KnotInputError, match=message) as info:
+        read_curve(path)
+    assert "\n" not in str(info.value)
+
+
+def test_special_files_as_a_curve_file(tmp_path: Path) -> None:
+    with pytest.raises(KnotInputError, match="/dev/zero: it is a device, not a regular file"):
+        read_curve("/dev/zero")
+    fifo = tmp_path / "curve.csv"
+    os.mkfifo(fifo)
+    with pytest.raises(KnotInputError, match="a FIFO"):
+        read_curve(fifo)  # no writer: a blocking open would never return
+    with pytest.raises(KnotInputError, match="UTF-16"):
+        (tmp_path / "u.csv").write_text("0,0,0\n1,1,1\n", encoding="utf-16")
+        read_curve(tmp_path / "u.csv")
+
+
+@settings(max_examples=150, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(curve_files())
+def test_every_corrupted_curve_file_gives_points_or_one_clear_line(
+    tmp_path_factory: pytest.TempPathFactory, file: tuple[str, bytes]
+) -> None:
+    name, data = file
+    path = tmp_path_factory.mktemp("curve") / name
+    path.write_bytes(data)
+    try:
+        points = read_curve(path)
+    except KnotloomError as error:
+        assert str(error) and "\n" not in str(error) and len(str(error)) < 400
+    else:
+        assert points.ndim == 2 and points.shape[1] == 3 and len(points) >= 2
+        assert np.isfinite(points).all()
 
 
 def test_over_the_hfk_budget_the_signed_code_is_the_verdict(

@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import csv
 import io
-import json
 import math
 from pathlib import Path
 from typing import Any
@@ -13,6 +12,7 @@ import numpy as np
 from numpy.typing import ArrayLike
 
 from knotloom.errors import KnotInputError
+from knotloom.files import parse_json, read_text
 from knotloom.verify.primitives import FloatArray, _segments_apart
 
 __all__ = ["MAX_COORDINATE_MM", "clean_curve", "close_over_the_top", "read_curve"]
@@ -67,13 +67,12 @@ def read_curve(path: str | Path) -> FloatArray:
     JSON: a list of ``[x, y, z]``, an object with ``"points"``, or a knotloom
     plan whose ``"string"`` object has ``"points"``. CSV: columns x, y, z, with
     an optional header. Consecutive duplicate points are dropped. Anything else
-    is a :class:`~knotloom.errors.KnotInputError` with a one-line message.
+    is a :class:`~knotloom.errors.KnotInputError` with a one-line message: a
+    device or FIFO, a file over :data:`~knotloom.files.MAX_FILE_BYTES`, text
+    that is not UTF-8, JSON nested too deep, numbers beyond float range.
     """
     p = Path(path)
-    try:
-        text = p.read_text(encoding="utf-8-sig")
-    except (OSError, UnicodeDecodeError) as exc:
-        raise KnotInputError(f"cannot read curve file {p}: {exc}") from None
+    text = read_text(p, "curve file")
     stripped = text.lstrip()
     if p.suffix.lower() == ".json" or (p.suffix.lower() != ".csv" and stripped[:1] in "[{"):
         rows = _json_rows(text, p)
@@ -95,10 +94,7 @@ def read_curve(path: str | Path) -> FloatArray:
 
 
 def _json_rows(text: str, p: Path) -> list[Any]:
-    try:
-        data = json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise KnotInputError(f"{p.name}: not valid JSON ({exc.msg}, line {exc.lineno})") from None
+    data = parse_json(text, p.name)
     if isinstance(data, dict):
         if isinstance(data.get("string"), dict) and "points" in data["string"]:
             data = data["string"]["points"]
@@ -122,7 +118,10 @@ def _json_rows(text: str, p: Path) -> list[Any]:
 
 
 def _csv_rows(text: str, p: Path) -> list[list[float]]:
-    sample = [r for r in csv.reader(io.StringIO(text)) if any(c.strip() for c in r)]
+    try:
+        sample = [r for r in csv.reader(io.StringIO(text)) if any(c.strip() for c in r)]
+    except csv.Error as error:  # a field over the csv module's size limit, a NUL
+        raise KnotInputError(f"{p.name}: not a CSV file of points ({error})") from None
     if not sample:
         raise KnotInputError(f"{p.name}: no points found")
     if len(sample[0]) == 1 and len(sample[0][0].split()) == 3:
@@ -133,6 +132,8 @@ def _csv_rows(text: str, p: Path) -> list[list[float]]:
         if len(cells) != 3:
             raise KnotInputError(f"{p.name}: line {i} has {len(cells)} columns, expected x, y, z")
         try:
+            if not all(c.isascii() for c in cells):  # float() reads Arabic-Indic digits
+                raise ValueError(cells)
             rows.append([float(c) for c in cells])
         except ValueError:
             if i == 1 and not any(_is_number(c) for c in cells):
@@ -144,6 +145,8 @@ def _csv_rows(text: str, p: Path) -> list[list[float]]:
 
 
 def _is_number(text: str) -> bool:
+    if not text.isascii():
+        return False
     try:
         float(text)
     except ValueError:
