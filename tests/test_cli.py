@@ -1,7 +1,10 @@
 from __future__ import annotations
 
 import csv
+import io
 import json
+import os
+import sys
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -10,6 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from knotloom.cli import main
+from strategies import curve_files, hostile_texts
 
 
 def run(capsys: pytest.CaptureFixture[str], *argv: str) -> tuple[int, str, str]:
@@ -399,3 +403,141 @@ def test_the_engine_choices_are_the_batchs() -> None:
     census = _build_parser()._subparsers._group_actions[0].choices["census"]
     engine = next(a for a in census._actions if a.dest == "engine")
     assert tuple(engine.choices) == ENGINES
+
+
+# --- issue 14: a code too long for a command line; hostile input at every command -------
+
+
+def _torus(n: int) -> str:
+    """T(2, n)'s Gauss code, ``n`` odd."""
+    return " ".join(f"{i % n + 1}{'+-'[i % 2]}" for i in range(2 * n))
+
+
+def test_a_code_too_long_for_a_command_line_from_a_file(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    small = tmp_path / "trefoil.txt"
+    small.write_text("1+ 2- 3+\n1- 2+ 3-\n")
+    assert run(capsys, "weave", f"@{small}")[1] == run(capsys, "weave", "1+ 2- 3+ 1- 2+ 3-")[1]
+    # over Linux's 128 KiB for one argument; the last passage dropped, so the
+    # whole file must be read and parsed for the error to name crossing 12001
+    big = tmp_path / "code.txt"
+    big.write_text(_torus(12_001).rsplit(" ", 1)[0])
+    assert big.stat().st_size > 128 * 1024
+    for argv in (
+        ["weave", f"@{big}"],
+        ["plan", f"@{big}", "--out", str(tmp_path / "p")],
+        ["untangle", f"@{big}", "--out", str(tmp_path / "u")],
+        ["verify", str(small), "--knot", f"@{big}"],
+    ):
+        code, out, err = run(capsys, *argv)
+        assert code == 2 and not out, argv
+        assert err.strip() == (
+            "knotloom: error: crossing 12001 appears once; every crossing appears twice"
+        )
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["code.txt", "trefoil.txt"]
+
+
+def test_a_code_too_long_for_a_command_line_from_standard_input(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO(b"[4, 6, 2]\n")))
+    code, out, _ = run(capsys, "weave", "-", "--json")
+    assert code == 0 and json.loads(out)["code"][0] == [1, "+"]
+    monkeypatch.setattr(sys, "stdin", io.TextIOWrapper(io.BytesIO("1+ 1-".encode("utf-16"))))
+    code, out, err = run(capsys, "weave", "-")
+    assert code == 2 and "standard input: UTF-16 text" in err
+    monkeypatch.setattr(sys, "stdin", None)
+    code, out, err = run(capsys, "weave", "-")
+    assert code == 2 and "no standard input" in err
+
+
+@pytest.mark.parametrize(
+    ("name", "message"),
+    [
+        ("missing.txt", "no such file"),
+        ("/dev/zero", "it is a device, not a regular file"),
+        (".", "it is a directory"),
+    ],
+)
+def test_a_code_file_that_cannot_be_read_is_one_line(
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    name: str,
+    message: str,
+) -> None:
+    monkeypatch.chdir(tmp_path)
+    code, out, err = run(capsys, "weave", f"@{name}")
+    assert code == 2 and not out
+    assert len(err.strip().splitlines()) == 1 and message in err
+
+
+@st.composite
+def _commands(draw: st.DrawFn) -> tuple[list[str], str, bytes]:
+    """A command line with hostile input, the name of the file it reads (or
+    ""), and that file's bytes."""
+    kind = draw(st.sampled_from(["weave", "weave-file", "verify", "untangle"]))
+    if kind == "weave":
+        return ["weave", draw(hostile_texts().filter(lambda t: "\0" not in t))], "", b""
+    if kind == "weave-file":
+        return ["weave", "@code.txt"], "code.txt", draw(hostile_texts()).encode()
+    name, data = draw(curve_files())
+    if kind == "verify":
+        return ["verify", name, "--knot", draw(st.sampled_from(["3_1", "0_1", "4_1"]))], name, data
+    return ["untangle", "--from", name, "--out", "out"], name, data
+
+
+@settings(
+    max_examples=80,
+    deadline=None,
+    suppress_health_check=[HealthCheck.function_scoped_fixture, HealthCheck.too_slow],
+)
+@given(_commands())
+def test_every_command_answers_hostile_input_with_0_1_or_2_and_one_line(
+    capsys: pytest.CaptureFixture[str],
+    tmp_path_factory: pytest.TempPathFactory,
+    command: tuple[list[str], str, bytes],
+) -> None:
+    argv, name, data = command
+    where = tmp_path_factory.mktemp("cli")
+    if name:
+        (where / name).write_bytes(data)
+    before = os.getcwd()
+    os.chdir(where)
+    try:
+        code, out, err = run(capsys, *argv)
+    finally:
+        os.chdir(before)
+    assert code in (0, 1, 2), err
+    if code == 2:
+        assert not out and len(err.strip().splitlines()) == 1 and "error" in err
+        assert sorted(p.name for p in where.iterdir()) == ([name] if name else [])
+    else:
+        assert "Traceback" not in err
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[" * 100_000 + "]" * 100_000, "nested more than 64 deep"),
+        ('{"schema": "knotloom.plan/1", "rods": [' + str(10**400) + "]}", "beyond float range"),
+        ('{"schema": "knotloom.plan/1", "rods": [NaN]}', "NaN is not a finite number"),
+    ],
+)
+def test_a_tampered_plan_json_nested_100000_deep(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, text: str, message: str
+) -> None:
+    (tmp_path / "plan.json").write_text(text)
+    for argv in (["simulate", str(tmp_path)], ["trajectory", str(tmp_path), "--robot", "scara"]):
+        code, out, err = run(capsys, *argv)
+        assert code == 2 and not out
+        assert len(err.strip().splitlines()) == 1 and message in err
+
+
+def test_a_plan_json_that_is_a_fifo_does_not_block(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    os.mkfifo(tmp_path / "plan.json")
+    code, _, err = run(capsys, "simulate", str(tmp_path))
+    assert code == 2 and "a FIFO (named pipe), not a regular file" in err

@@ -21,7 +21,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
 
 from knotloom.errors import KnotInputError
-from knotloom.files import json_text, plural
+from knotloom.files import MAX_FILE_BYTES, json_text, plural, read_text, text_of
 from knotloom.knots.weave import Weave
 
 __all__ = ["main"]
@@ -59,13 +59,17 @@ def _build_parser() -> argparse.ArgumentParser:
     sub = parser.add_subparsers(required=True, metavar="COMMAND", parser_class=_Parser)
 
     p = sub.add_parser("weave", help="warp and weft crossings, weaving sequences, re-grasps")
-    p.add_argument("knot", help="a table name (8_18, K8a12, double-coin) or a Gauss, PD or DT code")
+    p.add_argument(
+        "knot",
+        type=_code,
+        help=f"a table name (8_18, K8a12, double-coin) or a Gauss, PD or DT code; {_FROM_FILE}",
+    )
     _end_options(p, default="right")
     p.add_argument("--json", action="store_true", help="print the knotloom.weave/1 object")
     p.set_defaults(run=_weave)
 
     p = sub.add_parser("plan", help="lay the knot out, lift it into 3D and verify it")
-    p.add_argument("knot", help="a table name or a Gauss, PD or DT code")
+    p.add_argument("knot", type=_code, help=f"a table name or a Gauss, PD or DT code; {_FROM_FILE}")
     p.add_argument(
         "--out",
         type=Path,
@@ -90,7 +94,12 @@ def _build_parser() -> argparse.ArgumentParser:
     p.set_defaults(run=_plan)
 
     p = sub.add_parser("untangle", help="plan the pulls that untie a loose knot")
-    p.add_argument("knot", nargs="?", help="a knot: untangle its planned configuration")
+    p.add_argument(
+        "knot",
+        nargs="?",
+        type=_code,
+        help=f"a knot: untangle its planned configuration; {_FROM_FILE}",
+    )
     p.add_argument(
         "--from",
         dest="curve",
@@ -113,7 +122,7 @@ def _build_parser() -> argparse.ArgumentParser:
 
     p = sub.add_parser("verify", help="check that a 3D curve is a given knot")
     p.add_argument("curve", type=Path, help="JSON or CSV of [x, y, z] points from one end")
-    p.add_argument("--knot", required=True, help="the knot it should be")
+    p.add_argument("--knot", required=True, type=_code, help=f"the knot it should be; {_FROM_FILE}")
     p.add_argument("--json", action="store_true", help="print the verification as JSON")
     p.add_argument(
         "--open",
@@ -252,6 +261,28 @@ def _build_parser() -> argparse.ArgumentParser:
     )
     p.set_defaults(run=_census)
     return parser
+
+
+_FROM_FILE = (
+    "@FILE reads it from FILE, - from standard input (for codes too long for a command line)"
+)
+
+
+def _code(text: str) -> str:
+    """A knot argument as given, or the text of FILE for ``@FILE`` and of
+    standard input for ``-``: Linux caps one argument at 128 KiB, about 10,000
+    crossings. Both reads are bounded (:data:`~knotloom.files.MAX_FILE_BYTES`)."""
+    try:
+        if text == "-":
+            stdin = getattr(sys.stdin, "buffer", None)
+            if stdin is None:
+                raise KnotInputError("no standard input to read the code from")
+            return text_of(stdin.read(MAX_FILE_BYTES + 1), "the code on standard input")
+        if text.startswith("@"):
+            return read_text(text[1:], "code file")
+    except (KnotInputError, OSError) as error:  # argparse shows its one line, exit 2
+        raise argparse.ArgumentTypeError(str(error)) from None
+    return text
 
 
 def _plan_dir(text: str) -> Path:
