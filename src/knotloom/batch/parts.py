@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from knotloom.errors import KnotInputError
-from knotloom.files import atomic_path, json_text
+from knotloom.files import atomic_path, json_text, load_json, parse_json, read_text
 
 __all__ = ["Parts"]
 
@@ -57,8 +57,8 @@ class Parts:
         wanted = json.loads(json.dumps(dict(batch)))
         if manifest.exists():
             try:
-                found = json.loads(manifest.read_text())
-            except (OSError, ValueError):
+                found = load_json(manifest, "batch.json")
+            except (OSError, KnotInputError):
                 found = None
             if found != wanted:
                 raise KnotInputError(
@@ -89,11 +89,11 @@ class Parts:
         read as rows of this batch: it is run again rather than trusted."""
         path = self._path(chunk)
         try:
-            head, *lines = path.read_text().splitlines()
-            if json.loads(head) != {"rows": len(lines)}:
+            head, *lines = read_text(path, path.name).splitlines()
+            if parse_json(head, path.name) != {"rows": len(lines)}:
                 raise ValueError("rows missing")
-            return [self._row(json.loads(line)) for line in lines]
-        except (OSError, ValueError, TypeError):
+            return [self._row(parse_json(line, path.name)) for line in lines]
+        except (OSError, ValueError, TypeError, KnotInputError):
             path.unlink(missing_ok=True)
             return None
 
