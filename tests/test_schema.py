@@ -9,6 +9,9 @@ from __future__ import annotations
 
 import copy
 import json
+import math
+import os
+import time
 from collections.abc import Callable
 from importlib import resources
 from pathlib import Path
@@ -263,3 +266,121 @@ def test_a_huge_wrong_value_gives_a_short_line(trefoil_plan: dict[str, Any]) -> 
     bad["phases"] = {"not": "a list", "points": bad["string"]["points"]}
     message = _fails(bad)
     assert message.startswith("plan file (knotloom.plan/1): at $.phases:") and len(message) < 300
+
+
+# --- numbers, ranges and sizes (issue 14: no schema before use)
+
+
+def test_a_nan_or_infinite_number_in_memory_fails(trefoil_plan: dict[str, Any]) -> None:
+    for value in (math.nan, math.inf, -math.inf):
+        bad = copy.deepcopy(trefoil_plan)
+        bad["fixtures"][0]["x"] = value
+        assert "at $.fixtures[0].x:" in _fails(bad) and "not a finite number" in _fails(bad)
+
+
+@pytest.mark.parametrize(
+    ("where", "value", "said"),
+    [
+        (("fixtures", 0, "radius"), 1e300, "greater than the maximum of 1000"),
+        (("fixtures", 0, "height"), 1e300, "greater than the maximum of 10000"),
+        (("string", "diameter"), "4", "'4' is not of type 'number'"),
+        (("string", "diameter"), 0.0, "less than the minimum of 0.1"),
+        (("phases", 0, "waypoints", 0, 0), 1e12, "greater than the maximum of 10000"),
+    ],
+)
+def test_a_value_out_of_its_range_fails_saying_the_limit(
+    trefoil_plan: dict[str, Any], where: tuple[str | int, ...], value: object, said: str
+) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    node: Any = bad
+    for key in where[:-1]:
+        node = node[key]
+    node[where[-1]] = value
+    assert said in _fails(bad)
+
+
+def test_a_string_of_10_5_points_fails_at_once_saying_the_limit(
+    trefoil_plan: dict[str, Any],
+) -> None:
+    bad = copy.deepcopy(trefoil_plan)
+    bad["string"]["points"] = [[0.01 * i, 0.0, 1.0] for i in range(100_000)]
+    start = time.perf_counter()
+    message = _fails(bad)
+    assert time.perf_counter() - start < 0.5  # the items are not each looked at
+    assert "at $.string.points: 100000 items, more than the 10000 allowed" in message
+
+
+def test_a_rod_path_of_10_000_points_fails(planned: dict[str, Path]) -> None:
+    undo = _read(planned["3_1"] / "untangle.json")
+    undo["pulls"][0]["rod_path"] = [[1.0, 2.0, 3.0]] * 10_000
+    assert "at $.pulls[0].rod_path: 10000 items, more than the 1000 allowed" in _fails(undo)
+
+
+def test_the_expected_kind_is_checked(trefoil_plan: dict[str, Any]) -> None:
+    with pytest.raises(KnotInputError, match=r"expected a knotloom\.untangle/1 file, not "):
+        schema.validate(trefoil_plan, expected=schema.UNTANGLE)
+    schema.validate(trefoil_plan, expected=schema.PLAN)
+
+
+# --- reading a file from elsewhere
+
+
+def _loads(tmp_path: Path, text: str | bytes) -> str:
+    path = tmp_path / "x.json"
+    if isinstance(text, str):
+        path.write_text(text)
+    else:
+        path.write_bytes(text)
+    with pytest.raises(KnotInputError) as caught:
+        schema.load_json(path, "plan file")
+    message = str(caught.value)
+    assert "\n" not in message and message.startswith(str(path))
+    return message
+
+
+@pytest.mark.parametrize(
+    ("text", "said"),
+    [
+        ('{"x": NaN}', "NaN is not a finite number"),
+        ('{"x": [Infinity]}', "Infinity is not a finite number"),
+        ('{"x": -Infinity}', "-Infinity is not a finite number"),
+        ('{"x": 1e999}', "1e999 is beyond the range of a float"),
+        ('{"x": 1' + "0" * 5000 + "}", "an integer of 5001 digits (at most 30)"),
+        ('{"x": "\\ud800"}', "is not Unicode text"),
+        ('{"x": ', "not a plan file (Expecting value"),
+    ],
+)
+def test_load_json_refuses_what_python_json_would_let_through(
+    tmp_path: Path, text: str, said: str
+) -> None:
+    assert said in _loads(tmp_path, text)
+
+
+def test_load_json_refuses_deep_nesting_at_once(tmp_path: Path) -> None:
+    start = time.perf_counter()
+    for depth in (schema.MAX_DEPTH + 1, 500, 100_000):
+        message = _loads(tmp_path, "[" * depth + "]" * depth)
+        assert f"nested deeper than {schema.MAX_DEPTH} levels" in message
+    assert time.perf_counter() - start < 1.0
+    (tmp_path / "ok.json").write_text("[" * schema.MAX_DEPTH + "]" * schema.MAX_DEPTH)
+    assert schema.load_json(tmp_path / "ok.json", "plan file") is not None
+
+
+def test_load_json_refuses_special_files_and_big_ones(tmp_path: Path) -> None:
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)
+    for path in (fifo, Path("/dev/zero"), tmp_path):
+        with pytest.raises(KnotInputError, match="not a regular file"):
+            schema.load_json(path, "plan file")  # a FIFO would block, /dev/zero never end
+    big = tmp_path / "big.json"
+    big.write_text("[" + "0," * 600 + "0]")
+    with pytest.raises(KnotInputError, match="larger than 1000 bytes"):
+        schema.load_json(big, "plan file", limit=1000)
+    with pytest.raises(KnotInputError, match="no such file"):
+        schema.load_json(tmp_path / "missing.json", "plan file")
+
+
+def test_read_names_the_file_and_checks_its_kind(tmp_path: Path, planned: dict[str, Path]) -> None:
+    assert schema.read(planned["3_1"] / "plan.json", schema.PLAN)["schema"] == schema.PLAN
+    with pytest.raises(KnotInputError, match=r"untangle\.json: expected a knotloom\.plan/1"):
+        schema.read(planned["3_1"] / "untangle.json", schema.PLAN)
