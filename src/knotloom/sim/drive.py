@@ -38,6 +38,7 @@ import mujoco
 import numpy as np
 
 from knotloom.errors import KnotInputError
+from knotloom.mjlog import mujoco_warnings
 from knotloom.sim import run as _run
 from knotloom.sim.arms import LIFT_MM, ROD_LENGTH_MM, ROD_REACH_MM, ArmScene, rod_push
 from knotloom.sim.control import Arm, Driver, min_jerk, posts, travel_yaw
@@ -78,8 +79,24 @@ def simulate_arms(
 
     ``ghost`` (a diagnosis, never a result) lets the hands and the fingers
     pass through everything; ``restore`` lifts a re-grasped tip back to where
-    it was let go before the run goes on.
+    it was let go before the run goes on. MuJoCo's warnings go among the
+    result's events, as :func:`knotloom.sim.run.simulate` puts them.
     """
+    with mujoco_warnings() as said:
+        result = _simulate_arms(a, progress, on_frame, fps, frame_size, yaw, ghost, restore)
+    return _run.warned(result, said)
+
+
+def _simulate_arms(
+    a: ArmScene,
+    progress: bool,
+    on_frame: FrameSink | None,
+    fps: float,
+    frame_size: tuple[int, int],
+    yaw: Yaw,
+    ghost: bool,
+    restore: bool,
+) -> Simulation:
     s = a.scene
     if yaw == "auto":
         yaw = BEST_YAW.get(a.robot.arm, "base")

@@ -15,6 +15,7 @@ import math
 import os
 import sys
 import time
+from collections import Counter
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -27,6 +28,7 @@ from knotloom import schema
 from knotloom.errors import RenderError, StrandsTouch
 from knotloom.geometry import arc_lengths, point_at_arc, segment_distances
 from knotloom.knots.identify import identify
+from knotloom.mjlog import mujoco_warnings
 from knotloom.sim.passes import PassWatch, Planned, vertical_gaps
 from knotloom.sim.scene import DAMPING, MM, Mode, Point, Rope, Scene
 from knotloom.verify.projection import curve_code, curve_pd
@@ -44,6 +46,7 @@ __all__ = [
     "renderer_for",
     "segment_distances",
     "simulate",
+    "warned",
 ]
 
 FrameSink = Callable[[float, np.ndarray], None]
@@ -202,8 +205,28 @@ def simulate(
 
     ``on_frame(t, rgb)`` receives an offscreen frame every ``1/fps`` simulated
     seconds. Ctrl-C stops the run between steps; the result then records what
-    was reached, with ``interrupted`` set.
+    was reached, with ``interrupted`` set. MuJoCo's warnings go among the
+    result's events (:func:`knotloom.mjlog.mujoco_warnings`), never into a
+    log file in the current directory.
     """
+    with mujoco_warnings() as said:
+        result = _simulate(scene, progress, on_frame, fps, frame_size)
+    return warned(result, said)
+
+
+def warned(result: Simulation, said: Counter[str]) -> Simulation:
+    """``result`` with MuJoCo's warnings ``said`` during the run among its events."""
+    lines = (f"MuJoCo warned{f' {n} times' if n > 1 else ''}: {w}" for w, n in said.items())
+    return dataclasses.replace(result, events=(*result.events, *lines))
+
+
+def _simulate(
+    scene: Scene,
+    progress: bool,
+    on_frame: FrameSink | None,
+    fps: float,
+    frame_size: tuple[int, int],
+) -> Simulation:
     if on_frame is not None and "mujoco" not in sys.modules:
         os.environ.setdefault("MUJOCO_GL", "egl")  # offscreen frames; osmesa works as well
     m, d, rope = load(scene)
