@@ -15,7 +15,7 @@ so that every machine gets the same arm. Limits: Franka's datasheet.
 
 from __future__ import annotations
 
-import re
+import xml.etree.ElementTree as ET
 from importlib import metadata
 from pathlib import Path
 
@@ -74,13 +74,13 @@ def spec() -> mujoco.MjSpec:
     position actuators on the joints and the gripper, the site ``tool`` at
     Franka's TCP (between the fingertips, z out of the hand)."""
     root = description_dir()
-    urdf = (root / "urdf" / "panda.urdf").read_text()
-    ext = (
-        f'<mujoco><compiler meshdir="{root / "meshes" / "collision"}" strippath="true" '
-        'discardvisual="true" fusestatic="false"/></mujoco>'
-    )
-    urdf = re.sub(r"(<robot[^>]*>)", lambda m: m.group(1) + ext, urdf, count=1)
-    s = mujoco.MjSpec.from_string(urdf)
+    robot = ET.parse(root / "urdf" / "panda.urdf").getroot()
+    # MuJoCo's extension of URDF, as an element: the mesh folder's path is data, escaped
+    ext = ET.Element("mujoco")
+    ET.SubElement(ext, "compiler", meshdir=str(root / "meshes" / "collision"),
+                  strippath="true", discardvisual="true", fusestatic="false")  # fmt: skip
+    robot.insert(0, ext)
+    s = mujoco.MjSpec.from_string(ET.tostring(robot, encoding="unicode"))
     counts: dict[str, int] = {}
     for g in s.geoms:
         body = g.parent.name

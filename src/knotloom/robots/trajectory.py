@@ -409,8 +409,11 @@ def _corners(pts: Array) -> set[int]:
 def trajectory(
     plan: Mapping[str, Any], r: Robot, bases: Sequence[Base], regrasp: Regrasp = "handover"
 ) -> Trajectory:
-    """The timed joint trajectory of ``r`` at ``bases`` for ``plan`` (``plan.json``)."""
+    """The timed joint trajectory of ``r`` at ``bases`` for ``plan`` (a
+    ``plan.json`` object, validated against its JSON Schema before any use:
+    a bad one raises :class:`~knotloom.errors.KnotInputError`)."""
     start = time.perf_counter()
+    schema.validate(plan, expected=schema.PLAN)
     phases = plan.get("phases", [])
     cell = workcell(plan, r, bases)
     b = _Builder(cell, phases)
@@ -483,8 +486,10 @@ def placed_trajectory(
     from the first placement (:func:`~knotloom.robots.placement.place`) where
     both the reach check and the whole trajectory work.
 
-    Raises :class:`~knotloom.errors.Unreachable` (one line) otherwise.
+    Raises :class:`~knotloom.errors.Unreachable` (one line) otherwise, and
+    :class:`~knotloom.errors.KnotInputError` for a ``plan`` its JSON Schema refuses.
     """
+    schema.validate(plan, expected=schema.PLAN)  # before the placement reads it
     made: list[Trajectory] = []
 
     def build(cand: tuple[Base, ...]) -> str:

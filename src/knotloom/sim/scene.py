@@ -31,6 +31,8 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import re
+import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
@@ -47,11 +49,14 @@ from knotloom.geometry import (
     nearest_on_polyline,
     point_at_arc,
 )
+from knotloom.mjlog import mujoco_warnings
 
 __all__ = [
     "DAMPING",
     "DENSITY",
     "FRICTION",
+    "MAX_DURATION_S",
+    "MAX_PINS",
     "MAX_SEGMENT_DIAMETERS",
     "MAX_VERTICES",
     "MM",
@@ -86,6 +91,8 @@ MoveKind = Literal[
 MM = 1e-3
 MAX_SEGMENT_DIAMETERS = 2.25  # the issue asks for segments of about 2.5 diameters at most
 MAX_VERTICES = 1000  # a 9 m string of 4 mm cord; beyond, a run would take hours
+MAX_DURATION_S = 600.0  # simulated; a 12-crossing knot's untangling takes 92 s
+MAX_PINS = 500  # the untangling rod's pins of every pull (a 12-crossing knot: 6)
 TIMESTEP_S = 0.002
 SPEED_MM_S = 35.0  # the hand's mean speed on a pass (minimum-jerk, so peaks near 65 mm/s)
 PULL_SPEED_MM_S = 25.0  # slower: a dragged bight hits the strands it crosses side-on
@@ -141,6 +148,7 @@ class Scene:
         return sum(m.duration_s for m in self.moves)
 
 
+@mujoco_warnings()  # the start keyframe's pushes step MuJoCo: no log file in the cwd
 def scene(
     plan: Mapping[str, Any],
     mode: Mode = "tie",
@@ -150,7 +158,10 @@ def scene(
 ) -> Scene:
     """The scene of a ``knotloom.plan/1`` object (and, to untangle, its
     ``knotloom.untangle/1`` object). Raises :class:`KnotInputError` when the
-    files are not such objects or ask for what the simulator cannot run.
+    files are not such objects (each is validated against its JSON Schema
+    before any use: types, finite numbers, ranges, sizes) or ask for what the
+    simulator cannot run: more than :data:`MAX_VERTICES` points or vertices,
+    :data:`MAX_PINS` pins or :data:`MAX_DURATION_S` of simulated time.
 
     ``hands=False`` leaves the mocap hands, their ``<connect>`` equalities
     and the start keyframe out of the MJCF (the moves and ``grasp_vertex``
@@ -170,15 +181,21 @@ def scene(
 def _scene(
     plan: Mapping[str, Any], mode: Mode, undo: Mapping[str, Any] | None, hands: bool = True
 ) -> Scene:
-    _check_schema(plan, schema.PLAN)
-    path = np.asarray(plan["string"]["points"], dtype=float)
+    schema.validate(plan, expected=schema.PLAN)  # before any use: types, finite numbers, sizes
+    if undo is not None:
+        schema.validate(undo, expected=schema.UNTANGLE)
+    points = plan["string"]["points"]
+    if len(points) > MAX_VERTICES:  # the judge compares every pair of the plan's segments
+        raise KnotInputError(
+            f"plan.json: string.points has {len(points)} points; "
+            f"the simulator takes at most {MAX_VERTICES}"
+        )
+    path = np.asarray(points, dtype=float)
     diameter = float(plan["string"]["diameter"])
     labels = tuple(entry[0] for entry in plan["string"]["code"])
     phases = list(plan["phases"])
     fixtures = list(plan["fixtures"])
     knot = str(plan.get("knot") or "code")
-    if path.ndim != 2 or path.shape[1] != 3 or len(path) < 2 or not np.isfinite(path).all():
-        raise KnotInputError("plan.json: string.points must be a list of [x, y, z] points")
     if not 0 < diameter < 100:
         raise KnotInputError(f"plan.json: a string diameter of {diameter:g} mm cannot be simulated")
     length = float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
@@ -196,10 +213,17 @@ def _scene(
     else:
         if undo is None:
             raise KnotInputError("untangling needs untangle.json beside plan.json")
-        _check_schema(undo, schema.UNTANGLE)
         start = chord_resample(path, spacing, count)
-        moves, grasp, pins = _untangling(start, list(undo.get("pulls", [])), path)
+        moves, grasp, pins = _untangling(start, list(undo["pulls"]), path)
         target, shown = None, pins
+    duration = sum(m.duration_s for m in moves)
+    if duration > MAX_DURATION_S:
+        pulls = len(undo["pulls"]) if undo is not None else 0
+        source = "plan.json" if mode == "tie" else f"untangle.json ({pulls} pulls)"
+        raise KnotInputError(
+            f"{source}: the run takes {duration:.0f} s of simulated time; "
+            f"the simulator runs at most {MAX_DURATION_S:.0f} s"
+        )
     xml = mjcf(start, spacing, diameter, shown, grasp if hands else (), knot)
     built = Scene(
         mode, knot, xml, _points(start), spacing, diameter, tuple(moves), target, grasp, labels
@@ -215,11 +239,6 @@ def _with_direction(f: Mapping[str, Any], path: np.ndarray) -> dict[str, Any]:
         d = path[i + 1] - path[i]
         out["along"] = math.atan2(d[1], d[0])
     return out
-
-
-def _check_schema(obj: Mapping[str, Any], name: str) -> None:
-    if not isinstance(obj, Mapping) or obj.get("schema") != name:
-        raise KnotInputError(f"expected a {name} object")
 
 
 # ---------------------------------------------------------------------------
@@ -372,17 +391,20 @@ def _untangling(
 ) -> tuple[list[Move], tuple[tuple[str, int], ...], list[dict[str, Any]]]:
     if not pulls:
         raise KnotInputError("untangle.json has no pulls: the knot is already untied")
+    count = sum(len(pull["rod_path"]) for pull in pulls)
+    if count > MAX_PINS:  # each is a body of its own in the scene
+        raise KnotInputError(
+            f"untangle.json: its {len(pulls)} pulls lower {count} pins; "
+            f"the simulator takes at most {MAX_PINS}"
+        )
     top = float(path[:, 2].max())
     moves = [Move("settle", 1.0, note="fixtures taken away: a loose knot on the table")]
     pins: list[dict[str, Any]] = []
     grasp: list[tuple[str, int]] = []
     for n, pull in enumerate(pulls, 1):
-        try:
-            rod = [np.asarray(p, dtype=float) for p in pull["rod_path"]]
-            at = np.asarray(pull["grasp"], dtype=float)
-            end = np.asarray(pull["pull"]["end"], dtype=float)
-        except (KeyError, TypeError, ValueError) as error:
-            raise KnotInputError(f"untangle.json: pull {n} lacks {error}") from None
+        rod = [np.asarray(p, dtype=float) for p in pull["rod_path"]]  # validated: all there
+        at = np.asarray(pull["grasp"], dtype=float)
+        end = np.asarray(pull["pull"]["end"], dtype=float)
         names = [f"pin{len(pins) + k + 1}" for k in range(len(rod))]
         for name, p in zip(names, rod, strict=True):
             pins.append(
@@ -435,116 +457,131 @@ def mjcf(
     title: str,
 ) -> str:
     """The MJCF text, in metres: the string straight in its rest shape along +x
-    from S1 (the start shape goes in afterwards, as the keyframe ``start``)."""
+    from S1 (the start shape goes in afterwards, as the keyframe ``start``).
+
+    Built as an XML tree, never pasted together: ``title`` (the plan's
+    ``knot``, from a file that may come from anyone) is only ever an escaped
+    attribute value, so it cannot open an element such as ``<include>``.
+
+    >>> xml = mjcf(np.zeros((2, 3)), 9.0, 4.0, [], [], 'x"><include file="/etc/passwd"/>')
+    >>> "<include" in xml, ET.fromstring(xml).get("model")
+    (False, 'knotloom x"><include file="/etc/passwd"/>')
+    """
     n = len(start)
     r = diameter_mm / 2 * MM
     length = spacing_mm * (n - 1) * MM
     s1 = start[0] * MM
     mass = DENSITY * math.pi * r * r * length
     sol = f"{2 * TIMESTEP_S:g} 1"
-    geoms = []
-    bodies = []
+    extent = np.ptp(start[:, :2], axis=0).max() * MM
+    centre = start.mean(axis=0) * MM
+    root = ET.Element("mujoco", model=f"knotloom {_attribute_text(title)}")
+    root.append(
+        ET.Comment(
+            f" knotloom scene: the string is a 1D flex rod; the run also puts {DAMPING} N s/m "
+            "of viscous damping on every vertex (MJCF refuses joint damping on flex vertices) "
+        )
+    )
+    _sub(root, "compiler", angle="radian")
+    _sub(root, "option", timestep=f"{TIMESTEP_S}", integrator="discrete", solver="CG",
+         iterations="200", cone="pyramidal", gravity="0 0 -9.81")  # fmt: skip
+    visual = _sub(root, "visual")
+    _sub(visual, "global", offwidth="1280", offheight="960")
+    _sub(visual, "quality", shadowsize="2048")
+    _sub(visual, "map", znear="0.001")
+    _sub(root, "statistic", center=_nums(centre, ".4g"), extent=f"{extent:.4g}")
+    _sub(_sub(root, "default"), "geom", solref=sol, friction=f"{FRICTION} 0.005 0.0001")
+    asset = _sub(root, "asset")
+    _sub(asset, "texture", name="grid", type="2d", builtin="checker", rgb1=".88 .88 .86",
+         rgb2=".8 .8 .78", width="256", height="256")  # fmt: skip
+    _sub(asset, "material", name="grid", texture="grid", texrepeat="30 30")
+    world = _sub(root, "worldbody")
+    _sub(world, "light", pos=f"{centre[0]:.4g} {centre[1]:.4g} 1", dir="0 0 -1",
+         directional="true")  # fmt: skip
+    _sub(world, "geom", name="table", type="plane", size="1 1 0.01", material="grid")
     for k, f in enumerate(fixtures):
         x, y = f["x"] * MM, f["y"] * MM
         if f["kind"] == "rod":
             rad, h = f["radius"] * MM, f["height"] * MM
-            geoms.append(
-                f'<geom name="rod{k}" type="cylinder" size="{rad:.5g} {h / 2:.5g}" '
-                f'pos="{x:.5g} {y:.5g} {h / 2:.5g}" rgba=".55 .6 .68 1"/>'
-            )
+            _sub(world, "geom", name=f"rod{k}", type="cylinder", size=_nums((rad, h / 2)),
+                 pos=_nums((x, y, h / 2)), rgba=".55 .6 .68 1")  # fmt: skip
             collar = float(f.get("collar", 0.0)) * MM
             if collar > 0.5 * MM:  # the ledge a raised wrap rests on
-                geoms.append(
-                    f'<geom name="rod{k}_collar" type="cylinder" '
-                    f'size="{rad + 0.75 * diameter_mm * MM:.5g} {0.5 * MM:.5g}" '
-                    f'pos="{x:.5g} {y:.5g} {collar - 0.5 * MM:.5g}" rgba=".55 .6 .68 1"/>'
-                )
+                _sub(world, "geom", name=f"rod{k}_collar", type="cylinder",
+                     size=_nums((rad + 0.75 * diameter_mm * MM, 0.5 * MM)),
+                     pos=_nums((x, y, collar - 0.5 * MM)), rgba=".55 .6 .68 1")  # fmt: skip
         elif f["kind"] == "support":
-            geoms += _hook(k, f, diameter_mm)
-        else:  # a pin of the untangling rod, parked above the knot
+            _hook(world, k, f, diameter_mm)
+    flex = _sub(world, "flexcomp", name="rope", type="grid", dim="1", count=f"{n} 1 1",
+                spacing=f"{spacing_mm * MM:.8g} 0.01 0.01",
+                pos=_nums((s1[0] + length / 2, s1[1], s1[2]), ".8g"), radius=f"{r:.5g}",
+                mass=f"{mass:.5g}", rgba=".86 .33 .18 1")  # fmt: skip
+    _sub(flex, "edge", equality="true", solref=sol, solimp="0.95 0.99 0.001")
+    _sub(flex, "elasticity", young=f"{YOUNG_PA:g}", poisson="0.3", damping="0.002")
+    _sub(flex, "contact", selfcollide="auto", condim="3", friction=f"{FRICTION}", solref=sol,
+         margin=f"{r / 2:.5g}", gap="0")  # fmt: skip
+    _sub(flex, "pin", id="0")
+    for f in fixtures:  # the pins of the untangling rod, parked above the knot
+        if f["kind"] == "pin":
             half = PIN_LENGTH_MM / 2 * MM
-            z = f["parked"] * MM + half
-            bodies.append(
-                f'<body name="{f["name"]}" mocap="true" pos="{x:.5g} {y:.5g} {z:.5g}">'
-                f'<geom type="capsule" size="{PIN_RADIUS_MM * MM:.5g} {half:.5g}" '
-                f'rgba=".55 .6 .68 1"/></body>'
-            )
-    equality = []
+            pos = (f["x"] * MM, f["y"] * MM, f["parked"] * MM + half)
+            body = _sub(world, "body", name=f"{f['name']}", mocap="true", pos=_nums(pos))
+            _sub(body, "geom", type="capsule", size=_nums((PIN_RADIUS_MM * MM, half)),
+                 rgba=".55 .6 .68 1")  # fmt: skip
+    equality = _sub(root, "equality")
     for hand, vertex in grasp:
         # a connect's second anchor is fixed at compile time, in the straight rest
         # shape: the hand must sit on its vertex there (the keyframe moves it)
         p = s1 + np.array([vertex * spacing_mm * MM, 0.0, 0.0])
-        bodies.append(
-            f'<body name="{hand}" mocap="true" pos="{p[0]:.5g} {p[1]:.5g} {p[2]:.5g}">'
-            f'<geom type="sphere" size="{1.5 * r:.5g}" contype="0" conaffinity="0" '
-            f'rgba=".1 .4 .9 .5"/></body>'
-        )
-        equality.append(
-            f'<connect name="{hand}" body1="rope_{vertex}" body2="{hand}" anchor="0 0 0" '
-            f'solref="{sol}"/>'
-        )
-    extent = np.ptp(start[:, :2], axis=0).max() * MM
-    centre = start.mean(axis=0) * MM
-    return f"""<mujoco model="knotloom {title}">
-  <!-- knotloom scene: the string is a 1D flex rod; the run also puts {DAMPING} N s/m
-       of viscous damping on every vertex (MJCF refuses joint damping on flex vertices) -->
-  <compiler angle="radian"/>
-  <option timestep="{TIMESTEP_S}" integrator="discrete" solver="CG" iterations="200"
-          cone="pyramidal" gravity="0 0 -9.81"/>
-  <visual><global offwidth="1280" offheight="960"/><quality shadowsize="2048"/>
-    <map znear="0.001"/></visual>
-  <statistic center="{centre[0]:.4g} {centre[1]:.4g} {centre[2]:.4g}" extent="{extent:.4g}"/>
-  <default><geom solref="{sol}" friction="{FRICTION} 0.005 0.0001"/></default>
-  <asset>
-    <texture name="grid" type="2d" builtin="checker" rgb1=".88 .88 .86" rgb2=".8 .8 .78"
-             width="256" height="256"/>
-    <material name="grid" texture="grid" texrepeat="30 30"/>
-  </asset>
-  <worldbody>
-    <light pos="{centre[0]:.4g} {centre[1]:.4g} 1" dir="0 0 -1" directional="true"/>
-    <geom name="table" type="plane" size="1 1 0.01" material="grid"/>
-    {chr(10).join("    " + g for g in geoms).strip()}
-    <flexcomp name="rope" type="grid" dim="1" count="{n} 1 1"
-              spacing="{spacing_mm * MM:.8g} 0.01 0.01"
-              pos="{s1[0] + length / 2:.8g} {s1[1]:.8g} {s1[2]:.8g}" radius="{r:.5g}"
-              mass="{mass:.5g}" rgba=".86 .33 .18 1">
-      <edge equality="true" solref="{sol}" solimp="0.95 0.99 0.001"/>
-      <elasticity young="{YOUNG_PA:g}" poisson="0.3" damping="0.002"/>
-      <contact selfcollide="auto" condim="3" friction="{FRICTION}" solref="{sol}"
-               margin="{r / 2:.5g}" gap="0"/>
-      <pin id="0"/>
-    </flexcomp>
-    {chr(10).join("    " + b for b in bodies).strip()}
-  </worldbody>
-  <equality>
-    {chr(10).join("    " + e for e in equality).strip()}
-  </equality>
-</mujoco>
-"""
+        body = _sub(world, "body", name=hand, mocap="true", pos=_nums(p))
+        _sub(body, "geom", type="sphere", size=f"{1.5 * r:.5g}", contype="0", conaffinity="0",
+             rgba=".1 .4 .9 .5")  # fmt: skip
+        _sub(equality, "connect", name=hand, body1=f"rope_{vertex}", body2=hand,
+             anchor="0 0 0", solref=sol)  # fmt: skip
+    return _text(root)
 
 
-def _hook(k: int, f: Mapping[str, Any], diameter_mm: float) -> list[str]:
+def _hook(world: ET.Element, k: int, f: Mapping[str, Any], diameter_mm: float) -> None:
     """A support as the paper's hook: a post whose top, at the planned height,
     is a notch along the strand (``f["along"]``, radians) with a wall one
     diameter high on either side, so the strand cannot slide off sideways."""
     x, y, rad, h = (f[key] * MM for key in ("x", "y", "radius", "height"))
     d = diameter_mm * MM
-    turn = f'euler="0 0 {f.get("along", 0.0):.5g}"'
+    along = float(f.get("along", 0.0))
+    turn = f"0 0 {along:.5g}"
     wall = 0.15 * d
-    out = [
-        f'<geom name="support{k}" type="box" size="{rad:.5g} {rad:.5g} {h / 2:.5g}" '
-        f'pos="{x:.5g} {y:.5g} {h / 2:.5g}" {turn} rgba=".16 .62 .56 1"/>'
-    ]
+    _sub(world, "geom", name=f"support{k}", type="box", size=_nums((rad, rad, h / 2)),
+         pos=_nums((x, y, h / 2)), euler=turn, rgba=".16 .62 .56 1")  # fmt: skip
     for side in (-1, 1):
         off = side * (0.5 * d + 0.2 * d + wall)
-        c, s = math.cos(f.get("along", 0.0)), math.sin(f.get("along", 0.0))
-        out.append(
-            f'<geom name="support{k}_wall{(side + 1) // 2}" type="box" '
-            f'size="{rad:.5g} {wall:.5g} {d / 2:.5g}" '
-            f'pos="{x - s * off:.5g} {y + c * off:.5g} {h + d / 2:.5g}" {turn} '
-            f'rgba=".16 .62 .56 1"/>'
-        )
-    return out
+        c, s = math.cos(along), math.sin(along)
+        _sub(world, "geom", name=f"support{k}_wall{(side + 1) // 2}", type="box",
+             size=_nums((rad, wall, d / 2)), pos=_nums((x - s * off, y + c * off, h + d / 2)),
+             euler=turn, rgba=".16 .62 .56 1")  # fmt: skip
+
+
+def _sub(parent: ET.Element, tag: str, **attributes: str) -> ET.Element:
+    return ET.SubElement(parent, tag, attributes)
+
+
+def _nums(values: Sequence[float] | np.ndarray, spec: str = ".5g") -> str:
+    return " ".join(format(float(v), spec) for v in values)
+
+
+_NOT_XML = re.compile("[^\t\n\r\x20-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]")
+
+
+def _attribute_text(text: str, limit: int = 200) -> str:
+    """``text`` as an attribute value can hold it: characters XML cannot
+    carry (controls, lone surrogates) as ``?``, cut to ``limit`` characters
+    (the value is a label; a code as typed can be thousands of characters)."""
+    text = _NOT_XML.sub("?", text)
+    return text if len(text) <= limit else text[: limit - 3] + "..."
+
+
+def _text(root: ET.Element) -> str:
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"
 
 
 # ---------------------------------------------------------------------------
@@ -610,11 +647,12 @@ def _with_keyframe(scene: Scene, clearance_mm: float = 0.2, key: bool = True) ->
     for hand, vertex in scene.grasp_vertex:
         d.mocap_pos[m.body(hand).mocapid[0]] = x[vertex]
     mujoco.mj_forward(m, d)
-    qpos = " ".join(f"{q:.8g}" for q in d.qpos)
-    mpos = " ".join(f"{q:.8g}" for q in d.mocap_pos.ravel())
-    keyframe = f'  <keyframe><key name="start" qpos="{qpos}" mpos="{mpos}"/></keyframe>\n</mujoco>'
-    xml = scene.xml.replace("</mujoco>", keyframe)
-    return dataclasses.replace(scene, xml=xml, start=start)
+    # the MJCF is knotloom's own text, parsed back to add the keyframe as an element
+    root = ET.fromstring(scene.xml, ET.XMLParser(target=ET.TreeBuilder(insert_comments=True)))
+    keyframe = _sub(root, "keyframe")
+    _sub(keyframe, "key", name="start", qpos=_nums(d.qpos, ".8g"),
+         mpos=_nums(d.mocap_pos.ravel(), ".8g"))  # fmt: skip
+    return dataclasses.replace(scene, xml=_text(root), start=start)
 
 
 def _keep_lengths(x: np.ndarray, rest: float, sweeps: int = 30) -> np.ndarray:
