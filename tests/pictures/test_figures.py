@@ -110,3 +110,26 @@ def test_the_readmes_pictures_are_what_the_plans_draw_now() -> None:
     script = Path(__file__).resolve().parents[2] / "docs" / "make_figures.py"
     done = subprocess.run([sys.executable, str(script), "--check"], capture_output=True, text=True)
     assert done.returncode == 0, done.stderr
+
+
+HOSTILE = '3_1</title><script>alert("x")</script><h1>$\\frac{$ & <!--'
+
+
+def test_a_hostile_knot_name_is_text_in_the_report_and_the_figures(tmp_path: Path) -> None:
+    import html
+
+    import matplotlib.pyplot as plt
+
+    from knotloom import plan, read_knot
+    from knotloom.pictures import report_html, view3d, write_pinboard
+
+    p = plan(read_knot("3_1"))
+    page = report_html(p.fixtures, p.motion, HOSTILE, {HOSTILE: HOSTILE})
+    plain = report_html(p.fixtures, p.motion, "3_1", {"k": "v"})
+    assert HOSTILE not in page and html.escape(HOSTILE) in page
+    assert page.count("<script") == plain.count("<script")  # none of the title's
+    # matplotlib reads $...$ as mathtext, and a bad one raised: the name is text
+    fig = view3d(p.fixtures, HOSTILE)
+    fig.savefig(tmp_path / "view.png")
+    plt.close(fig)
+    assert write_pinboard(tmp_path / "pinboard.pdf", p.fixtures, p.motion, HOSTILE) > 0

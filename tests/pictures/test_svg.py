@@ -30,3 +30,14 @@ def test_cell_polygons_tile_the_bounded_region() -> None:
     assert all(p.is_valid and p.area > 0 for p in polygons)
     union = shapely.union_all(polygons)
     assert abs(union.area - sum(p.area for p in polygons)) < 1e-6
+
+
+HOSTILE = '3_1</title><script>alert("x")</script><title>$\\frac{$ & <!-- "q" \'a\''
+
+
+def test_a_hostile_knot_name_is_text_in_the_svg() -> None:
+    lay = lay_out(weave(read_knot("3_1")))
+    root = ET.fromstring(layout_svg(lay, HOSTILE))  # well-formed: it parses
+    titles = list(root.iter(SVG + "title"))
+    assert [t.text for t in titles] == [HOSTILE]
+    assert not list(root.iter(SVG + "script"))

@@ -64,7 +64,7 @@ def view3d(fix: Fixtures, title: str = "") -> Figure:
     ax.set_zlabel("z (mm)")
     span = np.ptp(pts[:, :2], axis=0).max()
     ax.set_box_aspect((1, 1, max(0.15, float(np.ptp(pts[:, 2])) / span * 2)))
-    ax.set_title(title or "string, rods and supports")
+    ax.set_title(title or "string, rods and supports", parse_math=False)
     return fig
 
 
@@ -121,7 +121,8 @@ def write_centreline(path: Path, result: Simulation, scene: Scene) -> None:
     ax.set_zlabel("z (mm)")
     ax.set_box_aspect((np.ptp(ref[:, 0]), np.ptp(ref[:, 1]), max(np.ptp(final[:, 2]), 20) * 2))
     verdict = "success" if result.success else "failed"
-    ax.set_title(f"{result.knot} {result.mode}: {verdict}, ends as {result.final_knot}", fontsize=9)
+    title = f"{result.knot} {result.mode}: {verdict}, ends as {result.final_knot}"
+    ax.set_title(title, fontsize=9, parse_math=False)  # the knot's name, from plan.json, is text
     ax.legend(loc="upper left", fontsize=8)
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format="png", dpi=110, bbox_inches="tight")

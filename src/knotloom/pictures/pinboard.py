@@ -76,7 +76,7 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
                     seen.add(label)
                     x, y = pts[index[p], :2]
                     ax.annotate(lay.weave.code.user(label), (x + 4, y - 9), fontsize=9,
-                                weight="bold", color=STRING)  # fmt: skip
+                                weight="bold", color=STRING, parse_math=False)  # fmt: skip
             for name, (x, y) in (("S1", pts[0, :2]), ("tip", pts[-1, :2])):
                 ax.annotate(name, (x + 4, y + 4), fontsize=9, color=STRING)
             for f in fix.items:
@@ -108,6 +108,7 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
                 ha="center",
                 va="top",
                 fontsize=7,
+                parse_math=False,  # a $ in a knot's name is text, not mathtext
             )
             ax.plot([x0 + 10, x0 + 60], [y0 + 3, y0 + 3], color="black", lw=1.5)
             ax.annotate("50 mm", (x0 + 35, y0 + 5), ha="center", fontsize=7)

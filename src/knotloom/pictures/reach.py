@@ -131,6 +131,7 @@ def reach_map(plan: Mapping[str, Any], t: Trajectory) -> ReachMap:
         f"{t.knot}: reach map of the {r.name} "
         f"(tool pointing down at z = {z:.0f} mm, the waypoints' median height)",
         fontsize=12,
+        parse_math=False,  # the knot's name comes from plan.json: a $ in it is text
     )
     for ax in (whole, board):
         _draw_cell(ax, plan, areas, names, need)
