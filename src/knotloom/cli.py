@@ -373,6 +373,16 @@ def _base(text: str) -> tuple[float, float, float]:
 
 
 def _trajectory(args: argparse.Namespace) -> int:
+    from knotloom import output, schema
+
+    plan_json = output.read_json(args.dir / "plan.json", schema.PLAN)  # before MuJoCo loads
+    from knotloom.mjlog import mujoco_warnings
+
+    with mujoco_warnings():  # nothing written outside DIR, MuJoCo's log included
+        return _robot_trajectory(args, plan_json)
+
+
+def _robot_trajectory(args: argparse.Namespace, plan_json: Any) -> int:
     from knotloom import output
     from knotloom.errors import Unreachable
     from knotloom.robots import robot
@@ -380,9 +390,6 @@ def _trajectory(args: argparse.Namespace) -> int:
     from knotloom.robots.workcell import Base
 
     directory: Path = args.dir
-    plan_json = output.read_json(directory / "plan.json")
-    if plan_json.get("schema") != "knotloom.plan/1":
-        raise KnotInputError(f"{directory / 'plan.json'}: not a knotloom.plan/1 file")
     r = robot(args.robot)
     given = None if args.base is None else [Base(*b) for b in args.base]
     try:
@@ -760,39 +767,55 @@ def _sim_summary_text(sims: list[SimRow]) -> str:
 def _simulate(args: argparse.Namespace) -> int:
     if args.render:
         os.environ.setdefault("MUJOCO_GL", "egl")  # before mujoco is first imported
-    from knotloom import output
-    from knotloom.errors import RenderError, Unreachable
-    from knotloom.pictures import FrameWriter
+    from knotloom import output, schema
 
     directory: Path = args.dir
     if args.robot == "none" and (args.ghost or args.tool_yaw != "auto" or args.base):
         raise KnotInputError("--ghost, --tool-yaw and --base need --robot")
     if args.closed_loop and not args.untangle:
         raise KnotInputError("--closed-loop needs --untangle")
-    plan_json = output.read_json(directory / "plan.json")
+    # the files first, validated before MuJoCo or matplotlib is even imported
+    plan_json = output.read_json(directory / "plan.json", schema.PLAN)
+    undo_json = None
+    if args.untangle and not args.closed_loop:
+        undo_json = output.read_json(directory / "untangle.json", schema.UNTANGLE)
+    mode = "untangle" if args.untangle else "tie"
+    if args.render:  # a frames folder knotloom may not replace is refused before any run
+        output.claim_frames(directory, mode)
+    from knotloom.mjlog import mujoco_warnings
+
+    with mujoco_warnings():  # nothing written outside DIR, MuJoCo's log included
+        return _simulation(args, plan_json, undo_json, mode)
+
+
+def _simulation(args: argparse.Namespace, plan_json: Any, undo_json: Any, mode: str) -> int:
+    from knotloom import output
+    from knotloom.errors import RenderError, Unreachable
+    from knotloom.pictures import FrameWriter
+
+    directory: Path = args.dir
     notes: tuple[str, ...] = ()
     try:
         if args.closed_loop:
             _writable_dir(directory)
         else:
-            undo_json = output.read_json(directory / "untangle.json") if args.untangle else None
             shown, go = _prepared(args, plan_json, undo_json)
             _writable_dir(directory)
-        mode = "untangle" if args.untangle else "tie"
         frames = FrameWriter(directory / f"frames-{mode}") if args.render else None
         try:
             if args.closed_loop:
                 shown, result, notes = _closed_loop(args, plan_json, frames)
             else:
                 result = go(frames)
+            files = output.write_simulation(directory, shown, result, frames, fps=args.fps)
         except RenderError as error:
-            if frames is not None:
-                frames.discard()
             raise KnotInputError(str(error)) from None
+        finally:
+            if frames is not None:  # no .frames-MODE.* folder is left behind, whatever happened
+                frames.discard()
     except Unreachable as error:
         print(f"knotloom: error: {error}", file=sys.stderr)
         return 1
-    files = output.write_simulation(directory, shown, result, frames, fps=args.fps)
     print(_sim_text(result, directory, files))
     for line in notes:
         print(line)

@@ -7,10 +7,12 @@ their own results, and ``knotloom trajectory DIR`` :data:`TRAJECTORY_FILES`,
 the reach map ``reach.png`` among them (with ``--rosbag`` also
 :data:`ROSBAG_FILES`).
 Every file is written atomically: a reader sees the old file or the whole new
-one, never half. A directory knotloom writes lists what it wrote in
-:data:`MANIFEST`; :func:`claim` lets a plan into a new or empty directory or
-one with that list (whose old files the new plan replaces, and removes where
-it writes none), and refuses any other unless forced.
+one, never half; ``simulate --render``'s ``frames-MODE/`` is swapped in whole,
+in place of a folder knotloom made alone (:func:`claim_frames`). A directory
+knotloom writes lists what it wrote in :data:`MANIFEST`; :func:`claim` lets a
+plan into a new or empty directory or one with that list (whose old files the
+new plan replaces, and removes where it writes none), and refuses any other
+unless forced.
 
 >>> PLAN_FILES["svg"]
 ('plan.json', 'untangle.json', 'layout.svg', 'steps/')
@@ -18,15 +20,18 @@ it writes none), and refuses any other unless forced.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import re
 import shutil
 import tempfile
 from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, get_args
 
+from knotloom import schema
 from knotloom.errors import KnotInputError
-from knotloom.files import atomic_path, json_text, plural
+from knotloom.files import atomic_path, json_text, plural, user_umask
 from knotloom.pictures.canvas import to_png
 from knotloom.pictures.steps import StepPanel, step_panels, untangle_panels
 from knotloom.pictures.svg import layout_svg
@@ -46,6 +51,7 @@ __all__ = [
     "UNTANGLE_FILES",
     "Pictures",
     "claim",
+    "claim_frames",
     "read_json",
     "remaining_knot",
     "sim_files",
@@ -174,13 +180,96 @@ def write_simulation(
 
     names = sim_files(result.mode, render=frames is not None)
     scene_file, sim_file, centreline, *rendered = names
+    if frames is not None:  # first: a frames folder that changed during the run stops it all
+        _swap_frames(directory, frames)
+        frames.write_gif(directory / rendered[1], fps=fps)
     _write_text(directory / scene_file, run.xml)
     _write_text(directory / sim_file, json_text(result.to_json()) + "\n")
     write_centreline(directory / centreline, result, run)
-    if frames is not None:
-        frames.finish(directory / rendered[1], fps=fps)
     _record(directory, [directory / n.rstrip("/") for n in names])
     return names
+
+
+def claim_frames(directory: Path, mode: str) -> Path:
+    """``DIR/frames-MODE/``, checked before a rendered run as :func:`claim`
+    checks a plan directory: knotloom may replace it when it is absent,
+    empty, or a folder of knotloom's own frames (what its :data:`MANIFEST`
+    lists, or the frames an older knotloom listed the folder for). Refused in
+    one line: a symbolic link or a file there, a folder knotloom did not
+    make, and one holding anything else (the user's files).
+
+    >>> import tempfile, pathlib
+    >>> d = pathlib.Path(tempfile.mkdtemp())
+    >>> claim_frames(d, "tie").name
+    'frames-tie'
+    >>> _ = (d / "frames-tie").mkdir(), (d / "frames-tie" / "mine.txt").write_text("x")
+    >>> try:
+    ...     claim_frames(d, "tie")
+    ... except KnotInputError as error:
+    ...     print(str(error).split(": ", 1)[1])
+    a folder knotloom did not make: move it away to render
+    """
+    folder = directory / f"frames-{mode}"
+    _own_frames(directory, folder)
+    return folder
+
+
+_FRAME = re.compile(r"[0-9]{4,}\.png")
+
+
+def _own_frames(directory: Path, folder: Path) -> set[str]:
+    """The names in ``folder`` that knotloom wrote there, all of its entries;
+    :class:`KnotInputError` when it is not knotloom's frames folder to replace."""
+    if folder.is_symlink():
+        raise KnotInputError(f"{folder}: a symbolic link, not a frames folder knotloom made")
+    if not folder.exists():
+        return set()
+    if not folder.is_dir():
+        raise KnotInputError(f"{folder}: a file, not a frames folder")
+    entries = {p.name: p for p in folder.iterdir()}
+    if not entries:
+        return set()
+    listed = set(_listed(folder))
+    # before frames folders had a manifest of their own, DIR's listed the folder
+    older = MANIFEST not in entries and folder.name in _listed(directory)
+    if not listed and not older:
+        raise KnotInputError(f"{folder}: a folder knotloom did not make: move it away to render")
+
+    def ours(name: str) -> bool:
+        return name in listed or name == MANIFEST or (older and bool(_FRAME.fullmatch(name)))
+
+    theirs = sorted(name for name, p in entries.items() if p.is_dir() or not ours(name))
+    if theirs:
+        shown = ", ".join(theirs[:3]) + (f" and {len(theirs) - 3} more" if len(theirs) > 3 else "")
+        raise KnotInputError(
+            f"{folder}: holds files knotloom did not write ({shown}): move them away to render"
+        )
+    return set(entries)
+
+
+def _swap_frames(directory: Path, frames: FrameWriter) -> None:
+    """Put the staged frames in place of ``frames.directory``, whose own
+    files (checked again: the folder may have changed during the run) are
+    the only ones removed. On a refusal the staged frames are discarded."""
+    folder, staged = frames.directory, frames.staged
+    try:
+        owned = _own_frames(directory, folder)
+    except KnotInputError:
+        frames.discard()
+        raise
+    _write_text(staged / MANIFEST, _manifest_text(frames.names))
+    staged.chmod(0o777 & ~user_umask())  # mkdtemp made it private
+    if not folder.exists():
+        staged.rename(folder)
+        return
+    aside = Path(tempfile.mkdtemp(prefix=f".{folder.name}.old.", dir=directory))
+    folder.rename(aside / folder.name)
+    staged.rename(folder)
+    for name in owned:
+        (aside / folder.name / name).unlink(missing_ok=True)
+    with contextlib.suppress(OSError):  # not empty: what came in meanwhile is kept, not deleted
+        (aside / folder.name).rmdir()
+        aside.rmdir()
 
 
 def write_trajectory(
@@ -217,17 +306,13 @@ def write_trajectory(
     return picture.seconds
 
 
-def read_json(path: Path) -> dict[str, Any]:
-    """A JSON object from a plan directory; anything else is one line for the user."""
-    try:
-        value = json.loads(path.read_text())
-    except FileNotFoundError:
-        raise KnotInputError(f"{path}: no such file (run knotloom plan first)") from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
-        raise KnotInputError(f"{path}: not a JSON file ({error})") from None
-    if not isinstance(value, dict):
-        raise KnotInputError(f"{path}: expected a JSON object")
-    return value
+def read_json(path: Path, name: str) -> dict[str, Any]:
+    """The knotloom file ``name`` (such as :data:`knotloom.schema.PLAN`) in a
+    plan directory, loaded and validated before any use
+    (:func:`knotloom.schema.read`); anything else is one line for the user."""
+    if not path.exists() and not path.is_symlink():
+        raise KnotInputError(f"{path}: no such file (run knotloom plan first)")
+    return schema.read(path, name)
 
 
 def claim(directory: Path, force: bool = False) -> bool:
@@ -258,10 +343,7 @@ def _record(directory: Path, written: list[Path], replace: bool = False) -> None
     of the files listed before, which are removed where not written again (a
     previous plan's step panels); otherwise beside them."""
     manifest = directory / MANIFEST
-    try:
-        old = json.loads(manifest.read_text()).get("files", [])
-    except (OSError, ValueError, AttributeError):
-        old = []
+    old = _listed(directory)
     new = [p.relative_to(directory).as_posix() for p in written]
     if replace:
         for name in set(old) - set(new):
@@ -276,7 +358,21 @@ def _record(directory: Path, written: list[Path], replace: bool = False) -> None
         if steps.is_dir() and not any(steps.iterdir()):
             steps.rmdir()
     files = new if replace else sorted(set(old) | set(new))
-    _write_text(manifest, json_text({"schema": "knotloom.files/1", "files": files}) + "\n")
+    _write_text(manifest, _manifest_text(files))
+
+
+def _listed(directory: Path) -> list[str]:
+    """What ``directory``'s :data:`MANIFEST` lists (nothing, when it has none
+    or one knotloom cannot read)."""
+    try:
+        files = json.loads((directory / MANIFEST).read_text()).get("files", [])
+    except (OSError, ValueError, AttributeError):
+        return []
+    return [str(f) for f in files] if isinstance(files, list) else []
+
+
+def _manifest_text(files: list[str]) -> str:
+    return json_text({"schema": "knotloom.files/1", "files": files}) + "\n"
 
 
 def _write_text(path: Path, text: str) -> None:

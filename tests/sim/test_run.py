@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import math
+import time
 from pathlib import Path
 
 import mujoco
@@ -16,7 +18,7 @@ from knotloom import plan, read_knot, schema, untangle
 from knotloom.cli import main
 from knotloom.sim.passes import vertical_gaps
 from knotloom.sim.run import segment_distances, simulate
-from knotloom.sim.scene import TIMESTEP_S, scene
+from knotloom.sim.scene import TIMESTEP_S, Scene, scene
 
 
 def _files(name: str) -> tuple[dict, dict]:
@@ -158,3 +160,134 @@ def test_the_issues_knots_tie_and_untangle(name: str) -> None:
         else:
             assert r.verification.knot_match and not r.verification.mirror
         schema.validate(json.loads(json.dumps(r.to_json())))
+
+
+# --- issue 14: no schema before use, and nothing written outside DIR
+
+
+def _hostile(plan_json: dict, undo_json: dict, case: str) -> tuple[str, str, list[str]]:
+    """The plan.json and untangle.json texts of one of the issue's cases, and
+    the simulate options that read them."""
+    p, u = json.loads(json.dumps(plan_json)), json.loads(json.dumps(undo_json))
+    rod = next(f for f in p["fixtures"] if f["kind"] == "rod")
+    args: list[str] = []
+    if case == "nan_rod_position":
+        rod["x"] = math.nan  # json.dumps writes NaN, as Python's json reads it
+    elif case == "infinite_rod_height":
+        rod["height"] = math.inf
+    elif case == "rod_height_1e999":
+        rod["height"] = 1e999
+    elif case == "rod_radius_1e300":
+        rod["radius"] = 1e300
+    elif case == "diameter_as_a_string":
+        p["string"]["diameter"] = "4"
+    elif case == "waypoint_at_1e12_mm":
+        p["phases"][-1]["waypoints"][-1] = [1e12, 0.0, 5.0]
+    elif case == "plan_string_of_10_5_points":
+        a, b = np.array(p["string"]["points"][:2])
+        p["string"]["points"] = (a + np.linspace(0, 1, 100_000)[:, None] * (b - a)).tolist()
+    elif case == "1000_pulls":
+        u["pulls"] = u["pulls"][:1] * 1000
+        args = ["--untangle"]
+    elif case == "rod_path_of_10_000_points":
+        u["pulls"][0]["rod_path"] = [u["pulls"][0]["rod_path"][0]] * 10_000
+        args = ["--untangle"]
+    plan_text, undo_text = json.dumps(p), json.dumps(u)
+    if case == "json_nested_100_000_deep":
+        undo_text = "[" * 100_000 + "]" * 100_000
+        args = ["--untangle"]
+    return plan_text, undo_text, args
+
+
+CASES = [
+    "nan_rod_position",
+    "infinite_rod_height",
+    "rod_height_1e999",
+    "rod_radius_1e300",
+    "diameter_as_a_string",
+    "waypoint_at_1e12_mm",
+    "plan_string_of_10_5_points",
+    "1000_pulls",
+    "rod_path_of_10_000_points",
+    "json_nested_100_000_deep",
+]
+
+
+@pytest.mark.parametrize("case", CASES)
+def test_hostile_plan_files_exit_2_in_a_second_with_nothing_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], trefoil: tuple[dict, dict], case: str
+) -> None:
+    schema.validate(json.loads(json.dumps(trefoil[0])))  # jsonschema imported: not timed
+    plan_text, undo_text, args = _hostile(*trefoil, case)
+    (tmp_path / "plan.json").write_text(plan_text)
+    (tmp_path / "untangle.json").write_text(undo_text)
+    before = sorted(tmp_path.iterdir())
+    start = time.process_time()  # this process's own time: the shared machine's load aside
+    assert main(["simulate", str(tmp_path), *args]) == 2
+    seconds = time.process_time() - start
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("knotloom: error:"), err
+    assert seconds < 1.0, f"{case}: {seconds:.2f} s"
+    assert sorted(tmp_path.iterdir()) == before
+
+
+@pytest.mark.parametrize("case", ["nan_rod_position", "rod_radius_1e300", "waypoint_at_1e12_mm"])
+def test_hostile_plan_files_for_trajectory_exit_2_with_nothing_written(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], trefoil: tuple[dict, dict], case: str
+) -> None:
+    plan_text, _, _ = _hostile(*trefoil, case)
+    (tmp_path / "plan.json").write_text(plan_text)
+    assert main(["trajectory", str(tmp_path), "--robot", "scara"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "plan.json" in err
+    assert [p.name for p in tmp_path.iterdir()] == ["plan.json"]
+
+
+def _unstable(s: Scene) -> Scene:
+    """``s`` a few steps long, with a gravity MuJoCo warns about at its first step."""
+    xml = s.xml.replace('gravity="0 0 -9.81"', 'gravity="0 0 -1e30"')
+    assert xml != s.xml
+    return dataclasses.replace(s, xml=xml, moves=s.moves[:1])
+
+
+def test_mujoco_log_is_not_written_outside_dir_by_simulate(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    trefoil: tuple[dict, dict],
+) -> None:
+    d, cwd = tmp_path / "plan", tmp_path / "cwd"
+    d.mkdir()
+    cwd.mkdir()
+    (d / "plan.json").write_text(json.dumps(trefoil[0]))
+    monkeypatch.chdir(cwd)
+    import knotloom.sim as sim
+
+    real = sim.simulate
+    monkeypatch.setattr(sim, "simulate", lambda s, **kw: real(_unstable(s), **kw))
+    main(["simulate", str(d)])
+    capsys.readouterr()
+    assert list(cwd.iterdir()) == []
+    events = json.loads((d / "sim-tie.json").read_text())["events"]
+    assert any(e.startswith("MuJoCo warned") for e in events)  # into DIR, where it belongs
+
+
+def test_a_knot_name_with_mathtext_is_drawn_as_text(
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    trefoil: tuple[dict, dict],
+) -> None:
+    plan_json = json.loads(json.dumps(trefoil[0]))
+    plan_json["knot"] = "$\\frac{$"  # matplotlib's mathtext raised on it, after the run
+    (tmp_path / "plan.json").write_text(json.dumps(plan_json))
+    import knotloom.sim as sim
+
+    real = sim.simulate
+    monkeypatch.setattr(
+        sim, "simulate", lambda s, **kw: real(dataclasses.replace(s, moves=s.moves[:1]), **kw)
+    )
+    assert main(["simulate", str(tmp_path)]) == 1  # the string is not tied in half a second
+    assert "knotloom: error" not in capsys.readouterr().err
+    assert (tmp_path / "centreline-tie.png").stat().st_size > 0
+    assert json.loads((tmp_path / "sim-tie.json").read_text())["knot"] == plan_json["knot"]

@@ -18,7 +18,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 
-from knotloom.files import atomic_path, user_umask
+from knotloom.files import atomic_path
 from knotloom.pictures.svg import ROD, STRING, SUPPORT, WEFT
 from knotloom.planning.fixtures import Fixtures
 
@@ -69,28 +69,37 @@ def view3d(fix: Fixtures, title: str = "") -> Figure:
 
 
 class FrameWriter:
-    """Receives simulation frames: PNGs into ``directory`` (swapped in whole by
-    :meth:`finish`, so a reader never sees half a set) and an animated GIF."""
+    """Receives simulation frames: PNGs (``0000.png`` on) into a private
+    folder beside ``directory`` (``.frames-MODE.*``), which
+    :func:`knotloom.output.write_simulation` swaps in for ``directory`` so a
+    reader never sees half a set, and an animated GIF (:meth:`write_gif`).
+    :meth:`discard` takes the folder away, once swapped in a no-op."""
 
     def __init__(self, directory: Path) -> None:
         self.directory = directory
         directory.parent.mkdir(parents=True, exist_ok=True)
-        self._tmp = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
+        self.staged = Path(tempfile.mkdtemp(prefix=f".{directory.name}.", dir=directory.parent))
+        self.names: list[str] = []
         self._gif: list[Image.Image] = []
-        self.count = 0
+
+    @property
+    def count(self) -> int:
+        return len(self.names)
 
     def __call__(self, time_s: float, rgb: np.ndarray) -> None:
         from PIL import Image
 
         image = Image.fromarray(rgb)
-        image.save(self._tmp / f"{self.count:04d}.png")
+        name = f"{self.count:04d}.png"
+        image.save(self.staged / name)
+        self.names.append(name)
         self._gif.append(image.resize((rgb.shape[1] // 2, rgb.shape[0] // 2)))
-        self.count += 1
 
     def discard(self) -> None:
-        shutil.rmtree(self._tmp, ignore_errors=True)
+        shutil.rmtree(self.staged, ignore_errors=True)
 
-    def finish(self, gif: Path, fps: float) -> None:
+    def write_gif(self, gif: Path, fps: float) -> None:
+        """The frames, at half size, as the animated GIF ``gif`` (written atomically)."""
         if self._gif:
             with atomic_path(gif) as tmp:
                 first, *rest = self._gif
@@ -98,10 +107,6 @@ class FrameWriter:
                     tmp, format="GIF", save_all=True, append_images=rest,
                     duration=round(1000 / fps), loop=0,
                 )  # fmt: skip
-        if self.directory.exists():
-            shutil.rmtree(self.directory)
-        self._tmp.rename(self.directory)
-        self.directory.chmod(0o777 & ~user_umask())  # mkdtemp made it private
 
 
 def write_centreline(path: Path, result: Simulation, scene: Scene) -> None:
