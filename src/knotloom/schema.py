@@ -208,8 +208,8 @@ def read(path: str | os.PathLike[str], name: str) -> dict[str, Any]:
     return out
 
 
-class _Refused(ValueError):
-    """A JSON number knotloom does not read, raised from inside the parser."""
+class _Refused(KnotInputError):
+    """A JSON value knotloom does not read, found while parsing or walking it."""
 
 
 def _constant(text: str) -> Any:
