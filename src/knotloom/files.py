@@ -17,6 +17,7 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import stat
 import sys
 import tempfile
@@ -267,19 +268,22 @@ def parse_json(text: str, what: str) -> Any:
         raise KnotInputError(
             f"{what}: a number has more than {sys.get_int_max_str_digits()} digits"
         ) from None
-    problem = _unfit(value)
+    problem = _unfit(value, texts=_SURROGATE.search(text) is not None)
     if problem is not None:
         raise KnotInputError(f"{what}: {problem}")
     return value
 
 
 _FLOAT_MAX = sys.float_info.max
+_SURROGATE = re.compile(r"\\u[dD][89a-fA-F]")  # how JSON text can hold a lone surrogate
 
 
-def _unfit(value: Any) -> str | None:
+def _unfit(value: Any, texts: bool = False) -> str | None:
     """What makes a parsed JSON value unfit, or None: nesting beyond the limit,
-    a number beyond float range. Walked with a stack, not recursion; the place
-    of a bad number is found by a second, slower walk."""
+    a number beyond float range, with ``texts`` a string that is no Unicode
+    text (a lone surrogate: it could not be written out again). Walked with a
+    stack, not recursion; the place of a bad number is found by a second,
+    slower walk."""
     stack: list[tuple[Any, int]] = [([value], -1)]
     pop, push = stack.pop, stack.append
     while stack:
@@ -295,6 +299,11 @@ def _unfit(value: Any) -> str | None:
                 push((item, depth + 1))
             elif kind is int and not -_FLOAT_MAX <= item <= _FLOAT_MAX:
                 return f"a number at {_where(value)} is beyond float range"
+            elif texts and kind is str and not item.isascii():
+                try:
+                    item.encode("utf-8")
+                except UnicodeEncodeError:
+                    return f"{clipped(ascii(item))} is not Unicode text"
     return None
 
 
