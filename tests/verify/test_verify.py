@@ -567,7 +567,10 @@ def test_read_a_real_curve(tmp_path: Path) -> None:
     ],
 )
 def test_read_curve_errors(tmp_path: Path, name: str, text: str, message: str) -> None:
-    path = tmp_path / name
+    _refused_in_one_line(tmp_path / name, text, message)
+
+
+def _refused_in_one_line(path: Path, text: str, message: str) -> None:
     path.write_text(text)
     with pytest.raises(KnotInputError, match=message) as info:
         read_curve(path)
@@ -595,11 +598,7 @@ def test_read_curve_missing_file(tmp_path: Path) -> None:
 def test_a_curve_file_with_a_coordinate_of_10_to_the_400_or_nested_100000_deep(
     tmp_path: Path, name: str, text: str, message: str
 ) -> None:
-    path = tmp_path / name
-    path.write_text(text)
-    with pytest.raises(KnotInputError, match=message) as info:
-        read_curve(path)
-    assert "\n" not in str(info.value)
+    _refused_in_one_line(tmp_path / name, text, message)
 
 
 def test_special_files_as_a_curve_file(tmp_path: Path) -> None:
