@@ -431,17 +431,13 @@ def _stage(doing: str) -> None:
 
 @contextlib.contextmanager
 def _claimed(out: Path, force: bool) -> Iterator[None]:
-    """``out`` checked before any work (:func:`knotloom.output.claim`), and taken
-    away again if the run made it and fails before writing into it."""
+    """``out`` checked before any work and locked while it runs
+    (:func:`knotloom.output.claim`), and taken away again if the run made it
+    and fails before writing into it."""
     from knotloom import output
 
-    made = output.claim(out, force)
-    try:
+    with output.claim(out, force):
         yield
-    except BaseException:
-        if made and out.is_dir() and not any(out.iterdir()):
-            out.rmdir()
-        raise
 
 
 def _writable_dir(out: Path) -> None:
@@ -689,7 +685,9 @@ def _census(args: argparse.Namespace) -> None:
     if args.scheduler and args.engine == "process":
         raise KnotInputError("--scheduler needs --engine ray or dask")
     if out is not None:
-        _writable_dir(out.parent)
+        from knotloom.directory import claim_file
+
+        out = claim_file(out)
     knots = census.sample(args.max_crossings, args.min_crossings, args.sample, args.seed)
     kept = None if out is None else out.with_name(out.name + ".parts")
     quiet = not sys.stderr.isatty()
@@ -721,7 +719,13 @@ def _census(args: argparse.Namespace) -> None:
         columns += census.SIM_COLUMNS[1:]
         tuples = [t + dataclasses.astuple(s)[1:] for t, s in zip(tuples, sims, strict=True)]
     if out is not None:
-        write_rows(out, columns, tuples)
+        try:
+            write_rows(out, columns, tuples)
+        except OSError as error:  # a full disk: the parts are kept, to write them again
+            raise KnotInputError(
+                f"{out} cannot be written: {error.strerror or error}; "
+                f"the rows are kept in {kept}, and the same command writes them"
+            ) from None
         if kept is not None:  # the whole table is written: its parts are done with
             shutil.rmtree(kept, ignore_errors=True)
     print(_summary_text(census.summary(rows)))

@@ -7,10 +7,13 @@ their own results, and ``knotloom trajectory DIR`` :data:`TRAJECTORY_FILES`,
 the reach map ``reach.png`` among them (with ``--rosbag`` also
 :data:`ROSBAG_FILES`).
 Every file is written atomically: a reader sees the old file or the whole new
-one, never half. A directory knotloom writes lists what it wrote in
-:data:`MANIFEST`; :func:`claim` lets a plan into a new or empty directory or
-one with that list (whose old files the new plan replaces, and removes where
-it writes none), and refuses any other unless forced.
+one, never half; and a plan (or an untangling) is written as one unit, by
+:func:`knotloom.directory.replacing`: a reader, or a run killed at any moment,
+finds the old plan or the whole new one, never a mix. A directory knotloom
+writes lists what it wrote in :data:`MANIFEST`; :func:`claim` lets a plan into
+a new or empty directory or one with that list (whose old files, the results
+of ``simulate`` and ``trajectory`` among them, the new plan replaces), and
+refuses any other unless forced; the user's own files are kept.
 
 >>> PLAN_FILES["svg"]
 ('plan.json', 'untangle.json', 'layout.svg', 'steps/')
@@ -25,6 +28,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, get_args
 
+from knotloom.directory import MANIFEST, claim, replacing
+from knotloom.directory import record as _record
 from knotloom.errors import KnotInputError
 from knotloom.files import atomic_path, json_text, plural
 from knotloom.pictures.canvas import to_png
@@ -70,7 +75,6 @@ PLAN_FILES: dict[Pictures, tuple[str, ...]] = {
     "all": _JSON + _SVG + _DRAWN,
 }
 UNTANGLE_FILES = ("untangle.json", "steps/")
-MANIFEST = "knotloom-files.json"
 
 
 def sim_files(mode: str, render: bool = False) -> tuple[str, ...]:
@@ -96,19 +100,16 @@ def write_plan(
     directory: Path, result: Plan, undo: Untangle, title: str, pictures: Pictures = "svg"
 ) -> None:
     """Write :data:`PLAN_FILES` for ``result`` and its untangling into ``directory``,
-    in place of what knotloom wrote there before."""
-    written = [directory / "plan.json", directory / "untangle.json"]
-    _write_text(written[0], json_text(result.to_json()) + "\n")
-    _write_text(written[1], json_text(undo.to_json()) + "\n")
-    if pictures != "none":
-        written.append(directory / "layout.svg")
-        _write_text(written[-1], layout_svg(result.layout, title=title))
-        fix, moves = result.fixtures, result.motion
-        panels = step_panels(fix, moves, undo)
-        written += write_steps(directory / "steps", panels, png=pictures == "all")
-    if pictures == "all":
-        written += _write_3d(directory, result, undo, title)
-    _record(directory, written, replace=True)
+    in place of what knotloom wrote there before, as one unit."""
+    with replacing(directory) as staged:
+        _write_text(staged / "plan.json", json_text(result.to_json()) + "\n")
+        _write_text(staged / "untangle.json", json_text(undo.to_json()) + "\n")
+        if pictures != "none":
+            _write_text(staged / "layout.svg", layout_svg(result.layout, title=title))
+            panels = step_panels(result.fixtures, result.motion, undo)
+            write_steps(staged / "steps", panels, png=pictures == "all")
+        if pictures == "all":
+            _write_3d(staged, result, undo, title)
 
 
 def _write_3d(directory: Path, result: Plan, undo: Untangle, title: str) -> list[Path]:
@@ -157,12 +158,12 @@ def _facts(result: Plan, undo: Untangle) -> dict[str, object]:
 
 
 def write_untangle(directory: Path, undo: Untangle, pictures: Pictures = "svg") -> None:
-    """Write :data:`UNTANGLE_FILES`: the pulls and two panels for each."""
-    written = [directory / "untangle.json"]
-    _write_text(written[0], json_text(undo.to_json()) + "\n")
-    if pictures != "none":
-        written += write_steps(directory / "steps", untangle_panels(undo), png=pictures == "all")
-    _record(directory, written, replace=True)
+    """Write :data:`UNTANGLE_FILES`, the pulls and two panels for each, in
+    place of what knotloom wrote there before, as one unit."""
+    with replacing(directory) as staged:
+        _write_text(staged / "untangle.json", json_text(undo.to_json()) + "\n")
+        if pictures != "none":
+            write_steps(staged / "steps", untangle_panels(undo), png=pictures == "all")
 
 
 def write_simulation(
@@ -228,55 +229,6 @@ def read_json(path: Path) -> dict[str, Any]:
     if not isinstance(value, dict):
         raise KnotInputError(f"{path}: expected a JSON object")
     return value
-
-
-def claim(directory: Path, force: bool = False) -> bool:
-    """Check, before any work, that knotloom may write into ``directory`` and
-    can; returns whether it made the directory (so a run that fails can take
-    it away again). Refused in one line: a directory holding files knotloom
-    did not write (no :data:`MANIFEST`), unless ``force``, and one that cannot
-    be made or written."""
-    if directory.exists() and not directory.is_dir():
-        raise KnotInputError(f"{directory} is a file, not a directory")
-    existed = directory.exists()
-    if existed and not force and not (directory / MANIFEST).exists() and any(directory.iterdir()):
-        raise KnotInputError(
-            f"{directory} holds files knotloom did not write: give a new or empty directory, "
-            "or --force to write beside them"
-        )
-    try:
-        directory.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=directory):
-            pass
-    except OSError as error:
-        raise KnotInputError(f"{directory} cannot be written: {error.strerror}") from None
-    return not existed
-
-
-def _record(directory: Path, written: list[Path], replace: bool = False) -> None:
-    """List ``written`` in the directory's manifest: with ``replace``, in place
-    of the files listed before, which are removed where not written again (a
-    previous plan's step panels); otherwise beside them."""
-    manifest = directory / MANIFEST
-    try:
-        old = json.loads(manifest.read_text()).get("files", [])
-    except (OSError, ValueError, AttributeError):
-        old = []
-    new = [p.relative_to(directory).as_posix() for p in written]
-    if replace:
-        for name in set(old) - set(new):
-            stale = directory / str(name)
-            if not stale.parent.resolve().is_relative_to(directory.resolve()):
-                continue  # a list that names files elsewhere is not followed
-            if stale.is_dir() and not stale.is_symlink():
-                shutil.rmtree(stale, ignore_errors=True)
-            else:
-                stale.unlink(missing_ok=True)
-        steps = directory / "steps"
-        if steps.is_dir() and not any(steps.iterdir()):
-            steps.rmdir()
-    files = new if replace else sorted(set(old) | set(new))
-    _write_text(manifest, json_text({"schema": "knotloom.files/1", "files": files}) + "\n")
 
 
 def _write_text(path: Path, text: str) -> None:
