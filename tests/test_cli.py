@@ -399,3 +399,146 @@ def test_the_engine_choices_are_the_batchs() -> None:
     census = _build_parser()._subparsers._group_actions[0].choices["census"]
     engine = next(a for a in census._actions if a.dest == "engine")
     assert tuple(engine.choices) == ENGINES
+
+
+def _signalled(how: str) -> int:
+    """What ``main`` returns after ``how``, Ctrl-C or SIGTERM."""
+    return {"SIGINT": 130, "SIGTERM": 143}[how]
+
+
+@pytest.mark.parametrize("how", ["SIGINT", "SIGTERM"])
+def test_ctrl_c_and_sigterm_during_plan_leave_the_old_plan_whole(
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+    monkeypatch: pytest.MonkeyPatch,
+    how: str,
+) -> None:
+    import os
+    import signal
+    import time
+
+    from knotloom import output
+
+    out = tmp_path / "p"
+    assert run(capsys, "plan", "4_1", "--out", str(out))[0] == 0
+    before = {p: p.read_bytes() for p in out.rglob("*") if p.is_file()}
+    real = output.write_steps
+
+    def stopped(*args: object, **kwargs: object) -> object:
+        real(*args, **kwargs)  # type: ignore[arg-type]
+        os.kill(os.getpid(), getattr(signal, how))
+        time.sleep(5)  # the handler raises before this ends
+        raise AssertionError("not stopped")
+
+    monkeypatch.setattr(output, "write_steps", stopped)
+    code, text, err = run(capsys, "plan", "3_1", "--out", str(out))
+    assert code == _signalled(how) and not text
+    assert err == ("knotloom: interrupted\n" if how == "SIGINT" else "knotloom: terminated\n")
+    assert {p: p.read_bytes() for p in out.rglob("*") if p.is_file()} == before
+    assert os.listdir(tmp_path) == ["p"], "nothing half-written beside it"
+    assert signal.getsignal(signal.SIGTERM) is signal.SIG_DFL, "the handler is put back"
+
+
+def test_a_command_that_handles_ctrl_c_itself_exits_143_on_sigterm(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import os
+    import signal
+    import time
+
+    from knotloom import cli
+
+    def handles_it(args: object) -> int:  # as simulate does: the result says "interrupted"
+        try:
+            os.kill(os.getpid(), signal.SIGTERM)
+            time.sleep(5)
+        except KeyboardInterrupt:
+            return 130
+        return 0
+
+    monkeypatch.setattr(cli, "_weave", handles_it)
+    assert run(capsys, "weave", "3_1") == (143, "", "")
+
+
+@pytest.mark.parametrize("how", ["SIGINT", "SIGTERM"])
+@pytest.mark.parametrize("command", ["plan", "census"])
+def test_ctrl_c_and_sigterm_stop_plan_and_census_without_a_traceback(
+    tmp_path: Path, command: str, how: str
+) -> None:
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / ("p" if command == "plan" else "X.csv")
+    argv = {
+        "plan": ["plan", "13n_5000", "--pictures", "all", "--out", str(out)],
+        "census": ["census", "--plan", "--max-crossings", "10", "--jobs", "2", "--out", str(out)],
+    }[command]
+    if command == "plan":
+        assert main(["plan", "4_1", "--out", str(out)]) == 0
+    before = sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*"))
+    started = tmp_path / (".p.knotloom-lock" if command == "plan" else "X.csv.parts")
+    run_ = subprocess.Popen(
+        [sys.executable, "-m", "knotloom", *argv],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 30
+    while not started.exists() and time.monotonic() < deadline:
+        time.sleep(0.05)
+    time.sleep(1.0)  # well into the work
+    if how == "SIGINT":  # a terminal's Ctrl-C goes to the whole process group
+        os.killpg(run_.pid, signal.SIGINT)
+    else:
+        os.kill(run_.pid, signal.SIGTERM)
+    _, err = run_.communicate(timeout=30)
+    assert run_.returncode == _signalled(how), err
+    assert err.splitlines() == [f"knotloom: {'interrupted' if how == 'SIGINT' else 'terminated'}"]
+    if command == "plan":
+        assert sorted(p.relative_to(tmp_path) for p in tmp_path.rglob("*")) == before
+        assert json.loads((out / "plan.json").read_text())["knot"] == "4_1"
+    else:
+        assert not out.exists() and (tmp_path / "X.csv.parts").is_dir()
+
+
+def test_jobs_beyond_the_cpus_is_one_warning(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    from knotloom.batch.engines import cpus
+
+    code, _, err = run(capsys, "census", "--max-crossings", "6", "--jobs", str(cpus() + 62))
+    assert code == 0
+    assert err.splitlines() == [
+        f"knotloom: warning: --jobs {cpus() + 62} is more than the {cpus()} CPU"
+        f"{'s' if cpus() > 1 else ''} this process may use: running at most {cpus()} worker"
+        f"{'s' if cpus() > 1 else ''}"
+    ]
+
+
+@pytest.mark.parametrize("how", ["SIGINT", "SIGTERM"])
+def test_a_stop_that_lands_where_python_only_reports_it_still_stops(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch, how: str
+) -> None:
+    import os
+    import signal
+    import time
+
+    from knotloom import cli
+
+    class Finalised:
+        def __del__(self) -> None:  # as a hook run at a fork: an exception here is only printed
+            os.kill(os.getpid(), getattr(signal, how))
+            time.sleep(0.2)
+
+    def works_on(args: object) -> int:
+        Finalised()
+        time.sleep(5)
+        return 0
+
+    monkeypatch.setattr(cli, "_weave", works_on)
+    code, _, err = run(capsys, "weave", "3_1")
+    assert code == _signalled(how) and err.count("\n") == 1 and "Traceback" not in err

@@ -15,7 +15,9 @@ import dataclasses
 import functools
 import os
 import shutil
+import signal
 import sys
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
@@ -42,15 +44,80 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; its exit status. Ctrl-C stops it with 130 and SIGTERM
+    with 143 (128 and the signal's number, as a shell reports them), in one
+    line, after the command has left its files complete or untouched."""
     parser = _build_parser()
     args = parser.parse_args(argv)
+    with _sigterm_interrupts() as terminated:
+        try:
+            status = int(args.run(args) or 0)
+        except KnotInputError as error:
+            print(f"knotloom: error: {error}", file=sys.stderr)
+            return 2
+        except BrokenPipeError:
+            return 0
+        except KeyboardInterrupt:
+            _stage("")
+            print(f"knotloom: {'terminated' if terminated else 'interrupted'}", file=sys.stderr)
+            return 143 if terminated else 130
+    # a command that handles an interruption itself (simulate) says 130 for both
+    return 143 if terminated else status
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised in the main thread like Ctrl-C's KeyboardInterrupt, so
+    that everything that cleans up after Ctrl-C does after SIGTERM too."""
+
+
+@contextlib.contextmanager
+def _sigterm_interrupts() -> Iterator[list[bool]]:
+    """While in the block, SIGTERM raises :class:`_Terminated`; the list
+    yielded is non-empty once it has come. An interruption raised where Python
+    cannot pass it on and only reports it (a hook run at a fork, ``__del__``)
+    is raised again at the next line, or it would be lost. The handler and
+    the hook before are put back."""
+    terminated: list[bool] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield terminated  # only the main thread may set a handler
+        return
+    owner, armed = os.getpid(), [True]
+
+    def stop(signum: int, frame: object) -> None:
+        if os.getpid() != owner:  # a forked child that has not set its own yet
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
+            return
+        terminated.append(True)
+        if armed:  # a second SIGTERM during the clean-up is not a second traceback
+            armed.clear()
+            raise _Terminated
+
+    def lost(unraisable: Any) -> None:
+        stopped = unraisable.exc_value
+        if os.getpid() != owner or not isinstance(stopped, KeyboardInterrupt):
+            hook(unraisable)
+            return
+        if isinstance(stopped, _Terminated):
+            armed.append(True)
+        # sent again from a thread a moment later: sent from here, its handler
+        # would run here, in the hook, and be swallowed again
+        timer = threading.Timer(0.05, resend, (isinstance(stopped, _Terminated),))
+        timer.daemon = True
+        timer.start()
+
+    def resend(term: bool) -> None:
+        if inside:
+            os.kill(owner, signal.SIGTERM if term else signal.SIGINT)
+
+    before, hook = signal.signal(signal.SIGTERM, stop), sys.unraisablehook
+    sys.unraisablehook, inside = lost, [True]
     try:
-        return int(args.run(args) or 0)
-    except KnotInputError as error:
-        print(f"knotloom: error: {error}", file=sys.stderr)
-        return 2
-    except BrokenPipeError:
-        return 0
+        yield terminated
+    finally:
+        inside.clear()
+        signal.signal(signal.SIGTERM, before)
+        sys.unraisablehook = hook
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -684,6 +751,14 @@ def _census(args: argparse.Namespace) -> None:
         raise KnotInputError("--robot needs --simulate")
     if args.scheduler and args.engine == "process":
         raise KnotInputError("--scheduler needs --engine ray or dask")
+    from knotloom.batch.engines import cpus
+
+    if args.jobs > cpus() and not args.scheduler:  # a cluster has CPUs of its own
+        print(
+            f"knotloom: warning: --jobs {args.jobs} is more than the {plural(cpus(), 'CPU')} "
+            f"this process may use: running at most {plural(cpus(), 'worker')}",
+            file=sys.stderr,
+        )
     if out is not None:
         from knotloom.directory import claim_file
 

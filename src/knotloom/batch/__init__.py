@@ -13,6 +13,7 @@ so that a run killed halfway resumes with no row lost and none twice.
 from __future__ import annotations
 
 from collections.abc import Callable, Sequence
+from contextlib import closing
 from typing import Any
 
 from knotloom.batch.engines import ENGINES, Engine, completed
@@ -45,10 +46,12 @@ def run(
                 if progress:
                     progress(len(chunks[i]))
     todo = [i for i in range(len(chunks)) if i not in done]
-    for i, rows in completed(work, {i: chunks[i] for i in todo}, engine, jobs, scheduler):
-        if parts is not None:
-            parts.write(i, rows)
-        done[i] = rows
-        if progress:
-            progress(len(chunks[i]))
+    # closed on the way out, so that a run stopped here ends its workers at once
+    with closing(completed(work, {i: chunks[i] for i in todo}, engine, jobs, scheduler)) as each:
+        for i, rows in each:
+            if parts is not None:
+                parts.write(i, rows)
+            done[i] = rows
+            if progress:
+                progress(len(chunks[i]))
     return [row for i in range(len(chunks)) for row in done[i]]
