@@ -65,19 +65,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     return 143 if terminated else status
 
 
-class _Terminated(KeyboardInterrupt):
-    """SIGTERM, raised in the main thread like Ctrl-C's KeyboardInterrupt, so
-    that everything that cleans up after Ctrl-C does after SIGTERM too."""
-
-
 @contextlib.contextmanager
-def _sigterm_interrupts() -> Iterator[list[bool]]:
-    """While in the block, SIGTERM raises :class:`_Terminated`; the list
-    yielded is non-empty once it has come. An interruption raised where Python
-    cannot pass it on and only reports it (a hook run at a fork, ``__del__``)
-    is raised again at the next line, or it would be lost. The handler and
-    the hook before are put back."""
-    terminated: list[bool] = []
+def _sigterm_interrupts() -> Iterator[list[KeyboardInterrupt]]:
+    """While in the block, SIGTERM raises a KeyboardInterrupt in the main
+    thread, as Ctrl-C does, so that everything that cleans up after Ctrl-C
+    does after SIGTERM too (not an error class of knotloom's: those derive
+    from Exception, which handlers of a failing knot catch); the list yielded
+    holds those raised. An interruption raised where Python cannot pass it on
+    and only reports it (a hook run at a fork, ``__del__``) is raised again a
+    moment later, or it would be lost. The handler and hook before are put
+    back."""
+    terminated: list[KeyboardInterrupt] = []
     if threading.current_thread() is not threading.main_thread():
         yield terminated  # only the main thread may set a handler
         return
@@ -88,21 +86,22 @@ def _sigterm_interrupts() -> Iterator[list[bool]]:
             signal.signal(signum, signal.SIG_DFL)
             os.kill(os.getpid(), signum)
             return
-        terminated.append(True)
         if armed:  # a second SIGTERM during the clean-up is not a second traceback
             armed.clear()
-            raise _Terminated
+            terminated.append(KeyboardInterrupt("SIGTERM"))
+            raise terminated[-1]
 
     def lost(unraisable: Any) -> None:
         stopped = unraisable.exc_value
         if os.getpid() != owner or not isinstance(stopped, KeyboardInterrupt):
             hook(unraisable)
             return
-        if isinstance(stopped, _Terminated):
+        term = any(stopped is raised for raised in terminated)
+        if term:
             armed.append(True)
         # sent again from a thread a moment later: sent from here, its handler
         # would run here, in the hook, and be swallowed again
-        timer = threading.Timer(0.05, resend, (isinstance(stopped, _Terminated),))
+        timer = threading.Timer(0.05, resend, (term,))
         timer.daemon = True
         timer.start()
 
