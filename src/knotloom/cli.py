@@ -16,7 +16,9 @@ import functools
 import importlib.util
 import os
 import shutil
+import signal
 import sys
+import threading
 from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, NoReturn
@@ -43,15 +45,79 @@ class _Parser(argparse.ArgumentParser):
 
 
 def main(argv: Sequence[str] | None = None) -> int:
+    """Run one command; its exit status. Ctrl-C stops it with 130 and SIGTERM
+    with 143 (128 and the signal's number, as a shell reports them), in one
+    line, after the command has left its files complete or untouched."""
     parser = _build_parser()
     args = parser.parse_args(argv)
+    with _sigterm_interrupts() as terminated:
+        try:
+            status = int(args.run(args) or 0)
+        except KnotInputError as error:
+            print(f"knotloom: error: {error}", file=sys.stderr)
+            return 2
+        except BrokenPipeError:
+            return 0
+        except KeyboardInterrupt:
+            _stage("")
+            print(f"knotloom: {'terminated' if terminated else 'interrupted'}", file=sys.stderr)
+            return 143 if terminated else 130
+    # a command that handles an interruption itself (simulate) says 130 for both
+    return 143 if terminated else status
+
+
+@contextlib.contextmanager
+def _sigterm_interrupts() -> Iterator[list[KeyboardInterrupt]]:
+    """While in the block, SIGTERM raises a KeyboardInterrupt in the main
+    thread, as Ctrl-C does, so that everything that cleans up after Ctrl-C
+    does after SIGTERM too (not an error class of knotloom's: those derive
+    from Exception, which handlers of a failing knot catch); the list yielded
+    holds those raised. An interruption raised where Python cannot pass it on
+    and only reports it (a hook run at a fork, ``__del__``) is raised again a
+    moment later, or it would be lost. The handler and hook before are put
+    back."""
+    terminated: list[KeyboardInterrupt] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield terminated  # only the main thread may set a handler
+        return
+    owner, armed = os.getpid(), [True]
+
+    def stop(signum: int, frame: object) -> None:
+        if os.getpid() != owner:  # a forked child that has not set its own yet
+            signal.signal(signum, signal.SIG_DFL)
+            os.kill(os.getpid(), signum)
+            return
+        if armed:  # a second SIGTERM during the clean-up is not a second traceback
+            armed.clear()
+            terminated.append(KeyboardInterrupt("SIGTERM"))
+            raise terminated[-1]
+
+    def lost(unraisable: Any) -> None:
+        stopped = unraisable.exc_value
+        if os.getpid() != owner or not isinstance(stopped, KeyboardInterrupt):
+            hook(unraisable)
+            return
+        term = any(stopped is raised for raised in terminated)
+        if term:
+            armed.append(True)
+        # sent again from a thread a moment later: sent from here, its handler
+        # would run here, in the hook, and be swallowed again
+        timer = threading.Timer(0.05, resend, (term,))
+        timer.daemon = True
+        timer.start()
+
+    def resend(term: bool) -> None:
+        if inside:
+            os.kill(owner, signal.SIGTERM if term else signal.SIGINT)
+
+    before, hook = signal.signal(signal.SIGTERM, stop), sys.unraisablehook
+    sys.unraisablehook, inside = lost, [True]
     try:
-        return int(args.run(args) or 0)
-    except KnotInputError as error:
-        print(f"knotloom: error: {error}", file=sys.stderr)
-        return 2
-    except BrokenPipeError:
-        return 0
+        yield terminated
+    finally:
+        inside.clear()
+        signal.signal(signal.SIGTERM, before)
+        sys.unraisablehook = hook
 
 
 def _build_parser() -> argparse.ArgumentParser:
@@ -471,17 +537,13 @@ def _stage(doing: str) -> None:
 
 @contextlib.contextmanager
 def _claimed(out: Path, force: bool) -> Iterator[None]:
-    """``out`` checked before any work (:func:`knotloom.output.claim`), and taken
-    away again if the run made it and fails before writing into it."""
+    """``out`` checked before any work and locked while it runs
+    (:func:`knotloom.output.claim`), and taken away again if the run made it
+    and fails before writing into it."""
     from knotloom import output
 
-    made = output.claim(out, force)
-    try:
+    with output.claim(out, force):
         yield
-    except BaseException:
-        if made and out.is_dir() and not any(out.iterdir()):
-            out.rmdir()
-        raise
 
 
 def _writable_dir(out: Path) -> None:
@@ -733,8 +795,18 @@ def _census(args: argparse.Namespace) -> None:
         raise KnotInputError("--robot needs --simulate")
     if args.scheduler and args.engine == "process":
         raise KnotInputError("--scheduler needs --engine ray or dask")
+    from knotloom.batch.engines import cpus
+
+    if args.jobs > cpus() and not args.scheduler:  # a cluster has CPUs of its own
+        print(
+            f"knotloom: warning: --jobs {args.jobs} is more than the {plural(cpus(), 'CPU')} "
+            f"this process may use: running at most {plural(cpus(), 'worker')}",
+            file=sys.stderr,
+        )
     if out is not None:
-        _writable_dir(out.parent)
+        from knotloom.directory import claim_file
+
+        out = claim_file(out)
     knots = census.sample(args.max_crossings, args.min_crossings, args.sample, args.seed)
     kept = None if out is None else out.with_name(out.name + ".parts")
     quiet = not sys.stderr.isatty()
@@ -766,7 +838,13 @@ def _census(args: argparse.Namespace) -> None:
         columns += census.SIM_COLUMNS[1:]
         tuples = [t + dataclasses.astuple(s)[1:] for t, s in zip(tuples, sims, strict=True)]
     if out is not None:
-        write_rows(out, columns, tuples)
+        try:
+            write_rows(out, columns, tuples)
+        except OSError as error:  # a full disk: the parts are kept, to write them again
+            raise KnotInputError(
+                f"{out} cannot be written: {error.strerror or error}; "
+                f"the rows are kept in {kept}, and the same command writes them"
+            ) from None
         if kept is not None:  # the whole table is written: its parts are done with
             shutil.rmtree(kept, ignore_errors=True)
     print(_summary_text(census.summary(rows)))

@@ -7,12 +7,15 @@ their own results, and ``knotloom trajectory DIR`` :data:`TRAJECTORY_FILES`,
 the reach map ``reach.png`` among them (with ``--rosbag`` also
 :data:`ROSBAG_FILES`).
 Every file is written atomically: a reader sees the old file or the whole new
-one, never half; ``simulate --render``'s ``frames-MODE/`` is swapped in whole,
-in place of a folder knotloom made alone (:func:`claim_frames`). A directory
-knotloom writes lists what it wrote in :data:`MANIFEST`; :func:`claim` lets a
-plan into a new or empty directory or one with that list (whose old files the
-new plan replaces, and removes where it writes none), and refuses any other
-unless forced.
+one, never half; a plan (or an untangling) is written as one unit, by
+:func:`knotloom.directory.replacing`: a reader, or a run killed at any moment,
+finds the old plan or the whole new one, never a mix; and ``simulate
+--render``'s ``frames-MODE/`` is swapped in whole, in place of a folder
+knotloom made alone (:func:`claim_frames`). A directory knotloom writes lists
+what it wrote in :data:`MANIFEST`; :func:`claim` lets a plan into a new or
+empty directory or one with that list (whose old files, the results of
+``simulate`` and ``trajectory`` among them, the new plan replaces), and
+refuses any other unless forced; the user's own files are kept.
 
 >>> PLAN_FILES["svg"]
 ('plan.json', 'untangle.json', 'layout.svg', 'steps/')
@@ -21,7 +24,6 @@ unless forced.
 from __future__ import annotations
 
 import contextlib
-import json
 import re
 import shutil
 import tempfile
@@ -30,6 +32,8 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal, get_args
 
 from knotloom import schema
+from knotloom.directory import MANIFEST, claim, listed, replacing, write_manifest
+from knotloom.directory import record as _record
 from knotloom.errors import KnotInputError
 from knotloom.files import atomic_path, json_text, load_json, plural, user_umask
 from knotloom.pictures.canvas import to_png
@@ -76,7 +80,6 @@ PLAN_FILES: dict[Pictures, tuple[str, ...]] = {
     "all": _JSON + _SVG + _DRAWN,
 }
 UNTANGLE_FILES = ("untangle.json", "steps/")
-MANIFEST = "knotloom-files.json"
 
 
 def sim_files(mode: str, render: bool = False) -> tuple[str, ...]:
@@ -102,19 +105,16 @@ def write_plan(
     directory: Path, result: Plan, undo: Untangle, title: str, pictures: Pictures = "svg"
 ) -> None:
     """Write :data:`PLAN_FILES` for ``result`` and its untangling into ``directory``,
-    in place of what knotloom wrote there before."""
-    written = [directory / "plan.json", directory / "untangle.json"]
-    _write_text(written[0], json_text(result.to_json()) + "\n")
-    _write_text(written[1], json_text(undo.to_json()) + "\n")
-    if pictures != "none":
-        written.append(directory / "layout.svg")
-        _write_text(written[-1], layout_svg(result.layout, title=title))
-        fix, moves = result.fixtures, result.motion
-        panels = step_panels(fix, moves, undo)
-        written += write_steps(directory / "steps", panels, png=pictures == "all")
-    if pictures == "all":
-        written += _write_3d(directory, result, undo, title)
-    _record(directory, written, replace=True)
+    in place of what knotloom wrote there before, as one unit."""
+    with replacing(directory) as staged:
+        _write_text(staged / "plan.json", json_text(result.to_json()) + "\n")
+        _write_text(staged / "untangle.json", json_text(undo.to_json()) + "\n")
+        if pictures != "none":
+            _write_text(staged / "layout.svg", layout_svg(result.layout, title=title))
+            panels = step_panels(result.fixtures, result.motion, undo)
+            write_steps(staged / "steps", panels, png=pictures == "all")
+        if pictures == "all":
+            _write_3d(staged, result, undo, title)
 
 
 def _write_3d(directory: Path, result: Plan, undo: Untangle, title: str) -> list[Path]:
@@ -163,12 +163,12 @@ def _facts(result: Plan, undo: Untangle) -> dict[str, object]:
 
 
 def write_untangle(directory: Path, undo: Untangle, pictures: Pictures = "svg") -> None:
-    """Write :data:`UNTANGLE_FILES`: the pulls and two panels for each."""
-    written = [directory / "untangle.json"]
-    _write_text(written[0], json_text(undo.to_json()) + "\n")
-    if pictures != "none":
-        written += write_steps(directory / "steps", untangle_panels(undo), png=pictures == "all")
-    _record(directory, written, replace=True)
+    """Write :data:`UNTANGLE_FILES`, the pulls and two panels for each, in
+    place of what knotloom wrote there before, as one unit."""
+    with replacing(directory) as staged:
+        _write_text(staged / "untangle.json", json_text(undo.to_json()) + "\n")
+        if pictures != "none":
+            write_steps(staged / "steps", untangle_panels(undo), png=pictures == "all")
 
 
 def write_simulation(
@@ -229,14 +229,14 @@ def _own_frames(directory: Path, folder: Path) -> set[str]:
     entries = {p.name: p for p in folder.iterdir()}
     if not entries:
         return set()
-    listed = set(_listed(folder))
+    mine = set(listed(folder))
     # before frames folders had a manifest of their own, DIR's listed the folder
-    older = MANIFEST not in entries and folder.name in _listed(directory)
-    if not listed and not older:
+    older = MANIFEST not in entries and folder.name in listed(directory)
+    if not mine and not older:
         raise KnotInputError(f"{folder}: a folder knotloom did not make: move it away to render")
 
     def ours(name: str) -> bool:
-        return name in listed or name == MANIFEST or (older and bool(_FRAME.fullmatch(name)))
+        return name in mine or name == MANIFEST or (older and bool(_FRAME.fullmatch(name)))
 
     theirs = sorted(name for name, p in entries.items() if p.is_dir() or not ours(name))
     if theirs:
@@ -257,7 +257,7 @@ def _swap_frames(directory: Path, frames: FrameWriter) -> None:
     except KnotInputError:
         frames.discard()
         raise
-    _write_text(staged / MANIFEST, _manifest_text(frames.names))
+    write_manifest(staged, frames.names)
     staged.chmod(0o777 & ~user_umask())  # mkdtemp made it private
     if not folder.exists():
         staged.rename(folder)
@@ -320,66 +320,6 @@ def read_json(path: Path, name: str) -> dict[str, Any]:
         raise KnotInputError(f"{path}: {error}") from None
     out: dict[str, Any] = value
     return out
-
-
-def claim(directory: Path, force: bool = False) -> bool:
-    """Check, before any work, that knotloom may write into ``directory`` and
-    can; returns whether it made the directory (so a run that fails can take
-    it away again). Refused in one line: a directory holding files knotloom
-    did not write (no :data:`MANIFEST`), unless ``force``, and one that cannot
-    be made or written."""
-    if directory.exists() and not directory.is_dir():
-        raise KnotInputError(f"{directory} is a file, not a directory")
-    existed = directory.exists()
-    if existed and not force and not (directory / MANIFEST).exists() and any(directory.iterdir()):
-        raise KnotInputError(
-            f"{directory} holds files knotloom did not write: give a new or empty directory, "
-            "or --force to write beside them"
-        )
-    try:
-        directory.mkdir(parents=True, exist_ok=True)
-        with tempfile.TemporaryFile(dir=directory):
-            pass
-    except OSError as error:
-        raise KnotInputError(f"{directory} cannot be written: {error.strerror}") from None
-    return not existed
-
-
-def _record(directory: Path, written: list[Path], replace: bool = False) -> None:
-    """List ``written`` in the directory's manifest: with ``replace``, in place
-    of the files listed before, which are removed where not written again (a
-    previous plan's step panels); otherwise beside them."""
-    manifest = directory / MANIFEST
-    old = _listed(directory)
-    new = [p.relative_to(directory).as_posix() for p in written]
-    if replace:
-        for name in set(old) - set(new):
-            stale = directory / str(name)
-            if not stale.parent.resolve().is_relative_to(directory.resolve()):
-                continue  # a list that names files elsewhere is not followed
-            if stale.is_dir() and not stale.is_symlink():
-                shutil.rmtree(stale, ignore_errors=True)
-            else:
-                stale.unlink(missing_ok=True)
-        steps = directory / "steps"
-        if steps.is_dir() and not any(steps.iterdir()):
-            steps.rmdir()
-    files = new if replace else sorted(set(old) | set(new))
-    _write_text(manifest, _manifest_text(files))
-
-
-def _listed(directory: Path) -> list[str]:
-    """What ``directory``'s :data:`MANIFEST` lists (nothing, when it has none
-    or one knotloom cannot read)."""
-    try:
-        files = json.loads((directory / MANIFEST).read_text()).get("files", [])
-    except (OSError, ValueError, AttributeError):
-        return []
-    return [str(f) for f in files] if isinstance(files, list) else []
-
-
-def _manifest_text(files: list[str]) -> str:
-    return json_text({"schema": "knotloom.files/1", "files": files}) + "\n"
 
 
 def _write_text(path: Path, text: str) -> None:
