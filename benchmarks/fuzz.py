@@ -15,7 +15,9 @@ or stderr out of line), hangs (an input taking over ``--hang`` seconds) and
 wrong files (a command that failed but left files, or succeeded with a file
 that does not load).
 
-    python benchmarks/fuzz.py [--count 100000] [--seed 0] [--hang 30]
+    python benchmarks/fuzz.py [--count 100000] [--seed 0] [--hang 30] [--readme]
+
+With ``--readme`` the figures also go into the README's ``fuzz`` block.
 """
 
 from __future__ import annotations
@@ -293,6 +295,7 @@ def _args(argv: list[str] | None = None) -> argparse.Namespace:
     parser.add_argument("--count", type=int, default=100_000, help="inputs to try")
     parser.add_argument("--seed", type=int, default=0, help="hypothesis's seed")
     parser.add_argument("--hang", type=float, default=30.0, help="seconds that make a hang")
+    parser.add_argument("--readme", action="store_true", help="rewrite the README's block")
     return parser.parse_args(argv)
 
 
@@ -300,5 +303,10 @@ if __name__ == "__main__":
     args = _args()
     began = time.perf_counter()
     result: Any = fuzz(args.count, args.hang, args.seed)
-    print(report(result, time.perf_counter() - began, args.hang))
+    text = report(result, time.perf_counter() - began, args.hang)
+    print(text)
+    if args.readme:
+        from readme import rewrite
+
+        rewrite("fuzz", f"```text\n{text}\n```", "fuzz.py")
     sys.exit(1 if result.tracebacks or result.hangs or result.wrong_files else 0)
