@@ -126,7 +126,7 @@ def test_a_hostile_knot_name_is_text_in_the_report_and_the_figures(tmp_path: Pat
     p = plan(read_knot("3_1"))
     page = report_html(p.fixtures, p.motion, HOSTILE, {HOSTILE: HOSTILE})
     plain = report_html(p.fixtures, p.motion, "3_1", {"k": "v"})
-    assert HOSTILE not in page and html.escape(HOSTILE) in page
+    assert HOSTILE not in page and html.escape(HOSTILE, quote=False) in page  # as text
     assert page.count("<script") == plain.count("<script")  # none of the title's
     # matplotlib reads $...$ as mathtext, and a bad one raised: the name is text
     fig = view3d(p.fixtures, HOSTILE)

@@ -1,21 +1,21 @@
 """An SVG canvas in millimetres, y up as on the table, and its rasterisation.
 
-Pictures are written as SVG text directly, a few milliseconds each, and turned
+Pictures are built as SVG trees directly, a few milliseconds each, and turned
 into PNG only when one is asked for, by resvg with the DejaVu fonts matplotlib
 ships (so a machine without system fonts still draws the labels).
 
 >>> c = Canvas((0.0, 0.0), (10.0, 10.0))
 >>> c.circle((5, 5), 1, fill="#000")
 >>> c.text((5, 8), "S1 & tip", size=2)
->>> print(c.svg().splitlines()[-2])
-<text x="5.00" y="2.00" font-size="2.0" fill="#1b2a41" text-anchor="start">S1 &amp; tip</text>
+>>> print(c.svg().split("/>")[-1])
+<text x="5.00" y="2.00" font-size="2.0" fill="#1b2a41" text-anchor="start">S1 &amp; tip</text></svg>
 """
 
 from __future__ import annotations
 
 import os
-from collections.abc import Iterable, Sequence
-from html import escape
+import xml.etree.ElementTree as ET
+from collections.abc import Iterable, Mapping, Sequence
 
 import numpy as np
 
@@ -26,20 +26,30 @@ Point = Sequence[float] | np.ndarray
 
 
 class Canvas:
-    """Shapes in table millimetres from ``lo`` to ``hi``, drawn in order."""
+    """Shapes in table millimetres from ``lo`` to ``hi``, drawn in order. The
+    document is an XML tree: every text and attribute is escaped by
+    ElementTree, none pasted into markup."""
 
     def __init__(self, lo: Point, hi: Point, title: str = "") -> None:
         self.lo = (float(lo[0]), float(lo[1]))
         self.hi = (float(hi[0]), float(hi[1]))
         width, height = self.hi[0] - self.lo[0], self.hi[1] - self.lo[1]
-        self._parts = [
-            f'<svg xmlns="http://www.w3.org/2000/svg" width="{width:.1f}mm" '
-            f'height="{height:.1f}mm" viewBox="0 0 {width:.2f} {height:.2f}" '
-            'font-family="DejaVu Sans, sans-serif">',
-            f"<title>{escape(title or 'knotloom')}</title>",
-            f'<rect width="{width:.2f}" height="{height:.2f}" fill="{BACKGROUND}"/>',
-        ]
+        self._root = ET.Element(
+            "svg",
+            {
+                "xmlns": "http://www.w3.org/2000/svg",
+                "width": f"{width:.1f}mm",
+                "height": f"{height:.1f}mm",
+                "viewBox": f"0 0 {width:.2f} {height:.2f}",
+                "font-family": "DejaVu Sans, sans-serif",
+            },
+        )
+        ET.SubElement(self._root, "title").text = title or "knotloom"
+        self._add("rect", width=f"{width:.2f}", height=f"{height:.2f}", fill=BACKGROUND)
         self._heads: set[str] = set()
+
+    def _add(self, tag: str, parent: ET.Element | None = None, /, **attrs: str) -> ET.Element:
+        return ET.SubElement(self._root if parent is None else parent, tag, attrs)
 
     def xy(self, p: Point) -> tuple[float, float]:
         """A table point in the SVG's frame, whose y runs down."""
@@ -56,33 +66,37 @@ class Canvas:
         opacity: float = 1.0,
         dash: float | None = None,
     ) -> None:
-        extra = f' stroke-dasharray="{dash:.2f}"' if dash else ""
-        if opacity < 1:
-            extra += f' stroke-opacity="{opacity:g}"'
-        self._parts.append(
-            f'<polyline points="{self._points(points)}" stroke="{color}" stroke-width="{width:.2f}"'
-            f' stroke-linejoin="round" stroke-linecap="round" fill="none"{extra}/>'
+        line = self._add(
+            "polyline",
+            points=self._points(points),
+            stroke=color,
+            **{"stroke-width": f"{width:.2f}", "stroke-linejoin": "round"},
+            **{"stroke-linecap": "round", "fill": "none"},
         )
+        if dash:
+            line.set("stroke-dasharray", f"{dash:.2f}")
+        if opacity < 1:
+            line.set("stroke-opacity", f"{opacity:g}")
 
     def polygon(self, points: Iterable[Point], fill: str, opacity: float = 1.0) -> None:
-        self._parts.append(
-            f'<polygon points="{self._points(points)}" fill="{fill}" fill-opacity="{opacity:g}"/>'
+        self._add(
+            "polygon", points=self._points(points), fill=fill, **{"fill-opacity": f"{opacity:g}"}
         )
 
     def circle(
         self, centre: Point, radius: float, fill: str = "none", stroke: str = "", width: float = 0
     ) -> None:
         x, y = self.xy(centre)
-        line = f' stroke="{stroke}" stroke-width="{width:.2f}"' if stroke else ""
-        self._parts.append(
-            f'<circle cx="{x:.2f}" cy="{y:.2f}" r="{radius:.2f}" fill="{fill}"{line}/>'
-        )
+        dot = self._add("circle", cx=f"{x:.2f}", cy=f"{y:.2f}", r=f"{radius:.2f}", fill=fill)
+        if stroke:
+            dot.set("stroke", stroke)
+            dot.set("stroke-width", f"{width:.2f}")
 
     def square(self, centre: Point, half: float, fill: str) -> None:
         x, y = self.xy(centre)
-        self._parts.append(
-            f'<rect x="{x - half:.2f}" y="{y - half:.2f}" width="{2 * half:.2f}" '
-            f'height="{2 * half:.2f}" fill="{fill}"/>'
+        side = f"{2 * half:.2f}"
+        self._add(
+            "rect", x=f"{x - half:.2f}", y=f"{y - half:.2f}", width=side, height=side, fill=fill
         )
 
     def arrow(
@@ -105,18 +119,31 @@ class Canvas:
         head = "head" + color.lstrip("#")
         if head not in self._heads:  # one arrowhead per colour: resvg has no context-stroke
             self._heads.add(head)
-            self._parts.append(
-                f'<defs><marker id="{head}" viewBox="0 0 10 10" refX="7" refY="5" '
-                'markerWidth="3.5" markerHeight="3.5" orient="auto">'
-                f'<path d="M0,0 L10,5 L0,10 z" fill="{color}"/></marker></defs>'
+            marker = self._add(
+                "marker",
+                self._add("defs"),
+                id=head,
+                viewBox="0 0 10 10",
+                refX="7",
+                refY="5",
+                markerWidth="3.5",
+                markerHeight="3.5",
+                orient="auto",
             )
+            self._add("path", marker, d="M0,0 L10,5 L0,10 z", fill=color)
         for n, (t0, t1) in enumerate(pieces):
             (x0, y0), (x1, y1) = self.xy(a + t0 * (b - a)), self.xy(a + t1 * (b - a))
-            tip = f' marker-end="url(#{head})"' if n == len(pieces) - 1 else ""
-            self._parts.append(
-                f'<line x1="{x0:.2f}" y1="{y0:.2f}" x2="{x1:.2f}" y2="{y1:.2f}" stroke="{color}" '
-                f'stroke-width="{width:.2f}" stroke-linecap="round"{tip}/>'
+            line = self._add(
+                "line",
+                x1=f"{x0:.2f}",
+                y1=f"{y0:.2f}",
+                x2=f"{x1:.2f}",
+                y2=f"{y1:.2f}",
+                stroke=color,
+                **{"stroke-width": f"{width:.2f}", "stroke-linecap": "round"},
             )
+            if n == len(pieces) - 1:
+                line.set("marker-end", f"url(#{head})")
 
     def text(
         self,
@@ -125,14 +152,12 @@ class Canvas:
         size: float,
         color: str = "#1b2a41",
         anchor: str = "start",
-        style: str = "",
+        style: Mapping[str, str] | None = None,
     ) -> None:
-        """``words`` at ``at``; ``style`` is extra SVG attributes (bold, italic, centred)."""
+        """``words`` at ``at``; ``style``: more SVG attributes (bold, italic, centred)."""
         x, y = self.xy(at)
-        self._parts.append(
-            f'<text x="{x:.2f}" y="{y:.2f}" font-size="{size:.1f}" fill="{color}" '
-            f'text-anchor="{anchor}"{" " + style if style else ""}>{escape(words)}</text>'
-        )
+        attrs = {"font-size": f"{size:.1f}", "fill": color, "text-anchor": anchor, **(style or {})}
+        self._add("text", x=f"{x:.2f}", y=f"{y:.2f}", **attrs).text = words
 
     def string(
         self, points: np.ndarray, under: set[int], color: str, width: float, dashed_from: int = -1
@@ -157,7 +182,7 @@ class Canvas:
 
     def svg(self) -> str:
         """The finished document."""
-        return "\n".join([*self._parts, "</svg>"])
+        return ET.tostring(self._root, encoding="unicode")
 
 
 def to_png(svg: str, dpi: float = 110) -> bytes:

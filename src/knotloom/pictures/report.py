@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import json
+import xml.etree.ElementTree as ET
 from collections.abc import Mapping
-from html import escape
 
 import numpy as np
 
@@ -111,22 +111,38 @@ def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: Mapping[s
         default_height="min(75vh, 640px, 100vw)",  # square on a phone: the scene fits
         config={"responsive": True},
     )
-    facts = "".join(
-        f"<tr><th>{escape(k)}</th><td>{escape(str(v))}</td></tr>" for k, v in summary.items()
-    )
-    steps = "".join(
-        f"<li>{SAYS[p.kind]}"
-        f"{' (weaving sequence ' + str(p.sequence) + ')' if p.sequence else ''}"
-        f"{': ' + escape(p.note) if p.note else ''}</li>"
-        for p in moves.phases
-    )
-    title = escape(title)
-    return (
-        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{title}</title>"
-        "<meta name='viewport' content='width=device-width, initial-scale=1'>"
-        "<style>body{font-family:sans-serif;margin:1em;max-width:60em}th{text-align:left;"
-        "padding-right:1em;vertical-align:top}</style></head><body>"
-        f"<h1>{title}</h1><table>{facts}</table>{body}<h2>Steps</h2><ol>{steps}</ol>"
-        f"<script>window.knotloom = {json.dumps({'phases': len(moves.phases)})};</script>"
-        "</body></html>"
-    )
+    return "<!DOCTYPE html>" + _page(title, summary, moves).replace(_VIEW, body)
+
+
+_VIEW = '<div id="knotloom-view"></div>'  # where plotly's own markup goes
+_STYLE = (
+    "body{font-family:sans-serif;margin:1em;max-width:60em}"
+    "th{text-align:left;padding-right:1em;vertical-align:top}"
+)
+
+
+def _page(title: str, summary: Mapping[str, object], moves: MotionPlan) -> str:
+    """The report's page around the 3D view, as an HTML tree: every text of
+    the plan is escaped by ElementTree, none pasted into markup."""
+    html = ET.Element("html")
+    head = ET.SubElement(html, "head")
+    ET.SubElement(head, "meta", charset="utf-8")
+    ET.SubElement(head, "title").text = title
+    ET.SubElement(head, "meta", name="viewport", content="width=device-width, initial-scale=1")
+    ET.SubElement(head, "style").text = _STYLE
+    page = ET.SubElement(html, "body")
+    ET.SubElement(page, "h1").text = title
+    table = ET.SubElement(page, "table")
+    for key, value in summary.items():
+        row = ET.SubElement(table, "tr")
+        ET.SubElement(row, "th").text = str(key)
+        ET.SubElement(row, "td").text = str(value)
+    ET.SubElement(page, "div", id="knotloom-view")
+    ET.SubElement(page, "h2").text = "Steps"
+    steps = ET.SubElement(page, "ol")
+    for p in moves.phases:
+        said = SAYS[p.kind] + (f" (weaving sequence {p.sequence})" if p.sequence else "")
+        ET.SubElement(steps, "li").text = said + (f": {p.note}" if p.note else "")
+    script = ET.SubElement(page, "script")
+    script.text = f"window.knotloom = {json.dumps({'phases': len(moves.phases)})};"
+    return ET.tostring(html, encoding="unicode", method="html")

@@ -34,7 +34,7 @@ STRING = "#1b2a41"
 CELL = "#5c7c8a"
 ROD = "#8d99ae"
 SUPPORT = "#2a9d8f"
-CENTRED = 'dominant-baseline="central"'
+CENTRED = {"dominant-baseline": "central"}
 
 
 def cell_polygons(layout: Layout) -> dict[str, list[tuple[float, float]]]:
@@ -70,13 +70,13 @@ def layout_svg(layout: Layout, title: str = "") -> str:
         if not poly.is_valid or poly.area <= 0:
             continue
         centre = shapely.maximum_inscribed_circle(poly).coords[0]
-        canvas.text(centre, label, pitch * 0.45, CELL, "middle", CENTRED + ' font-style="italic"')
+        canvas.text(centre, label, pitch * 0.45, CELL, "middle", CENTRED | {"font-style": "italic"})
     canvas.text(
         (canvas.lo[0] + pitch * 0.2, canvas.hi[1] - pitch * 0.5),
         "exterior cell",
         pitch * 0.35,
         CELL,
-        style='font-style="italic"',
+        style={"font-style": "italic"},
     )
     for line in layout.weft_lines:
         canvas.polyline([pts[line.first], pts[line.last]], WEFT, stroke * 3, opacity=0.35)
@@ -109,5 +109,5 @@ def label_crossings(canvas: Canvas, pts: np.ndarray, index: Sequence[int], layou
             (c[0] + stroke * 1.2, c[1] - pitch * 0.38),
             code.user(crossing),
             pitch * 0.32,
-            style='font-weight="bold"',
+            style={"font-weight": "bold"},
         )
