@@ -197,26 +197,46 @@ def test_a_full_disk_for_the_census_table_keeps_its_parts(
 # --- the lock
 
 
+@contextlib.contextmanager
+def _held_elsewhere(directory: Path) -> Iterator[subprocess.Popen[str]]:
+    """``directory``'s lock, held by another process for the block."""
+    holder = subprocess.Popen(
+        [sys.executable, "-c", "import sys, pathlib; from knotloom.directory import locked\n"
+         "with locked(pathlib.Path(sys.argv[1])):\n print('held', flush=True); sys.stdin.read()",
+         str(directory)],
+        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
+    )  # fmt: skip
+    try:
+        assert holder.stdout is not None and holder.stdout.readline() == "held\n"
+        yield holder
+    finally:
+        holder.communicate("")
+
+
 def test_a_second_plan_into_the_same_out_is_refused_in_one_line(
     capsys: pytest.CaptureFixture[str], tmp_path: Path
 ) -> None:
     out = tmp_path / "p"
     assert run(capsys, "plan", "4_1", "--out", str(out))[0] == 0
-    holder = subprocess.Popen(
-        [sys.executable, "-c", "import sys, pathlib; from knotloom.directory import locked\n"
-         "with locked(pathlib.Path(sys.argv[1])):\n print('held', flush=True); sys.stdin.read()",
-         str(out)],
-        stdin=subprocess.PIPE, stdout=subprocess.PIPE, text=True,
-    )  # fmt: skip
-    try:
-        assert holder.stdout is not None and holder.stdout.readline() == "held\n"
+    with _held_elsewhere(out) as holder:
         err = one_line(*run(capsys, "plan", "3_1", "--out", str(out)))
         assert f"being written by another knotloom run (process {holder.pid})" in err
-    finally:
-        holder.communicate("")
     assert json.loads((out / "plan.json").read_text())["knot"] == "4_1"
     assert run(capsys, "plan", "3_1", "--out", str(out))[0] == 0, "free once it is released"
     assert sorted(os.listdir(tmp_path)) == ["p"], "the lock file goes with the lock"
+
+
+@pytest.mark.parametrize("command", [["simulate"], ["trajectory", "--robot", "scara"]])
+def test_simulate_and_trajectory_hold_the_lock_for_their_whole_run(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path, command: list[str]
+) -> None:
+    out = tmp_path / "p"
+    assert run(capsys, "plan", "3_1", "--out", str(out), "--pictures", "none")[0] == 0
+    before = sorted(os.listdir(out))
+    with _held_elsewhere(out):  # a plan being swapped in: no run may read or write beneath it
+        err = one_line(*run(capsys, command[0], str(out), *command[1:]))
+        assert "being written by another knotloom run" in err
+    assert sorted(os.listdir(out)) == before
 
 
 def test_the_lock_is_reentrant_within_one_run(tmp_path: Path) -> None:

@@ -473,12 +473,20 @@ def _base(text: str) -> tuple[float, float, float]:
 
 def _trajectory(args: argparse.Namespace) -> int:
     from knotloom import output, schema
-
-    plan_json = output.read_json(args.dir / "plan.json", schema.PLAN)  # before MuJoCo loads
     from knotloom.mjlog import mujoco_warnings
 
-    with mujoco_warnings():  # nothing written outside DIR, MuJoCo's log included
-        return _robot_trajectory(args, plan_json)
+    with _plan_dir_locked(args.dir):  # no plan swapped in beneath the run
+        plan_json = output.read_json(args.dir / "plan.json", schema.PLAN)  # before MuJoCo
+        with mujoco_warnings():  # nothing written outside DIR, MuJoCo's log included
+            return _robot_trajectory(args, plan_json)
+
+
+def _plan_dir_locked(directory: Path) -> contextlib.AbstractContextManager[None]:
+    """The plan directory's lock (:func:`knotloom.directory.locked`), or
+    nothing to hold when there is no directory: reading its plan says so."""
+    from knotloom.directory import locked
+
+    return locked(directory) if directory.is_dir() else contextlib.nullcontext()
 
 
 def _robot_trajectory(args: argparse.Namespace, plan_json: Any) -> int:
@@ -890,18 +898,20 @@ def _simulate(args: argparse.Namespace) -> int:
         raise KnotInputError("--ghost, --tool-yaw and --base need --robot")
     if args.closed_loop and not args.untangle:
         raise KnotInputError("--closed-loop needs --untangle")
-    # the files first, validated before MuJoCo or matplotlib is even imported
-    plan_json = output.read_json(directory / "plan.json", schema.PLAN)
-    undo_json = None
-    if args.untangle and not args.closed_loop:
-        undo_json = output.read_json(directory / "untangle.json", schema.UNTANGLE)
-    mode = "untangle" if args.untangle else "tie"
-    if args.render:  # a frames folder knotloom may not replace is refused before any run
-        output.claim_frames(directory, mode)
     from knotloom.mjlog import mujoco_warnings
 
-    with mujoco_warnings():  # nothing written outside DIR, MuJoCo's log included
-        return _simulation(args, plan_json, undo_json, mode)
+    # the whole run under DIR's lock, so no plan is swapped in beneath it
+    with _plan_dir_locked(directory):
+        # the files first, validated before MuJoCo or matplotlib is even imported
+        plan_json = output.read_json(directory / "plan.json", schema.PLAN)
+        undo_json = None
+        if args.untangle and not args.closed_loop:
+            undo_json = output.read_json(directory / "untangle.json", schema.UNTANGLE)
+        mode = "untangle" if args.untangle else "tie"
+        if args.render:  # a frames folder knotloom may not replace is refused before any run
+            output.claim_frames(directory, mode)
+        with mujoco_warnings():  # nothing written outside DIR, MuJoCo's log included
+            return _simulation(args, plan_json, undo_json, mode)
 
 
 def _simulation(args: argparse.Namespace, plan_json: Any, undo_json: Any, mode: str) -> int:
