@@ -141,11 +141,15 @@ def write_rows(path: Path, columns: Sequence[str], rows: Sequence[Sequence[objec
 
 def clipped(text: str, width: int = 40) -> str:
     """``text`` cut to ``width`` characters, with an ellipsis where it was cut,
-    so that a message quoting the user's input stays one readable line.
+    and any character that is not printable (a newline, a control character)
+    written as its escape, so that a message quoting the user's input stays
+    one readable line.
 
-    >>> clipped("1+ 2- 3+"), clipped("x" * 50, 10)
-    ('1+ 2- 3+', 'xxxxxxxxx…')
+    >>> clipped("1+ 2- 3+"), clipped("x" * 50, 10), clipped("a" + chr(10) + "b")
+    ('1+ 2- 3+', 'xxxxxxxxx…', 'a\\\\nb')
     """
+    if not text.isprintable():
+        text = "".join(c if c.isprintable() else ascii(c)[1:-1] for c in text[: width * 4])
     return text if len(text) <= width else text[: width - 1] + "…"
 
 

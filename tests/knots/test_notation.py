@@ -358,3 +358,14 @@ def test_every_from_function_turns_a_malformed_tree_into_the_packages_error(
         assert str(error) and "\n" not in str(error) and len(str(error)) < 400
     else:
         assert isinstance(code, Code)
+
+
+@pytest.mark.parametrize(
+    "tree",
+    [[[(None, "«\nîg")]], [([13, "Ç4", "X\n", 13, 9, 4],)], [[(17, ""), (-1, "Ó\n\x91")]]],
+)
+def test_a_pd_element_with_a_newline_in_it_is_refused_in_one_line(tree: object) -> None:
+    # found by benchmarks/fuzz.py: the message quoted the element as it was
+    with pytest.raises(KnotInputError) as caught:
+        notation.from_pd(tree)  # type: ignore[arg-type]
+    assert "\n" not in str(caught.value)
