@@ -697,11 +697,12 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _weave(args: argparse.Namespace) -> None:
-    from knotloom.knots import best_weave, read_knot, realise, weave
+    from knotloom.knots import best_weave, read_knot, weave
+    from knotloom.knots.diagram import check_planar
     from knotloom.knots.realisable import realisable
 
     code = read_knot(args.knot)
-    realise(code, closed=not args.open)  # a virtual knot is refused here too
+    check_planar(code, closed=not args.open)  # a virtual knot is refused here too
     w = best_weave(code, open_string=args.open) if args.end == "best" else weave(code, args.end)
     r = realisable(code, open_string=args.open)  # over every cut, whatever --end says
     if args.json:

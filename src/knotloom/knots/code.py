@@ -10,8 +10,10 @@ points are rotations of the code.
 from __future__ import annotations
 
 import dataclasses
+from collections import Counter
 from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass
+from itertools import compress
 from typing import TypeVar
 
 from knotloom.errors import KnotInputError
@@ -68,14 +70,17 @@ class Code:
         index: dict[Label, int] = {}
         for label, _ in entries:
             index.setdefault(label, len(index) + 1)
-        _check_passages(entries)
+        labels = tuple(index[label] for label, _ in entries)
+        over = tuple(bool(o) for _, o in entries)
+        if not _passages_ok(labels, over, len(index)):
+            _check_passages(entries)  # says which crossing, in the user's labels
         user = tuple(str(label) for label in index)
         hand = None
         if handedness is not None:
             hand = tuple(int(handedness[label]) for label in index)
         return cls(
-            labels=tuple(index[label] for label, _ in entries),
-            over=tuple(bool(o) for _, o in entries),
+            labels=labels,
+            over=over,
             user_labels=user,
             handedness=hand,
             name=name,
@@ -176,14 +181,27 @@ def _check_passages(entries: Sequence[tuple[Hashable, bool]]) -> None:
             )
 
 
+def _passages_ok(labels: tuple[int, ...], over: tuple[bool, ...], k: int) -> bool:
+    """Labels 1..k each twice, once over: counted at C speed, since a code may
+    have 10^6 crossings; :func:`_check_passages` then names the first problem."""
+    twice = Counter(labels)
+    once_over = Counter(compress(labels, over))
+    return (
+        len(twice) == k == len(once_over)
+        and set(twice.values()) == {2}
+        and set(once_over.values()) == {1}
+    )
+
+
 def _check(code: Code) -> None:
     k = len(code.user_labels)
     if len(code.labels) != 2 * k or len(code.over) != 2 * k or k == 0:
         raise KnotInputError("a code of k crossings has 2k passages")
-    for label in code.labels:
-        if not 1 <= label <= k:
-            raise KnotInputError(f"label {label} is outside 1..{k}")
-    _check_passages(code.entries())
+    if not 1 <= min(code.labels) <= max(code.labels) <= k:
+        label = next(lab for lab in code.labels if not 1 <= lab <= k)
+        raise KnotInputError(f"label {label} is outside 1..{k}")
+    if not _passages_ok(code.labels, code.over, k):
+        _check_passages(code.entries())
     if code.handedness is not None and (
         len(code.handedness) != k or any(h not in (1, -1) for h in code.handedness)
     ):

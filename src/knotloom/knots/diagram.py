@@ -23,6 +23,7 @@ from __future__ import annotations
 import dataclasses
 import string
 from dataclasses import dataclass
+from functools import cached_property
 from itertools import pairwise, product
 
 import networkx as nx
@@ -30,8 +31,9 @@ import networkx as nx
 from knotloom.errors import KnotInputError
 from knotloom.knots.code import Code
 from knotloom.knots.pd import CrossingEnds, PieceEnd, crossing_ends, passage_ends, pd_of
+from knotloom.knots.planar import planar
 
-__all__ = ["Cell", "Dart", "Diagram", "extreme_segments", "realise"]
+__all__ = ["Cell", "Dart", "Diagram", "check_planar", "extreme_segments", "realise"]
 
 Dart = tuple[int, bool]
 """A piece walked forwards (True, along the string) or backwards."""
@@ -103,14 +105,11 @@ class Diagram:
 
     def cells_of(self, piece: int) -> tuple[int, int]:
         """The cells on the left and on the right of a piece, walking along the string."""
-        left = right = -1
-        for i, cell in enumerate(self.cells):
-            for dart in cell.darts:
-                if dart == (piece, True):
-                    left = i
-                elif dart == (piece, False):
-                    right = i
-        return left, right
+        return self._cell_of_dart.get((piece, True), -1), self._cell_of_dart.get((piece, False), -1)
+
+    @cached_property
+    def _cell_of_dart(self) -> dict[Dart, int]:
+        return {dart: i for i, cell in enumerate(self.cells) for dart in cell.darts}
 
     def closure(self) -> Code:
         """The signed Gauss code of the string closed over the top.
@@ -200,8 +199,31 @@ def realise(code: Code, closed: bool = True) -> Diagram:
             for (u, o), s in zip(code.crossing_passages(), code.handedness, strict=True)
         )
     else:
+        if closed and not planar(code):  # refused in linear time, before the graph
+            raise _virtual(code)
         rotation = _planar_rotation(code, closed)
     return _build(code, closed, rotation)
+
+
+def check_planar(code: Code, closed: bool = True) -> None:
+    """Raise the :class:`KnotInputError` :func:`realise` raises when ``code`` has
+    no planar realisation, in linear time for a closed code without crossing
+    signs (:func:`~knotloom.knots.planar.planar`), without finding the rotation.
+
+    >>> from knotloom.knots.notation import read_knot
+    >>> check_planar(read_knot("1+ 2- 1- 2+"))
+    Traceback (most recent call last):
+    ...
+    knotloom.errors.KnotInputError: the code 1+ 2- 1- 2+ has no planar realisation (a virtual knot)
+    """
+    if code.handedness is not None or not closed:
+        realise(code, closed)
+    elif not planar(code):
+        raise _virtual(code)
+
+
+def _virtual(code: Code) -> KnotInputError:
+    return KnotInputError(f"the code {code.describe()} has no planar realisation (a virtual knot)")
 
 
 def _sign_of(rotation: CrossingEnds, under: int, over: int) -> int:
@@ -231,11 +253,9 @@ def _planar_rotation(code: Code, closed: bool) -> tuple[CrossingEnds, ...]:
     graph.add_edge(rims[(n, 0)], "S2")
     if closed:
         graph.add_edge("S2", "S1")
-    planar, embedding = nx.check_planarity(graph)
-    if not planar or not isinstance(embedding, nx.PlanarEmbedding):
-        raise KnotInputError(
-            f"the code {code.describe()} has no planar realisation (a virtual knot)"
-        )
+    drawable, embedding = nx.check_planarity(graph)
+    if not drawable or not isinstance(embedding, nx.PlanarEmbedding):
+        raise _virtual(code)
     rotation = []
     for j, (under, _) in enumerate(code.crossing_passages(), start=1):
         cw = [node[1] for node in embedding.neighbors_cw_order(("hub", j))]
@@ -251,13 +271,15 @@ def _build(code: Code, closed: bool, rotation: tuple) -> Diagram:
     for ends in rotation:
         for i, end in enumerate(ends):
             after[end] = ends[i - 1]
-    darts_left = set(product(range(n + 1), (True, False)))
+    face_of: dict[Dart, int] = {}
     faces: list[tuple[list[Dart], list[int]]] = []
-    while darts_left:
-        start = min(darts_left)
+    # each face is walked from its least dart not yet walked, in dart order
+    for start in product(range(n + 1), (False, True)):
+        if start in face_of:
+            continue
         dart, walk, corners = start, [], []
         while True:
-            darts_left.discard(dart)
+            face_of[dart] = len(faces)
             walk.append(dart)
             piece, forward = dart
             arrive = (piece, 1) if forward else (piece, 0)
@@ -269,24 +291,24 @@ def _build(code: Code, closed: bool, rotation: tuple) -> Diagram:
                 dart = (nxt[0], nxt[1] == 0)
             if dart == start:
                 break
-            if dart not in darts_left:
+            if dart in face_of:
                 raise KnotInputError(f"the code {code.describe()} has no planar realisation")
         faces.append((walk, corners))
     # Euler: V - E + F = 2 with V = k + 2 (crossings and both ends), E = n + 1 pieces
     if (code.crossings + 2) - (n + 1) + len(faces) != 2:
         what = " with these crossing signs" if code.handedness is not None else " (a virtual knot)"
         raise KnotInputError(f"the code {code.describe()} has no planar realisation{what}")
-    tip_face = next(i for i, (walk, _) in enumerate(faces) if (n, True) in walk)
-    s1_face = next(i for i, (walk, _) in enumerate(faces) if (0, False) in walk)
+    tip_face = face_of[(n, True)]
+    s1_face = face_of[(0, False)]
     if closed and tip_face != s1_face:
         raise KnotInputError(
             f"the code {code.describe()} has no planar realisation as a closed knot; "
             "use --open for an open string"
         )
-    letters = _labels(len(faces) - 1)
+    letters = iter(_labels(len(faces) - 1))
     cells = []
     for i, (walk, corners) in enumerate(faces):
-        label = "ext" if i == tip_face else letters.pop(0)
+        label = "ext" if i == tip_face else next(letters)
         cells.append(Cell(label, tuple(walk), tuple(corners)))
     handedness = tuple(
         _sign_of(r, u, o) for r, (u, o) in zip(rotation, code.crossing_passages(), strict=True)

@@ -23,7 +23,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from itertools import pairwise
+from itertools import compress, pairwise
 from typing import Literal
 
 from knotloom import schema
@@ -140,29 +140,37 @@ def weave(code: Code, end: End = "right", cut: int = 0) -> Weave:
     cut_code = code.rotated(cut) if cut else code
     order = removal_order(cut_code, end)
     k = len(order)
-    is_weft = [order[i][1] != order[i + 1][1] for i in range(k - 1)]
+    signs = [over for _, over, _ in order]
+    is_weft = [a != b for a, b in pairwise(signs)]
     sequences: list[list[int]] = []
+    previous = False
     for i, weft in enumerate(is_weft):
-        if weft and (i == 0 or not is_weft[i - 1]):
-            sequences.append([])
         if weft:
+            if not previous:
+                sequences.append([])
             sequences[-1].append(i)
-    weft_labels = tuple(order[i][0] for i in range(k - 1) if is_weft[i])
-    warp_labels = tuple(order[i][0] for i in range(k - 1) if not is_weft[i])
+        previous = weft
+    removed = [lab for lab, _, _ in order]
+    weft_labels = tuple(compress(removed, is_weft))
+    warp_labels = tuple(lab for lab, weft in zip(removed, is_weft, strict=False) if not weft)
     warp_runs = sum(1 for i in range(k - 1) if not is_weft[i] and (i == 0 or is_weft[i - 1]))
+    other = _other_positions(cut_code)
+    # laid over first: the first passage met from the fixed end goes over, so the
+    # passage WEAVE removes it at goes under
+    over_first = {lab for lab, over, _ in order if not over}
     return Weave(
         code=cut_code,
         end=end,
         cut=cut % len(code.labels),
-        removal_order=tuple((lab, over) for lab, over, _ in order),
+        removal_order=tuple(zip(removed, signs, strict=True)),
         weft=weft_labels,
         warp=warp_labels,
         kink=order[-1][0],
-        weaving_sequences=tuple(tuple(order[i][0] for i in s) for s in sequences),
+        weaving_sequences=tuple(tuple(removed[i] for i in s) for s in sequences),
         naive_regrasps=len(weft_labels) + warp_runs,
-        lemma2=_lemma2(cut_code, warp_labels, end),
+        lemma2=not set(warp_labels) & over_first,
         theorem1=all(_alternates(order, s) for s in sequences),
-        weft_self_crossings=tuple(_self_crossings(cut_code, order, s, end) for s in sequences),
+        weft_self_crossings=tuple(_self_crossings(other, order, s, end) for s in sequences),
         loops_through_loops=loops_through_loops(cut_code),
     )
 
@@ -175,7 +183,7 @@ def _alternates(order: list[tuple[int, bool, int]], sequence: list[int]) -> bool
 
 
 def _self_crossings(
-    code: Code, order: list[tuple[int, bool, int]], sequence: list[int], end: End
+    other: list[int], order: list[tuple[int, bool, int]], sequence: list[int], end: End
 ) -> tuple[int, ...]:
     """Crossings of the sequence whose other passage lies in the stretch it pulls.
 
@@ -185,7 +193,6 @@ def _self_crossings(
     straight line cannot make; the layout has to bend there.
     """
     last = order[sequence[-1]][2]
-    other = _other_positions(code)
     out = []
     for i in sequence:
         q = other[order[i][2]]
@@ -195,20 +202,16 @@ def _self_crossings(
 
 
 def _other_positions(code: Code) -> list[int]:
-    first: dict[int, int] = {}
+    """The position of the other passage of each passage's crossing."""
+    first = [-1] * (code.crossings + 1)
     other = [0] * len(code.labels)
     for p, label in enumerate(code.labels):
-        if label in first:
-            other[p], other[first[label]] = first[label], p
-        else:
+        q = first[label]
+        if q < 0:
             first[label] = p
+        else:
+            other[p], other[q] = q, p
     return other
-
-
-def _lemma2(code: Code, warp: tuple[int, ...], end: End) -> bool:
-    """Lemma 2: laying the string from the fixed end, each warp crossing's
-    under-passage comes before its over-passage, so no re-grasp is needed."""
-    return not set(warp) & set(laid_over_first(code, end))
 
 
 def laid_over_first(code: Code, end: End = "right") -> tuple[int, ...]:
