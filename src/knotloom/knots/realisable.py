@@ -29,6 +29,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from dataclasses import dataclass
 
+from knotloom.knots import cuts
 from knotloom.knots.canonical import diagram_key
 from knotloom.knots.code import Code
 from knotloom.knots.weave import ENDS, End, Weave, fewest, laid_over_first, weave
@@ -69,18 +70,33 @@ def candidates(
     smallest cut, the right end. With ``by_diagram`` the cut is ranked by the
     cut code's :func:`~knotloom.knots.canonical.diagram_key` instead, so the
     order does not depend on where the code started or how it is numbered.
+    Every cut is ranked in one sweep (:func:`~knotloom.knots.cuts.cut_ranks`)
+    before WEAVE runs at each; a code of more than
+    :data:`~knotloom.knots.cuts.ALL_CUTS_BUDGET` crossings keeps its cut, as an
+    open string does.
     """
-    cuts = [0] if open_string or end is not None else range(len(code.labels))
-    ends = (end,) if end is not None else ENDS
-    found = [weave(code, e, cut) for cut in cuts for e in ends]
+    if _own_cut_only(code, open_string) or end is not None:
+        ends = (end,) if end is not None else ENDS
+        return sorted((weave(code, e) for e in ends), key=lambda w: _weave_rank(w, by_diagram))
+    ranked = sorted(cuts.cut_ranks(code), key=lambda c: c.plan_key)
+    found = [weave(code, c.end, c.cut) for c in ranked]
+    if by_diagram:  # the sort is stable: equal keys keep the smaller cut first
+        first_keys = {(c.cut, c.end): c.plan_key[:4] for c in ranked}
+        found.sort(
+            key=lambda w: (*first_keys[(w.cut, w.end)], diagram_key(w.code), ENDS.index(w.end))
+        )
+    return found
 
-    def rank(w: Weave) -> tuple[object, ...]:
-        first = len(w.weaving_sequences[0]) if w.weaving_sequences else 0
-        under = len(passes_under(w))
-        cut = diagram_key(w.code) if by_diagram else w.cut
-        return (any(w.weft_self_crossings), w.regrasps, under, -first, cut, ENDS.index(w.end))
 
-    return sorted(found, key=rank)
+def _own_cut_only(code: Code, open_string: bool) -> bool:
+    return open_string or code.crossings > cuts.ALL_CUTS_BUDGET
+
+
+def _weave_rank(w: Weave, by_diagram: bool = False) -> tuple[object, ...]:
+    first = len(w.weaving_sequences[0]) if w.weaving_sequences else 0
+    under = len(passes_under(w))
+    cut = diagram_key(w.code) if by_diagram else w.cut
+    return (any(w.weft_self_crossings), w.regrasps, under, -first, cut, ENDS.index(w.end))
 
 
 @dataclass(frozen=True)
@@ -89,6 +105,7 @@ class Realisable:
 
     best: Weave
     plan: Weave
+    searched: str = ""  # what was left unsearched, when the code is over a budget
 
     @property
     def plan_regrasps(self) -> int:
@@ -97,7 +114,7 @@ class Realisable:
     def why(self) -> str:
         """One line on why the plan's re-grasps exceed WEAVE's best m ("" when not)."""
         u = self.plan.code.user
-        parts = []
+        parts = [self.searched] if self.searched else []
         if self.plan.regrasps > self.best.regrasps:
             crossed = next(s for s in self.best.weft_self_crossings if s)
             parts.append(
@@ -131,7 +148,20 @@ def realisable(
 ) -> Realisable:
     """WEAVE's best m against what a plan of ``code`` can realise; ``ranked``
     is :func:`candidates` of ``code`` (every cut and end) when already made."""
+    searched = ""
+    if not open_string and code.crossings > cuts.ALL_CUTS_BUDGET:
+        searched = (
+            f"only the code's own cut searched: {code.crossings} crossings are over "
+            f"the budget of {cuts.ALL_CUTS_BUDGET} for searching every cut"
+        )
+    if ranked is None and not _own_cut_only(code, open_string):
+        ranks = cuts.cut_ranks(code)
+        at = min(ranks, key=lambda c: c.plan_key)
+        fewer = min(ranks, key=lambda c: c.fewest_key)
+        plan = weave(code, at.end, at.cut)
+        # a tie on m keeps the weave the plan makes, so the reason names a real gap
+        same = at.regrasps == fewer.regrasps
+        return Realisable(plan if same else weave(code, fewer.end, fewer.cut), plan)
     ranked = candidates(code, open_string) if ranked is None else ranked
     first, best = ranked[0], fewest(ranked)
-    # a tie on m keeps the weave the plan makes, so the reason names a real gap
-    return Realisable(first if first.regrasps == best.regrasps else best, first)
+    return Realisable(first if first.regrasps == best.regrasps else best, first, searched)

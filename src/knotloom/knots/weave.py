@@ -28,6 +28,7 @@ from typing import Literal
 
 from knotloom import schema
 from knotloom.errors import KnotInputError
+from knotloom.knots import cuts
 from knotloom.knots.code import Code, Entry
 
 __all__ = [
@@ -260,15 +261,20 @@ def best_weave(code: Code, open_string: bool = False) -> Weave:
     end. Ties go to the longest first weaving sequence, then the smallest
     cut, then the right end. An open string (``open_string=True``) keeps its
     cut; only the end is chosen. Mirroring flips every sign and so never
-    changes m: it is not searched.
+    changes m: it is not searched. The cuts are ranked in one sweep
+    (:func:`~knotloom.knots.cuts.cut_ranks`) and WEAVE runs once, at the best;
+    a code of more than :data:`~knotloom.knots.cuts.ALL_CUTS_BUDGET` crossings
+    keeps its cut, as an open string does.
 
     >>> from knotloom.knots.notation import read_knot
     >>> w = best_weave(read_knot("8_19"))
     >>> w.regrasps, w.cut, w.end, weave(read_knot("8_19")).regrasps
     (1, 3, 'right', 3)
     """
-    cuts = [0] if open_string else range(len(code.labels))
-    return fewest(weave(code, end, cut) for cut in cuts for end in ENDS)
+    if open_string or code.crossings > cuts.ALL_CUTS_BUDGET:
+        return fewest(weave(code, end) for end in ENDS)
+    best = min(cuts.cut_ranks(code), key=lambda c: c.fewest_key)
+    return weave(code, best.end, best.cut)
 
 
 def fewest(weaves: Iterable[Weave]) -> Weave:
