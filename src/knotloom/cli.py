@@ -196,6 +196,13 @@ def _build_parser() -> argparse.ArgumentParser:
         action="store_true",
         help="the knot's code is one open string (as planned with --open)",
     )
+    p.add_argument(
+        "--diameter",
+        type=_positive,
+        default=4.0,
+        metavar="MM",
+        help="string diameter (default 4): a denser curve is read at half of it",
+    )
     p.set_defaults(run=_verify)
 
     p = sub.add_parser("simulate", help="tie (or untangle) a plan in MuJoCo and verify the result")
@@ -649,12 +656,15 @@ def _untangle(args: argparse.Namespace) -> int:
     from knotloom.knots import read_knot
     from knotloom.planning import plan, untangle
     from knotloom.verify import read_curve
+    from knotloom.verify.observed import observe
 
     if (args.knot is None) == (args.curve is None):
         raise KnotInputError("give a knot or --from CURVE, not both and not neither")
+    seen = ""
     with _claimed(args.out, args.force):
         if args.curve is not None:
-            points = read_curve(args.curve)
+            observed = observe(read_curve(args.curve), args.diameter)
+            points, seen = observed.points, observed.note
         else:
             points = plan(read_knot(args.knot), diameter=args.diameter).fixtures.array
         try:
@@ -663,6 +673,8 @@ def _untangle(args: argparse.Namespace) -> int:
             raise KnotInputError(f"{args.curve}: {error}") from None
         output.write_untangle(args.out, undo, pictures=args.pictures)
     left = output.remaining_knot(undo)
+    if seen:
+        print(f"{args.curve}: {seen}")
     print(f"{undo.start_knot}: {plural(len(undo.pulls), 'pull')}; what is left is {left}")
     for n, pull in enumerate(undo.pulls, 1):
         print(
@@ -682,16 +694,17 @@ def _verify(args: argparse.Namespace) -> int:
     points = read_curve(args.curve)
     pd, exact = expected_pd(code, closed=not args.open)
     try:
-        result = verify_curve(points, pd, exact=exact)
+        result = verify_curve(points, pd, exact=exact, diameter=args.diameter)
     except ValueError as error:  # no generic projection of a degenerate curve
         raise KnotInputError(f"{args.curve}: {error}") from None
     if args.json:
         print(json_text(result.to_json()))
     else:
         verdict = "is" if result.knot_match else "is NOT"
+        seen = f" ({result.observed})" if result.observed else ""
         print(
             f"{args.curve} {verdict} {code.name or args.knot}: {result.invariant} "
-            f"({result.chirality}); {result.crossings} crossings seen"
+            f"({result.chirality}); {result.crossings} crossings seen{seen}"
         )
     return 0 if result.knot_match else 1
 

@@ -38,11 +38,13 @@ def _clean(points: ArrayLike, closed: bool = False) -> FloatArray:
         # drop points that repeat the one before, up to a tolerance relative to the size
         extent = float(np.ptp(arr, axis=0).max()) if len(arr) > 1 else 0.0
         close = 1e-9 * max(extent, 1e-3)
-        keep = [0]
-        for i in range(1, len(arr)):
-            if np.linalg.norm(arr[i] - arr[keep[-1]]) > close:
-                keep.append(i)
-        arr = arr[keep]
+        steps = np.linalg.norm(np.diff(arr, axis=0), axis=1)
+        if not np.all(steps > close):  # else every point is kept, as the loop would
+            keep = [0]
+            for i in range(1, len(arr)):
+                if np.linalg.norm(arr[i] - arr[keep[-1]]) > close:
+                    keep.append(i)
+            arr = arr[keep]
     if closed and len(arr) > 1 and np.array_equal(arr[0], arr[-1]):
         arr = arr[:-1]
     need = 3 if closed else 2

@@ -63,6 +63,7 @@ TILTS: tuple[tuple[float, float, float], ...] = (
 
 _REL_TOL = 1e-9  # geometric tolerance in the projection plane, relative to the curve's size
 _CHUNK = 2_000_000  # pairs of segments tested at once
+_INDEXED = 1_000  # from this many segments on, pairs come from a spatial index
 
 
 # ---------------------------------------------------------------------------
@@ -144,8 +145,10 @@ class Projection:
 
 
 def _candidates(lo: FloatArray, hi: FloatArray, closed: bool) -> tuple[NDArray[Any], NDArray[Any]]:
-    """Pairs i < j of non-adjacent segments whose bounding boxes overlap."""
+    """Pairs i < j of non-adjacent segments whose bounding boxes overlap, by i then j."""
     m = len(lo)
+    if m >= _INDEXED:
+        return _indexed_candidates(lo, hi, closed)
     step = max(1, _CHUNK // max(m, 1))
     found_i, found_j = [], []
     for s in range(0, m - 2, step):
@@ -164,6 +167,23 @@ def _candidates(lo: FloatArray, hi: FloatArray, closed: bool) -> tuple[NDArray[A
     if not found_i:
         return np.zeros(0, dtype=int), np.zeros(0, dtype=int)
     return np.concatenate(found_i), np.concatenate(found_j)
+
+
+def _indexed_candidates(
+    lo: FloatArray, hi: FloatArray, closed: bool
+) -> tuple[NDArray[Any], NDArray[Any]]:
+    """:func:`_candidates` from an R-tree of the boxes (shapely's STRtree): the
+    pairs of boxes that meet, without testing all m^2 of them."""
+    import shapely
+
+    boxes = shapely.box(lo[:, 0], lo[:, 1], hi[:, 0], hi[:, 1])
+    i, j = shapely.STRtree(boxes).query(boxes, predicate="intersects")
+    keep = j >= i + 2
+    if closed:
+        keep &= ~((i == 0) & (j == len(lo) - 1))  # the last segment is adjacent to the first
+    i, j = i[keep], j[keep]
+    order = np.lexsort((j, i))
+    return i[order].astype(int), j[order].astype(int)
 
 
 def _try_projection(

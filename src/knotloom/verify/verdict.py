@@ -14,6 +14,7 @@ The projection's conventions are in :mod:`knotloom.verify.projection`.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -25,6 +26,7 @@ from knotloom.errors import OverBudget, StrandsTouch
 from knotloom.knots.code import Code, canonical
 from knotloom.knots.floer import _hfk, _pd_key, floer_summary, mirror_ranks
 from knotloom.verify.curves import _clean, close_over_the_top
+from knotloom.verify.observed import observe
 from knotloom.verify.projection import project_curve
 
 __all__ = ["Verification", "verify_curve"]
@@ -42,7 +44,9 @@ class Verification:
     the projection of the open string, closure excluded. ``min_separation_mm``:
     the smallest depth gap between the two strands at any of those crossings
     (``inf`` without crossings). ``mirror``: the curve matched only as the
-    mirror image of the expected knot.
+    mirror image of the expected knot. ``observed``: what was done to an
+    observed curve before its crossings were read
+    (:func:`~knotloom.verify.observed.observe`), ``""`` when read as given.
     """
 
     knot_match: bool
@@ -52,11 +56,12 @@ class Verification:
     crossings: int
     min_separation_mm: float
     mirror: bool
+    observed: str = ""
 
     def to_json(self) -> dict[str, Any]:
         """A JSON-ready dict (an infinite separation becomes ``None``)."""
         sep = self.min_separation_mm
-        return {
+        out: dict[str, Any] = {
             "knot_match": self.knot_match,
             "invariant": self.invariant,
             "chirality": self.chirality,
@@ -65,6 +70,9 @@ class Verification:
             "min_separation_mm": None if math.isinf(sep) else round(sep, 6),
             "mirror": self.mirror,
         }
+        if self.observed:  # a plan's own curves are read as given and say nothing
+            out["observed"] = self.observed
+        return out
 
 
 # ---------------------------------------------------------------------------
@@ -85,6 +93,7 @@ def verify_curve(
     pd: Sequence[Sequence[int]],
     code: Code | None = None,
     exact: bool = True,
+    diameter: float | None = None,
 ) -> Verification:
     """Check that the open string ``points`` (S1 first, shape (N, 3), mm) is the
     knot of the PD code ``pd`` (KnotTheory convention, empty for the unknot).
@@ -99,8 +108,15 @@ def verify_curve(
     :data:`~knotloom.knots.floer.HFK_BUDGET`; beyond it the matching code is
     the verdict (it proves the curve is ``code``'s diagram), and ``invariant``
     says that the homology was skipped. Strands that touch make the verdict
-    negative and are reported in ``invariant``, not decided.
+    negative and are reported in ``invariant``, not decided. With the string's
+    ``diameter`` the curve is taken as observed (measured, maybe noisy, maybe
+    dense) and read at that scale first (:func:`~knotloom.verify.observed.observe`);
+    ``observed`` says how.
     """
+    if diameter is not None:
+        seen = observe(points, diameter)
+        verdict = verify_curve(seen.points, pd, code, exact)
+        return dataclasses.replace(verdict, observed=seen.note)
     pts = _clean(points)
     key = _pd_key(pd)
     chirality = "exact" if exact else "up to mirror"
