@@ -279,7 +279,8 @@ def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
 
 def _gap_to_laid(fix: Fixtures, dense: np.ndarray, laid_up_to: int) -> float:
     """Least 3D distance from the samples to the string already laid, leaving out
-    the last pitch of it, which the gripper is still drawing out."""
+    the last pitch of it, which the gripper is still drawing out; ``inf`` when
+    no laid segment comes within a diameter of them (all a caller asks)."""
     path = fix.array
     run = arc_lengths(path)
     keep = run[: laid_up_to + 1] < run[laid_up_to] - fix.shape.layout.pitch
@@ -289,10 +290,17 @@ def _gap_to_laid(fix: Fixtures, dense: np.ndarray, laid_up_to: int) -> float:
     a, b = path[: end - 1], path[1:end]
     if not len(dense):
         return float("inf")
-    return min(
-        float(point_segment_distances(chunk[:, None, :], a[None], b[None]).min())
-        for chunk in np.array_split(dense, max(1, len(dense) // 64))
-    )
+    # only segments whose boxes come within a diameter of a chunk's box can be
+    # nearer than that: a plan of 200 crossings spent most of its time here
+    lo, hi = np.minimum(a, b), np.maximum(a, b)
+    reach = fix.shape.layout.diameter
+    gap = float("inf")
+    for chunk in np.array_split(dense, max(1, len(dense) // 64)):
+        near = np.all((lo <= chunk.max(axis=0) + reach) & (hi >= chunk.min(axis=0) - reach), axis=1)
+        if np.any(near):
+            d = point_segment_distances(chunk[:, None, :], a[near][None], b[near][None])
+            gap = min(gap, float(d.min()))
+    return gap
 
 
 def _clear_point(fix: Fixtures, start: int, toward: int) -> tuple[np.ndarray, int]:
