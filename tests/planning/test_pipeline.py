@@ -169,3 +169,20 @@ def test_a_code_beyond_the_table_gets_one_plan_from_any_start_or_direction() -> 
         again = plan(other)
         assert again.fixtures.array.round(3).tobytes() == one.fixtures.array.round(3).tobytes()
         assert again.verified
+
+
+def test_plan_of_a_big_diagram_lays_out_at_most_the_budget_and_says_what_it_skipped(
+    monkeypatch: pytest.MonkeyPatch,
+) -> None:
+    from knotloom.planning import pipeline
+
+    assert pipeline.LAYOUT_BUDGET >= 4 * 15  # every candidate of a 15-crossing knot
+    full = plan(read_knot("12n_844"))
+    assert full.chosen_by == "most weaving sequences straight of 48 candidates"
+    monkeypatch.setattr(pipeline, "LAYOUT_BUDGET", 5)
+    cut = plan(read_knot("12n_844"))
+    assert cut.chosen_by == (
+        "most weaving sequences straight of 5 candidates, "
+        "43 more not laid out (the budget of 5 layouts)"
+    )
+    assert cut.verified

@@ -242,6 +242,7 @@ def _under_positions(pts: np.ndarray, run: np.ndarray) -> list[float]:
 
 def _stretch(xy: np.ndarray, run: np.ndarray, a: float, b: float) -> list[np.ndarray]:
     """The polyline between arc lengths ``a`` and ``b``."""
-    inner = [xy[i] for i in range(len(xy)) if a < run[i] < b]
+    # run never decreases, so the points strictly between a and b are one slice
+    inner = list(xy[np.searchsorted(run, a, "right") : np.searchsorted(run, b, "left")])
     ends = [np.array([np.interp(s, run, xy[:, 0]), np.interp(s, run, xy[:, 1])]) for s in (a, b)]
     return [ends[0], *inner, ends[1]]

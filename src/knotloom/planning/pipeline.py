@@ -38,6 +38,7 @@ from knotloom.planning.shape import MAX_SLOPE, Shape, heights
 from knotloom.verify.verdict import Verification, verify_curve
 
 __all__ = [
+    "LAYOUT_BUDGET",
     "Configuration",
     "Plan",
     "candidates",
@@ -47,6 +48,14 @@ __all__ = [
     "plan",
     "with_chirality",
 ]
+
+
+#: The most candidates laid out while none keeps every weaving sequence
+#: straight. A knot of the tables has at most 4 k = 52 candidates (60 at 15
+#: crossings), all tried; a random 200-crossing diagram laid out all 800 in
+#: 2 minutes without finding one. A count, not a timer, so a plan does not
+#: depend on how busy the machine is; the plan's chosen_by says what was skipped.
+LAYOUT_BUDGET = 64
 
 
 @dataclass(frozen=True)
@@ -290,7 +299,8 @@ def choose_layout(
     candidates, when already made)."""
     best: tuple[tuple[bool, int, int, int], Weave, Layout] | None = None
     found = candidates(code, open_string, end) if found is None else found
-    for tried, w in enumerate(found, start=1):
+    budget = LAYOUT_BUDGET  # read when called, so a test can lower it
+    for tried, w in enumerate(found[:budget], start=1):
         layout = lay_out(w, method, pitch, diameter, closed=not open_string)
         over = code.crossings >= 3 and layout.segments > layout.bound
         if all(layout.straight) and not over:
@@ -299,4 +309,7 @@ def choose_layout(
         if best is None or score < best[0]:
             best = (score, w, layout)
     assert best is not None
-    return best[1], best[2], f"most weaving sequences straight of {len(found)} candidates"
+    why = f"most weaving sequences straight of {min(len(found), budget)} candidates"
+    if len(found) > budget:
+        why += f", {len(found) - budget} more not laid out (the budget of {budget} layouts)"
+    return best[1], best[2], why
