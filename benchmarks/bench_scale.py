@@ -59,9 +59,12 @@ def timed(run: Callable[[], object], repeat: int) -> float:
 
 def command(*argv: str) -> Callable[[], object]:
     def run() -> object:
-        return subprocess.run(
+        done = subprocess.run(
             [sys.executable, "-m", "knotloom", *argv], check=False, capture_output=True
         )
+        if done.returncode not in (0, 1):  # 1: the knot is not the one named
+            raise SystemExit(f"knotloom {argv[0]} failed: {done.stderr.decode()[-300:]}")
+        return done
 
     return run
 
@@ -79,11 +82,8 @@ def main() -> None:
     from knotloom.knots.table import lookup
     from knotloom.verify import verify_curve
 
-    rows: list[tuple[str, float]] = []
-
     def row(what: str, seconds: float) -> None:
         load = os.getloadavg()[0]
-        rows.append((what, seconds))
         print(f"| {what} | {seconds:.2f} s | {load:.1f} |", flush=True)
 
     print(f"| what | median of {args.repeat} | load average (1 min) |\n|---|---|---|")
