@@ -31,18 +31,20 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 from itertools import pairwise
-from typing import TYPE_CHECKING
+from typing import Literal
 
 from knotloom.knots.code import Code
 
-if TYPE_CHECKING:
-    from knotloom.knots.weave import End
+__all__ = ["ALL_CUTS_BUDGET", "CutRank", "End", "cut_ranks"]
 
-__all__ = ["ALL_CUTS_BUDGET", "CutRank", "cut_ranks"]
+End = Literal["left", "right"]
+"""The end of the code WEAVE removes crossings from (:mod:`knotloom.knots.weave`
+names it too)."""
 
 #: The most crossings whose every cut is searched: measured here, the sweep of
-#: both ends took about 1 s at 10^4 crossings and grows as k^2 / 64 beyond it.
-#: A larger closed code is searched at its own cut only, and says so.
+#: both ends took 0.8 s at 10^4 crossings, and its bitset scans make it grow
+#: as k^2 beyond that. A larger closed code is searched at its own cut only,
+#: and says so.
 ALL_CUTS_BUDGET = 30_000
 
 

@@ -22,7 +22,7 @@ whose chords can be split into two non-interlacing sides (Dehn's criterion):
 
 Each step is linear (up to the inverse Ackermann function), where the planarity
 test of the crossing-wheel graph that :func:`~knotloom.knots.diagram.realise`
-runs to find a rotation takes minutes on 10^4 crossings.
+runs to find a rotation took over a minute on 10^4 crossings.
 
 >>> from knotloom.knots.notation import read_knot
 >>> planar(read_knot("1+ 2- 3+ 1- 2+ 3-")), planar(read_knot("1+ 2- 1- 2+"))

@@ -24,12 +24,12 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass
 from itertools import compress, pairwise
-from typing import Literal
 
 from knotloom import schema
 from knotloom.errors import KnotInputError
 from knotloom.knots import cuts
 from knotloom.knots.code import Code, Entry
+from knotloom.knots.cuts import End
 
 __all__ = [
     "ENDS",
@@ -44,7 +44,6 @@ __all__ = [
     "weave",
 ]
 
-End = Literal["left", "right"]
 ENDS: tuple[End, End] = ("right", "left")
 
 
