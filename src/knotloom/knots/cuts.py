@@ -20,9 +20,9 @@ their partner before the window). Each cut costs a few bitset scans, so the
 sweep is quadratic only in machine words: :data:`ALL_CUTS_BUDGET` bounds it.
 
 >>> from knotloom.knots.notation import read_knot
->>> r = cut_ranks(read_knot("8_19"))
->>> min((c.regrasps, -c.first, c.cut, c.end) for c in r)
-(1, -5, 3, 'right')
+>>> best = min(cut_ranks(read_knot("8_19")), key=lambda c: c.fewest_key)
+>>> best.cut, best.end, best.regrasps, best.first
+(3, 'right', 1, 7)
 """
 
 from __future__ import annotations
