@@ -716,8 +716,12 @@ def _weave(args: argparse.Namespace) -> None:
 
     code = read_knot(args.knot)
     check_planar(code, closed=not args.open)  # a virtual knot is refused here too
-    w = best_weave(code, open_string=args.open) if args.end == "best" else weave(code, args.end)
     r = realisable(code, open_string=args.open)  # over every cut, whatever --end says
+    if args.end == "best":
+        w = best_weave(code, open_string=args.open)
+    else:  # a weave realisable made already, if it is this one (10^6 crossings: 1 s each)
+        made = [x for x in (r.plan, r.best) if (x.cut, x.end) == (0, args.end)]
+        w = made[0] if made else weave(code, args.end)
     if args.json:
         print(json_text(w.to_json() | {"realisable": r.to_json()}))
     else:

@@ -1,10 +1,15 @@
 from __future__ import annotations
 
 import pytest
+from hypothesis import given, settings
 
+from knotloom import Code
 from knotloom.knots import best_weave, read_knot, table
 from knotloom.knots.realisable import candidates, passes_under, realisable
+from knotloom.knots.weave import ENDS, Weave, laid_over_first, weave
 from knotloom.planning.pipeline import plan
+
+from .test_cuts import any_codes
 
 SMALL = [k.name for k in table.knots() if k.crossings <= 9]
 
@@ -50,3 +55,31 @@ def test_weave_says_what_a_plan_reaches(capsys: pytest.CaptureFixture[str]) -> N
     plan_line = "a plan: m_plan = 1 (cut 3, left end), 3 re-grasps, against WEAVE's best m = 1"
     assert out[-2] == plan_line
     assert out[-1].startswith("2 more re-grasps to pass the tip under the strand laid at crossings")
+
+
+def _passes_under_by_definition(w: Weave) -> tuple[int, ...]:
+    """Laid from the fixed end: under-passages of crossings laid over first that
+    no weft pass draws (each pass from its line's first crossing on, the last
+    pass on to the tip)."""
+    code, n = w.code, len(w.code.labels)
+    along = range(n) if w.end == "right" else range(n - 1, -1, -1)
+    string = [(code.labels[p], code.over[p]) for p in along]
+    over_first = set(laid_over_first(code, w.end))
+    last = {label: i for i, (label, _) in enumerate(string)}
+    passes = [
+        (last[s[-1]], n - 1 if i == 0 else last[s[0]]) for i, s in enumerate(w.weaving_sequences)
+    ]
+    return tuple(
+        label
+        for i, (label, over) in enumerate(string)
+        if not over and label in over_first and not any(a <= i <= b for a, b in passes)
+    )
+
+
+@settings(max_examples=100, deadline=None)
+@given(any_codes())
+def test_passes_under_read_off_the_removal_order_is_its_definition(code: Code) -> None:
+    for cut in range(len(code.labels)):
+        for end in ENDS:
+            w = weave(code, end, cut)
+            assert passes_under(w) == _passes_under_by_definition(w)

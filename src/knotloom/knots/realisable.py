@@ -28,11 +28,12 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 from knotloom.knots import cuts
 from knotloom.knots.canonical import diagram_key
 from knotloom.knots.code import Code
-from knotloom.knots.weave import ENDS, End, Weave, fewest, laid_over_first, weave
+from knotloom.knots.weave import ENDS, End, Weave, fewest, weave
 
 __all__ = ["Realisable", "candidates", "passes_under", "realisable"]
 
@@ -40,22 +41,28 @@ __all__ = ["Realisable", "candidates", "passes_under", "realisable"]
 def passes_under(w: Weave) -> tuple[int, ...]:
     """The crossings a plan must pass the tip under a laid strand to make, each
     a re-grasp: laid over first, their under-passage laid with the warp, not
-    drawn by a weft pass (as :func:`knotloom.planning.motion.motion` lays them)."""
-    code, n = w.code, len(w.code.labels)
-    along = range(n) if w.end == "right" else range(n - 1, -1, -1)
-    string = [(code.labels[p], code.over[p]) for p in along]  # from the fixed end to the tip
-    over_first = set(laid_over_first(code, w.end))
-    last = {label: i for i, (label, _) in enumerate(string)}
-    # each pass draws the string from its line's first crossing on; the last pass
-    # (of the first sequence removed) draws it on to the tip
-    passes = [
-        (last[s[-1]], n - 1 if i == 0 else last[s[0]]) for i, s in enumerate(w.weaving_sequences)
-    ]
-    return tuple(
-        label
-        for i, (label, over) in enumerate(string)
-        if not over and label in over_first and not any(a <= i <= b for a, b in passes)
-    )
+    drawn by a weft pass (as :func:`knotloom.planning.motion.motion` lays them).
+
+    Each pass draws the string from its line's first crossing on, and the last
+    pass (of the first sequence removed) on to the tip: in removal order, the
+    passages drawn are the weaving sequences' and all before the first one
+    ends. A crossing laid over first is removed at its under-passage. So these
+    are the crossings removed under, after the first sequence, and warp (or the
+    kink), from the fixed end on.
+
+    >>> from knotloom.knots.notation import read_knot
+    >>> from knotloom.knots.weave import weave
+    >>> passes_under(weave(read_knot("1+ 2+ 1- 3- 2- 3+")))
+    (1, 2)
+    """
+    weft = set(w.weft)
+    order = w.removal_order
+    drawn = 0  # removal steps up to the end of the first weaving sequence
+    if w.weaving_sequences:
+        ends_first = w.weaving_sequences[0][-1]
+        drawn = next(i for i, (label, _) in enumerate(order) if label == ends_first) + 1
+    found = [label for label, over in order[drawn:] if not over and label not in weft]
+    return tuple(reversed(found))  # the string is laid from the fixed end
 
 
 def candidates(
@@ -109,7 +116,11 @@ class Realisable:
 
     @property
     def plan_regrasps(self) -> int:
-        return self.plan.regrasps + len(passes_under(self.plan))
+        return self.plan.regrasps + len(self._under)
+
+    @cached_property
+    def _under(self) -> tuple[int, ...]:
+        return passes_under(self.plan)
 
     def why(self) -> str:
         """One line on why the plan's re-grasps exceed WEAVE's best m ("" when not)."""
@@ -123,7 +134,7 @@ class Realisable:
                 f"itself (cut {self.best.cut} from the {self.best.end} end, at "
                 f"{' '.join(str(self.best.code.user(c)) for c in crossed)})"
             )
-        under = passes_under(self.plan)
+        under = self._under
         if under:
             parts.append(
                 f"{len(under)} more re-grasp{'s' if len(under) > 1 else ''} to pass the tip "

@@ -78,21 +78,27 @@ class Weave:
     def to_json(self) -> dict[str, object]:
         """The ``knotloom.weave/1`` object, with the user's own labels."""
 
+        # each user label converted once: a code may have 10^6 crossings
+        users: list[int | str] = [
+            "",
+            *(int(t) if t.isdigit() else t for t in self.code.user_labels),
+        ]
+
         def u(label: int) -> int | str:
-            text = self.code.user(label)
-            return int(text) if text.isdigit() else text
+            return users[label]
 
         def labels(xs: tuple[int, ...]) -> list[int | str]:
-            return [u(x) for x in xs]
+            return [users[x] for x in xs]
 
+        sign = ("-", "+")
         return {
             "schema": schema.WEAVE,
             "name": self.code.name,
             "crossings": self.code.crossings,
-            "code": [[u(lab), "+" if over else "-"] for lab, over in self.code.entries()],
+            "code": [[users[lab], sign[over]] for lab, over in self.code.entries()],
             "end": self.end,
             "cut": self.cut,
-            "removal_order": [[u(lab), "+" if over else "-"] for lab, over in self.removal_order],
+            "removal_order": [[users[lab], sign[over]] for lab, over in self.removal_order],
             "weft": labels(self.weft),
             "warp": labels(self.warp),
             "kink": u(self.kink),
