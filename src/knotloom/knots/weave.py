@@ -23,12 +23,13 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass
-from itertools import pairwise
-from typing import Literal
+from itertools import compress, pairwise
 
 from knotloom import schema
 from knotloom.errors import KnotInputError
+from knotloom.knots import cuts
 from knotloom.knots.code import Code, Entry
+from knotloom.knots.cuts import End
 
 __all__ = [
     "ENDS",
@@ -43,7 +44,6 @@ __all__ = [
     "weave",
 ]
 
-End = Literal["left", "right"]
 ENDS: tuple[End, End] = ("right", "left")
 
 
@@ -78,21 +78,27 @@ class Weave:
     def to_json(self) -> dict[str, object]:
         """The ``knotloom.weave/1`` object, with the user's own labels."""
 
+        # each user label converted once: a code may have 10^6 crossings
+        users: list[int | str] = [
+            "",
+            *(int(t) if t.isdigit() else t for t in self.code.user_labels),
+        ]
+
         def u(label: int) -> int | str:
-            text = self.code.user(label)
-            return int(text) if text.isdigit() else text
+            return users[label]
 
         def labels(xs: tuple[int, ...]) -> list[int | str]:
-            return [u(x) for x in xs]
+            return [users[x] for x in xs]
 
+        sign = ("-", "+")
         return {
             "schema": schema.WEAVE,
             "name": self.code.name,
             "crossings": self.code.crossings,
-            "code": [[u(lab), "+" if over else "-"] for lab, over in self.code.entries()],
+            "code": [[users[lab], sign[over]] for lab, over in self.code.entries()],
             "end": self.end,
             "cut": self.cut,
-            "removal_order": [[u(lab), "+" if over else "-"] for lab, over in self.removal_order],
+            "removal_order": [[users[lab], sign[over]] for lab, over in self.removal_order],
             "weft": labels(self.weft),
             "warp": labels(self.warp),
             "kink": u(self.kink),
@@ -140,29 +146,37 @@ def weave(code: Code, end: End = "right", cut: int = 0) -> Weave:
     cut_code = code.rotated(cut) if cut else code
     order = removal_order(cut_code, end)
     k = len(order)
-    is_weft = [order[i][1] != order[i + 1][1] for i in range(k - 1)]
+    signs = [over for _, over, _ in order]
+    is_weft = [a != b for a, b in pairwise(signs)]
     sequences: list[list[int]] = []
+    previous = False
     for i, weft in enumerate(is_weft):
-        if weft and (i == 0 or not is_weft[i - 1]):
-            sequences.append([])
         if weft:
+            if not previous:
+                sequences.append([])
             sequences[-1].append(i)
-    weft_labels = tuple(order[i][0] for i in range(k - 1) if is_weft[i])
-    warp_labels = tuple(order[i][0] for i in range(k - 1) if not is_weft[i])
+        previous = weft
+    removed = [lab for lab, _, _ in order]
+    weft_labels = tuple(compress(removed, is_weft))
+    warp_labels = tuple(lab for lab, weft in zip(removed, is_weft, strict=False) if not weft)
     warp_runs = sum(1 for i in range(k - 1) if not is_weft[i] and (i == 0 or is_weft[i - 1]))
+    other = _other_positions(cut_code)
+    # laid over first: the first passage met from the fixed end goes over, so the
+    # passage WEAVE removes it at goes under
+    over_first = {lab for lab, over, _ in order if not over}
     return Weave(
         code=cut_code,
         end=end,
         cut=cut % len(code.labels),
-        removal_order=tuple((lab, over) for lab, over, _ in order),
+        removal_order=tuple(zip(removed, signs, strict=True)),
         weft=weft_labels,
         warp=warp_labels,
         kink=order[-1][0],
-        weaving_sequences=tuple(tuple(order[i][0] for i in s) for s in sequences),
+        weaving_sequences=tuple(tuple(removed[i] for i in s) for s in sequences),
         naive_regrasps=len(weft_labels) + warp_runs,
-        lemma2=_lemma2(cut_code, warp_labels, end),
+        lemma2=not set(warp_labels) & over_first,
         theorem1=all(_alternates(order, s) for s in sequences),
-        weft_self_crossings=tuple(_self_crossings(cut_code, order, s, end) for s in sequences),
+        weft_self_crossings=tuple(_self_crossings(other, order, s, end) for s in sequences),
         loops_through_loops=loops_through_loops(cut_code),
     )
 
@@ -175,7 +189,7 @@ def _alternates(order: list[tuple[int, bool, int]], sequence: list[int]) -> bool
 
 
 def _self_crossings(
-    code: Code, order: list[tuple[int, bool, int]], sequence: list[int], end: End
+    other: list[int], order: list[tuple[int, bool, int]], sequence: list[int], end: End
 ) -> tuple[int, ...]:
     """Crossings of the sequence whose other passage lies in the stretch it pulls.
 
@@ -185,7 +199,6 @@ def _self_crossings(
     straight line cannot make; the layout has to bend there.
     """
     last = order[sequence[-1]][2]
-    other = _other_positions(code)
     out = []
     for i in sequence:
         q = other[order[i][2]]
@@ -195,20 +208,16 @@ def _self_crossings(
 
 
 def _other_positions(code: Code) -> list[int]:
-    first: dict[int, int] = {}
+    """The position of the other passage of each passage's crossing."""
+    first = [-1] * (code.crossings + 1)
     other = [0] * len(code.labels)
     for p, label in enumerate(code.labels):
-        if label in first:
-            other[p], other[first[label]] = first[label], p
-        else:
+        q = first[label]
+        if q < 0:
             first[label] = p
+        else:
+            other[p], other[q] = q, p
     return other
-
-
-def _lemma2(code: Code, warp: tuple[int, ...], end: End) -> bool:
-    """Lemma 2: laying the string from the fixed end, each warp crossing's
-    under-passage comes before its over-passage, so no re-grasp is needed."""
-    return not set(warp) & set(laid_over_first(code, end))
 
 
 def laid_over_first(code: Code, end: End = "right") -> tuple[int, ...]:
@@ -257,15 +266,20 @@ def best_weave(code: Code, open_string: bool = False) -> Weave:
     end. Ties go to the longest first weaving sequence, then the smallest
     cut, then the right end. An open string (``open_string=True``) keeps its
     cut; only the end is chosen. Mirroring flips every sign and so never
-    changes m: it is not searched.
+    changes m: it is not searched. The cuts are ranked in one sweep
+    (:func:`~knotloom.knots.cuts.cut_ranks`) and WEAVE runs once, at the best;
+    a code of more than :data:`~knotloom.knots.cuts.ALL_CUTS_BUDGET` crossings
+    keeps its cut, as an open string does.
 
     >>> from knotloom.knots.notation import read_knot
     >>> w = best_weave(read_knot("8_19"))
     >>> w.regrasps, w.cut, w.end, weave(read_knot("8_19")).regrasps
     (1, 3, 'right', 3)
     """
-    cuts = [0] if open_string else range(len(code.labels))
-    return fewest(weave(code, end, cut) for cut in cuts for end in ENDS)
+    if open_string or code.crossings > cuts.ALL_CUTS_BUDGET:
+        return fewest(weave(code, end) for end in ENDS)
+    best = min(cuts.cut_ranks(code), key=lambda c: c.fewest_key)
+    return weave(code, best.end, best.cut)
 
 
 def fewest(weaves: Iterable[Weave]) -> Weave:
