@@ -39,6 +39,7 @@ from typing import Any
 
 from hypothesis import HealthCheck, Phase, given, seed, settings
 from hypothesis import strategies as st
+from hypothesis.errors import FlakyStrategyDefinition
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from knotloom.cli import main
@@ -127,6 +128,7 @@ class Tally:
         self.hangs: list[str] = []
         self.wrong_files: list[str] = []
         self.slowest = (0.0, "")
+        self.restarts = 0  # rounds hypothesis ended on its own replay check
 
     def error(self, target: str, message: str) -> None:
         self.outcomes[target, "error"] += 1
@@ -230,15 +232,6 @@ def fuzz(count: int, hang_s: float, seed_value: int) -> Tally:
 
     signal.signal(signal.SIGALRM, alarm)
 
-    @seed(seed_value)
-    @settings(
-        max_examples=count,
-        deadline=None,
-        database=None,
-        phases=[Phase.generate],
-        suppress_health_check=list(HealthCheck),
-    )
-    @given(st.data())
     def one(data: st.DataObject) -> None:
         target = data.draw(st.sampled_from(names))
         where = Path(tempfile.mkdtemp(prefix="knotloom-fuzz-"))
@@ -264,7 +257,22 @@ def fuzz(count: int, hang_s: float, seed_value: int) -> Tally:
             if tally.tried % 1000 == 0:
                 print(f"  {tally.tried} inputs...", file=sys.stderr, flush=True)
 
-    one()
+    rounds = 0
+    while tally.tried < count:
+        examples = settings(
+            max_examples=count - tally.tried,
+            deadline=None,
+            database=None,
+            phases=[Phase.generate],
+            suppress_health_check=list(HealthCheck),
+        )
+        try:
+            seed(seed_value + rounds)(examples(given(st.data())(one)))()
+        except FlakyStrategyDefinition:
+            # hypothesis's check of its own replay (an input that draws less
+            # the second time), not knotloom's: go on with the next seed
+            tally.restarts += 1
+        rounds += 1
     return tally
 
 
@@ -286,6 +294,7 @@ def report(tally: Tally, seconds: float, hang_s: float) -> str:
         f"wrong files: {len(tally.wrong_files)}",
         *(f"  {w}" for w in tally.wrong_files[:20]),
         f"slowest input: {tally.slowest[0]:.2f} s ({tally.slowest[1]})",
+        f"hypothesis restarted with a new seed: {tally.restarts} times",
     ]
     return "\n".join(lines)
 
