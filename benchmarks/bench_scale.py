@@ -8,6 +8,8 @@ load average when the run started (other work on a shared machine slows it):
   library call; reading the 14 MB text is the reader's business), then the
   same code read from its text with ``read_knot`` too;
 - the planarity test that refuses a virtual code (:func:`knotloom.knots.planar.planar`);
+- ``knotloom weave @FILE`` of the 10^6-crossing code (a code that long does
+  not fit one command-line argument), whose every cut is over the budget;
 - ``knotloom weave CODE`` and ``knotloom weave CODE --end best`` as commands,
   for T(2, 10^4 + 1): the largest that fits one command-line argument;
 - ``verify_curve`` and the ``knotloom verify`` command of a smooth trefoil
@@ -96,6 +98,10 @@ def main() -> None:
         f"read_knot + WEAVE of T(2,{k:,}) from its text",
         timed(lambda: weave(read_knot(text)), 1),
     )
+    with tempfile.TemporaryDirectory() as tmp:
+        path = Path(tmp) / "code.txt"
+        path.write_text(text)
+        row(f"knotloom weave @FILE, T(2,{k:,})", timed(command("weave", f"@{path}"), 1))
     small = read_knot(torus_text(args.best))
     row(f"best_weave of T(2,{args.best:,}), library", timed(lambda: best_weave(small), 1))
     arg = torus_text(args.best)

@@ -731,8 +731,9 @@ def _weave(args: argparse.Namespace) -> None:
 def _weave_text(w: Weave, r: Realisable) -> str:
     code, u = w.code, w.code.user
     role = {lab: "W" for lab in w.weft} | {lab: "w" for lab in w.warp} | {w.kink: "k"}
-    tokens = [f"{u(lab)}{'+' if over else '-'}" for lab, over in code.entries()]
-    width = max(len(t) for t in tokens)
+    users = ("", *code.user_labels)  # indexed by label: a code may have 10^6 crossings
+    tokens = [users[lab] + ("+" if over else "-") for lab, over in code.entries()]
+    width = max(map(len, tokens))
     seq_of = {lab: i for i, s in enumerate(w.weaving_sequences, 1) for lab in s}
     title = code.name or "code"
     chirality = "chirality fixed" if code.chirality_fixed else "up to mirror image"
@@ -747,10 +748,11 @@ def _weave_text(w: Weave, r: Realisable) -> str:
         "step  crossing  sign  role  sequence",
     ]
     names = {"W": "weft", "w": "warp", "k": "kink"}
-    for step, (lab, over) in enumerate(w.removal_order, 1):
-        seq = str(seq_of.get(lab, ""))
-        sign = "+" if over else "-"
-        lines.append(f"{step:4}  {u(lab):>8}  {sign:>4}  {names[role[lab]]}  {seq:>8}")
+    lines += [
+        f"{step:4}  {users[lab]:>8}  {'+' if over else '-':>4}  {names[role[lab]]}  "
+        f"{seq_of.get(lab, ''):>8}"
+        for step, (lab, over) in enumerate(w.removal_order, 1)
+    ]
     lines.append("")
     for i, s in enumerate(w.weaving_sequences, 1):
         lines.append(f"weaving sequence {i}: {' '.join(u(x) for x in s)}")
