@@ -112,3 +112,17 @@ def test_a_code_over_the_all_cuts_budget_keeps_its_cut_and_says_so(
     assert "only the code's own cut searched" in r.why()
     assert "over the budget of 3" in json.dumps(r.to_json())
     assert ALL_CUTS_BUDGET >= 10_000  # weave --end best of 10^4 crossings is in it
+
+
+def test_weave_end_best_of_10000_crossings_under_10_s_as_a_command(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    import time
+
+    from knotloom.cli import main
+
+    text = " ".join(f"{i}{'+' if (i + r) % 2 else '-'}" for r in range(2) for i in range(1, 10_002))
+    start = time.perf_counter()
+    assert main(["weave", text, "--end", "best"]) == 0
+    assert time.perf_counter() - start < 10
+    assert "against WEAVE's best m = 1" in capsys.readouterr().out

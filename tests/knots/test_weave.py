@@ -155,3 +155,14 @@ def test_linear_removal_matches_the_naive_reference(entries: list[tuple[int, boo
     for end in ENDS:
         assert [(lab, o) for lab, o, _ in removal_order(code, end)] == remove_naively(code, end)
         _check_theorems(code, end, 0)
+
+
+def test_weave_of_one_code_of_a_million_crossings_under_10_s() -> None:
+    import time
+
+    k = 1_000_001  # T(2, k): 1+ 2- 3+ ... then each with the other sign
+    code = Code.from_entries([(i, (i + r) % 2 == 1) for r in range(2) for i in range(1, k + 1)])
+    start = time.perf_counter()
+    w = weave(code)
+    assert time.perf_counter() - start < 10
+    assert w.regrasps == 1 and len(w.removal_order) == k and w.kink == 1
