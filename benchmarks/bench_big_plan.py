@@ -37,12 +37,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--sizes", default="100,200")
     parser.add_argument("--seeds", default="1,2,3")
+    parser.add_argument("--readme", action="store_true", help="rewrite the README's block")
     args = parser.parse_args()
-    print(
+    lines = [
         "| crossings | seed | wall | peak memory | load | verified | how | layout | re-grasps |\n"
-        "|---|---|---|---|---|---|---|---|---|",
-        flush=True,
-    )
+        "|---|---|---|---|---|---|---|---|---|"
+    ]
+    print(lines[0], flush=True)
     with tempfile.TemporaryDirectory() as tmp:
         for n in (int(v) for v in args.sizes.split(",")):
             for seed in (int(v) for v in args.seeds.split(",")):
@@ -51,12 +52,15 @@ def main() -> None:
                 v = plan["verification"]
                 how = "HFK skipped, signed code" if "skipped" in v["invariant"] else "HFK"
                 verified = "yes" if v["knot_match"] and v["gauss_match"] else "no"
-                print(
+                lines.append(
                     f"| {n} | {seed} | {wall:.1f} s | {mb:.0f} MB | {load:.1f} | {verified} "
-                    f"| {how} | {plan['chosen_by']} "
-                    f"| {plan['regrasp_counts']['plan']} |",
-                    flush=True,
+                    f"| {how} | {plan['chosen_by']} | {plan['regrasp_counts']['plan']} |"
                 )
+                print(lines[-1], flush=True)
+    if args.readme:
+        from readme import rewrite
+
+        rewrite("big-plans", "\n".join(lines), "bench_big_plan.py")
 
 
 if __name__ == "__main__":

@@ -77,7 +77,9 @@ def main() -> None:
     parser.add_argument("--best", type=int, default=10_001)
     parser.add_argument("--points", type=int, default=100_000)
     parser.add_argument("--repeat", type=int, default=3)
+    parser.add_argument("--readme", action="store_true", help="rewrite the README's block")
     args = parser.parse_args()
+    lines: list[str] = []
 
     from knotloom.knots import Code, best_weave, read_knot, weave
     from knotloom.knots.planar import planar
@@ -85,10 +87,11 @@ def main() -> None:
     from knotloom.verify import verify_curve
 
     def row(what: str, seconds: float) -> None:
-        load = os.getloadavg()[0]
-        print(f"| {what} | {seconds:.2f} s | {load:.1f} |", flush=True)
+        lines.append(f"| {what} | {seconds:.2f} s | {os.getloadavg()[0]:.1f} |")
+        print(lines[-1], flush=True)
 
-    print(f"| what | median of {args.repeat} | load average (1 min) |\n|---|---|---|")
+    lines.append(f"| what | median of {args.repeat} | load average (1 min) |\n|---|---|---|")
+    print(lines[-1])
     k = args.crossings
     code = Code.from_entries([(i, (i + r) % 2 == 1) for r in range(2) for i in range(1, k + 1)])
     row(f"WEAVE of T(2,{k:,}), one code", timed(lambda: weave(code), args.repeat))
@@ -142,6 +145,10 @@ def main() -> None:
                 args.repeat,
             ),
         )
+    if args.readme:
+        from readme import rewrite
+
+        rewrite("scale", "\n".join(lines), "bench_scale.py")
 
 
 if __name__ == "__main__":
