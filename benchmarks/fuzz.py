@@ -156,7 +156,7 @@ def _library(target: str, data: st.DataObject, tally: Tally, where: Path) -> str
         call()
     except KnotloomError as error:
         message = str(error)
-        if "\n" in message or not message:
+        if len(message.splitlines()) != 1:
             tally.tracebacks.append(f"{target}: message not one line: {clipped(shown, 80)!r}")
         tally.error(target, message)
     else:

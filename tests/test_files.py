@@ -148,3 +148,11 @@ def test_every_json_text_gives_a_value_or_one_clear_line(text: str) -> None:
         assert str(error).startswith("f.json: ") and "\n" not in str(error)
     else:
         assert value == json.loads(text)
+
+
+def test_a_file_name_with_control_characters_is_named_on_one_line(tmp_path: Path) -> None:
+    # found by benchmarks/fuzz.py: "weave @<RS>..." quoted the name raw, and
+    # a record separator (\x1e) is a line break to str.splitlines
+    with pytest.raises(KnotInputError) as caught:
+        read_bounded(tmp_path / "\x1ecode\x14.txt", "code file")
+    assert len(str(caught.value).splitlines()) == 1 and "\\x1e" in str(caught.value)

@@ -182,7 +182,7 @@ def read_bounded(path: str | os.PathLike[str], what: str, limit: int = MAX_FILE_
     ...
     knotloom.errors.KnotInputError: cannot read curve /dev/zero: it is a device, not a regular file
     """
-    where = f"{what} {os.fspath(path)}"
+    where = f"{what} {clipped(os.fspath(path), 300)}"  # one line, whatever the name holds
     flags = os.O_RDONLY | os.O_NONBLOCK | getattr(os, "O_NOCTTY", 0) | getattr(os, "O_CLOEXEC", 0)
     try:
         mode = os.stat(path).st_mode
