@@ -2,16 +2,18 @@ from __future__ import annotations
 
 import ast
 import time
+from collections.abc import Callable
 
 import pytest
 import spherogram
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from knotloom import Code, KnotInputError, read_knot
 from knotloom.errors import KnotloomError
 from knotloom.knots import notation, table
 from knotloom.knots.code import same_diagram
+from knotloom.knots.notation import _numbered, _parse_brackets, from_gauss
 from strategies import UNICODE_DIGITS, gauss_codes, hostile_texts, knot_texts, trees
 
 TREFOIL = ((1, 2, 3, 1, 2, 3), (True, False, True, False, True, False))
@@ -369,3 +371,39 @@ def test_a_pd_element_with_a_newline_in_it_is_refused_in_one_line(tree: object) 
     with pytest.raises(KnotInputError) as caught:
         notation.from_pd(tree)  # type: ignore[arg-type]
     assert "\n" not in str(caught.value)
+
+
+@settings(max_examples=300, deadline=None)
+@given(
+    st.lists(
+        st.tuples(
+            st.text("0123456789", min_size=0, max_size=11),
+            st.sampled_from(["+", "-", "", "^+", "+1"]),
+            st.sampled_from([" ", ",", ", ", "\t", "\n", ";", "\x1c", ""]),
+        ),
+        min_size=0,
+        max_size=12,
+    ),
+    st.booleans(),
+)
+@example([("01", "+", " "), ("01", "-", " ")], False)
+@example([("01", "+", " "), ("1", "-", " ")], False)
+@example([("1", "+", ""), ("2", "-", " "), ("1", "-", ""), ("2", "+", "")], False)
+@example([("1234567890", "+", " ")], True)
+def test_numbers_with_signs_read_at_array_speed_as_the_general_reading_reads_them(
+    words: list[tuple[str, str, str]], twice: bool
+) -> None:
+    """The fast reading of ``1+ 2- ...`` gives the general reading's code, or
+    leaves the text to it (None); it never gives another code."""
+    if twice:  # a well-formed code: each label once over, once under
+        words = [(w, "+", sep) for w, _, sep in words] + [(w, "-", " ") for w, _, _ in words]
+    text = "".join(w + sign + sep for w, sign, sep in words)
+    fast = _outcome(lambda: _numbered(text))
+    assert fast is None or fast == _outcome(lambda: from_gauss(_parse_brackets(text)))
+
+
+def _outcome(read: Callable[[], Code | None]) -> Code | str | None:
+    try:
+        return read()
+    except KnotInputError as error:
+        return str(error)

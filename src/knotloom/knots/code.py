@@ -13,8 +13,11 @@ import dataclasses
 from collections import Counter
 from collections.abc import Hashable, Mapping, Sequence
 from dataclasses import dataclass
+from functools import cached_property
 from itertools import compress
 from typing import TypeVar
+
+import numpy as np
 
 from knotloom.errors import KnotInputError
 
@@ -86,6 +89,53 @@ class Code:
             name=name,
             notation=notation,
         )
+
+    @classmethod
+    def from_numbers(
+        cls,
+        labels: Sequence[int] | np.ndarray,
+        over: Sequence[bool] | np.ndarray,
+        name: str | None = None,
+        notation: str = "gauss",
+    ) -> Code:
+        """:meth:`from_entries` for integer labels, relabelled at numpy speed
+        (a code may have 10^6 crossings).
+
+        >>> Code.from_numbers([7, 9, 7, 9], [True, False, False, True]).user_labels
+        ('7', '9')
+        """
+        lab = np.asarray(labels, dtype=np.int64)
+        up = np.asarray(over, dtype=bool)
+        if lab.size == 0:
+            raise KnotInputError("empty code: a knot needs at least one crossing")
+        values, first, inverse = np.unique(lab, return_index=True, return_inverse=True)
+        by_first = np.argsort(first)
+        rank = np.empty(len(values), dtype=np.int64)
+        rank[by_first] = np.arange(1, len(values) + 1)
+        normal = rank[inverse.ravel()]
+        over_t = tuple(up.tolist())
+        if len(up) != len(lab) or not _counts_ok(normal, up, len(values)):
+            _check_passages(list(zip(lab.tolist(), over_t, strict=True)))
+        code = cls(
+            labels=tuple(normal.tolist()),
+            over=over_t,
+            user_labels=tuple(map(str, values[by_first].tolist())),
+            name=name,
+            notation=notation,
+        )
+        code.__dict__.update(label_array=_frozen(normal), over_array=_frozen(up.copy()))
+        return code
+
+    @cached_property
+    def label_array(self) -> np.ndarray:
+        """``labels`` as a read-only numpy array, made once: reading a tuple of
+        10^6 ints into numpy is what the array stages of a large code cost."""
+        return _frozen(np.asarray(self.labels, dtype=np.int64))
+
+    @cached_property
+    def over_array(self) -> np.ndarray:
+        """``over`` as a read-only numpy array, made once."""
+        return _frozen(np.asarray(self.over, dtype=bool))
 
     @property
     def crossings(self) -> int:
@@ -162,6 +212,11 @@ class Code:
         return " ".join(f"{lab}{'+' if o else '-'}" for lab, o in self.entries())
 
 
+def _frozen(a: np.ndarray) -> np.ndarray:
+    a.flags.writeable = False
+    return a
+
+
 def _check_passages(entries: Sequence[tuple[Hashable, bool]]) -> None:
     """Each label twice, once over and once under; the first problem is reported."""
     seen: dict[Hashable, list[bool]] = {}
@@ -181,15 +236,35 @@ def _check_passages(entries: Sequence[tuple[Hashable, bool]]) -> None:
             )
 
 
+_NUMPY_FROM = 2048
+"""Passages above which numpy counts faster than :class:`~collections.Counter`
+(its fixed cost is about 20 us)."""
+
+
 def _passages_ok(labels: tuple[int, ...], over: tuple[bool, ...], k: int) -> bool:
     """Labels 1..k each twice, once over: counted at C speed, since a code may
     have 10^6 crossings; :func:`_check_passages` then names the first problem."""
+    if len(labels) > _NUMPY_FROM:
+        if len(over) != len(labels):
+            return False
+        lab = np.fromiter(labels, dtype=np.int64, count=len(labels))
+        return _counts_ok(lab, np.fromiter(over, dtype=bool, count=len(over)), k)
     twice = Counter(labels)
     once_over = Counter(compress(labels, over))
     return (
         len(twice) == k == len(once_over)
         and set(twice.values()) == {2}
         and set(once_over.values()) == {1}
+    )
+
+
+def _counts_ok(labels: np.ndarray, over: np.ndarray, k: int) -> bool:
+    """:func:`_passages_ok` of arrays."""
+    if labels.min() < 1 or labels.max() > k:
+        return False
+    return bool(
+        (np.bincount(labels, minlength=k + 1)[1:] == 2).all()
+        and (np.bincount(labels[over], minlength=k + 1)[1:] == 1).all()
     )
 
 

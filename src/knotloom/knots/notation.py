@@ -39,6 +39,8 @@ import re
 from collections.abc import Sequence
 from typing import TypeAlias
 
+import numpy as np
+
 from knotloom.errors import KnotInputError
 from knotloom.files import clipped
 from knotloom.knots import table
@@ -68,9 +70,15 @@ _NORMALISE = str.maketrans(
         ";": ",",
     }
 )
-_TOKEN = re.compile(r"\[|\]|[^\s,\[\]]+")
 # 1+2- -> 1+ 2-: a sign between a label and the next label's digit (or O/U and digit)
 _RUN_ON = re.compile(r"(?<=[A-Za-z0-9_^])([+-])(?=[OUou]?[0-9])")
+_BEFORE_SIGN = np.zeros(256, dtype=bool)
+_BEFORE_SIGN[list(b"ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789_^")] = True
+_AFTER_SIGN = np.zeros(256, dtype=bool)
+_AFTER_SIGN[list(b"OUou0123456789")] = True
+_SEPARATOR = np.zeros(256, dtype=bool)  # what str.split and the commas split on
+_SEPARATOR[list(b" \t\n\r\x0b\x0c\x1c\x1d\x1e\x1f,;")] = True
+_POWERS = 10 ** np.arange(MAX_LABEL, dtype=np.int32)
 _PAPER = re.compile(r"([A-Za-z0-9_]+)\^?([+-])")
 _SIGNED = re.compile(r"([OUou])([A-Za-z0-9_]+)([+-])")
 _INTEGER = re.compile(r"[+-]?[0-9]+")
@@ -100,6 +108,8 @@ def read_knot(text: str) -> Code:
         except KnotInputError:
             _unsigned_end(text.strip())
             raise
+    if kind in (None, "gauss") and (numbered := _numbered(body)) is not None:
+        return numbered
     tree = _parse_brackets(body)
     if kind is None:
         kind = _detect(tree)
@@ -153,9 +163,11 @@ def from_name(name: str) -> Code:
 def _parse_brackets(text: str) -> Tree:
     """Nested lists of tokens; every kind of bracket counts, as do X[...] and PD[...]."""
     text = text.translate(_NORMALISE).replace("^[+]", "^+").replace("^[-]", "^-")  # 1^{+}
-    words = _TOKEN.findall(_RUN_ON.sub(r"\1 ", text))
+    if _runs_on(text):
+        text = _RUN_ON.sub(r"\1 ", text)
     if "[" not in text and "]" not in text:
-        return words  # a flat code: no bracket to nest
+        return list(text.replace(",", " ").split())  # a flat code: no bracket to nest
+    words = text.replace(",", " ").replace("[", " [ ").replace("]", " ] ").split()
     root: Tree = []
     stack = [root]
     for token in words:
@@ -186,8 +198,19 @@ def _parse_brackets(text: str) -> Tree:
     return root
 
 
+def _runs_on(text: str) -> bool:
+    """Whether a sign may sit between a label and the next label (``1+2-``), the
+    one case :data:`_RUN_ON` rewrites: a test at numpy speed, since a code of
+    10^6 crossings is 14 MB of text that the regular expression takes a second on."""
+    if not text.isascii():
+        return _RUN_ON.search(text) is not None
+    b = np.frombuffer(text.encode("ascii"), dtype=np.uint8)
+    sign = np.flatnonzero((b[1:-1] == ord("+")) | (b[1:-1] == ord("-"))) + 1
+    return bool((_BEFORE_SIGN[b[sign - 1]] & _AFTER_SIGN[b[sign + 1]]).any())
+
+
 def _detect(tree: Tree) -> str:
-    if any(isinstance(t, list) for t in tree):
+    if list in set(map(type, tree)):
         return "pd" if all(isinstance(t, list) and len(t) == 4 for t in tree) else "gauss"
     if tree and _all_integers(tree):
         values = _integers(tree, "code")
@@ -199,7 +222,7 @@ def _detect(tree: Tree) -> str:
 
 
 def _all_integers(tokens: Sequence[object]) -> bool:
-    if all(type(t) is str for t in tokens):
+    if set(map(type, tokens)) == {str}:
         return all(map(_INTEGER.fullmatch, tokens))  # type: ignore[arg-type]
     return all(_INTEGER.fullmatch(t) if isinstance(t, str) else type(t) is int for t in tokens)
 
@@ -214,15 +237,17 @@ def _tree(value: object, what: str) -> list[object]:
 
 
 def _flat(tree: Sequence[object], what: str) -> list[str | int]:
-    if any(isinstance(t, list | tuple) for t in tree):
+    kinds = set(map(type, tree))  # at C speed: one code may have 10^6 tokens
+    if any(issubclass(t, list | tuple) for t in kinds):
         raise KnotInputError(
             f"this {what} has several components: links are not supported, give one knot"
         )
     if not tree:
         raise KnotInputError(f"empty {what}: a knot needs at least one crossing")
-    for t in tree:
-        if not isinstance(t, str | int) or isinstance(t, bool):
-            raise KnotInputError(f"{_show(t)} in the {what} is not a crossing")
+    if not kinds <= {str, int}:
+        for t in tree:
+            if not isinstance(t, str | int) or isinstance(t, bool):
+                raise KnotInputError(f"{_show(t)} in the {what} is not a crossing")
     return list(tree)  # type: ignore[arg-type]  # every item was checked just above
 
 
@@ -234,10 +259,10 @@ def from_gauss(tree: Tree | str) -> Code:
     """
     tokens = _flat(_tree(tree, "Gauss code"), "Gauss code")
     if _all_integers(tokens):
-        values = _integers(tokens, "Gauss code")
-        if 0 in values:
+        values = np.array(_integers(tokens, "Gauss code"), dtype=np.int64)
+        if not values.all():
             raise KnotInputError("crossing label 0 in a signed-integer Gauss code has no sign")
-        return Code.from_entries([(abs(v), v > 0) for v in values])
+        return Code.from_numbers(np.abs(values), values > 0)
     words = _words(tokens, "Gauss code")
     if _SIGNED.fullmatch(words[0]):
         return _from_signed_gauss(words)
@@ -253,6 +278,36 @@ def from_gauss(tree: Tree | str) -> Code:
         )
     over = [sign == "+" for sign in signs]
     return Code.from_entries(list(zip(_labels(labels), over, strict=True)))
+
+
+def _numbered(text: str) -> Code | None:
+    """A Gauss code written as numbers each followed by its sign, ``1+ 2- 3+``,
+    read at numpy speed (a code of 10^6 crossings is 14 MB of text); None for
+    any other text (a bracket, a name, a caret, a leading zero, a label too
+    long), left to the general reading and its messages."""
+    if not text.isascii():
+        return None
+    b = np.frombuffer(text.encode("ascii"), dtype=np.uint8)
+    gap = _SEPARATOR[b]
+    word = ~gap
+    starts = np.flatnonzero(word & np.concatenate(([True], gap[:-1])))
+    ends = np.flatnonzero(word & np.concatenate((gap[1:], [True])))  # each word's sign
+    digits = ends - starts
+    if len(starts) == 0 or digits.min() < 1 or digits.max() > MAX_LABEL:
+        return None
+    sign = b[ends]
+    body = word.copy()
+    body[ends] = False
+    d = (b[body] - ord("0")).astype(np.int32)  # uint8: anything below '0' wraps past 9
+    if ((sign != ord("+")) & (sign != ord("-"))).any() or (d > 9).any():
+        return None
+    if ((b[starts] == ord("0")) & (digits > 1)).any():
+        return None  # 01: _spelt_once may have to refuse it
+    offsets = np.concatenate(([0], np.cumsum(digits)[:-1]))
+    place = np.repeat((offsets + digits).astype(np.int32), digits)
+    place -= 1 + np.arange(len(d), dtype=np.int32)
+    labels = np.add.reduceat(d * _POWERS[place], offsets)
+    return Code.from_numbers(labels, sign == ord("+"))
 
 
 def _from_signed_gauss(words: list[str]) -> Code:
@@ -285,7 +340,7 @@ def _are_labels(texts: list[str]) -> bool:
 def _words(tokens: list[str | int], what: str) -> list[str]:
     """The tokens as ASCII text: a Unicode digit (``²``, Arabic-Indic digits)
     would otherwise pass for 0-9 in a label."""
-    if all(type(t) is str for t in tokens):
+    if set(map(type, tokens)) == {str}:
         words: list[str] = tokens  # type: ignore[assignment]
     else:
         words = [t if isinstance(t, str) else _text(t, what) for t in tokens]
