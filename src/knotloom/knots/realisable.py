@@ -27,15 +27,18 @@ stretch that crosses itself (cut 3 from the right end, at 3 2 1)
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cached_property
+from typing import overload
+
+import numpy as np
 
 from knotloom.knots import cuts
 from knotloom.knots.canonical import diagram_key
 from knotloom.knots.code import Code
 from knotloom.knots.weave import ENDS, End, Weave, fewest, weave
 
-__all__ = ["Realisable", "candidates", "passes_under", "realisable"]
+__all__ = ["Candidates", "Realisable", "candidates", "passes_under", "realisable"]
 
 
 def passes_under(w: Weave) -> tuple[int, ...]:
@@ -55,19 +58,57 @@ def passes_under(w: Weave) -> tuple[int, ...]:
     >>> passes_under(weave(read_knot("1+ 2+ 1- 3- 2- 3+")))
     (1, 2)
     """
-    weft = set(w.weft)
-    order = w.removal_order
     drawn = 0  # removal steps up to the end of the first weaving sequence
     if w.weaving_sequences:
-        ends_first = w.weaving_sequences[0][-1]
-        drawn = next(i for i, (label, _) in enumerate(order) if label == ends_first) + 1
-    found = [label for label, over in order[drawn:] if not over and label not in weft]
-    return tuple(reversed(found))  # the string is laid from the fixed end
+        drawn = w.removed.index(w.weaving_sequences[0][-1]) + 1
+    removed = np.array(w.removed[drawn:], dtype=np.int64)
+    under = ~np.array(w.removed_over[drawn:], dtype=bool)
+    found = removed[under & ~np.isin(removed, np.array(w.weft, dtype=np.int64))]
+    return tuple(found[::-1].tolist())  # the string is laid from the fixed end
+
+
+@dataclass(frozen=True)
+class Candidates(Sequence[Weave]):
+    """The weaves a plan tries, in order: the cuts and ends are ranked in one
+    sweep, and WEAVE runs at each only when it is first read. A plan lays out
+    the first few of a knot's 4k, so the rest are never woven."""
+
+    code: Code
+    order: tuple[tuple[int, End], ...]  # (cut, end) of each candidate in turn
+    fewest_at: tuple[int, End]  # (cut, end) with the fewest weaving sequences
+    _made: dict[int, Weave] = field(default_factory=dict, compare=False, repr=False)
+
+    def __len__(self) -> int:
+        return len(self.order)
+
+    @overload
+    def __getitem__(self, i: int) -> Weave: ...
+
+    @overload
+    def __getitem__(self, i: slice) -> list[Weave]: ...
+
+    def __getitem__(self, i: int | slice) -> Weave | list[Weave]:
+        if isinstance(i, slice):
+            return [self[j] for j in range(*i.indices(len(self)))]
+        i = range(len(self.order))[i]  # a negative index counts from the end; IndexError
+        if i not in self._made:
+            cut, end = self.order[i]
+            self._made[i] = weave(self.code, end, cut)
+        return self._made[i]
+
+    def fewest(self) -> Weave:
+        """:func:`~knotloom.knots.weave.fewest` of every candidate, without
+        weaving them all."""
+        return self.at(*self.fewest_at)
+
+    def at(self, cut: int, end: End) -> Weave:
+        """The candidate at this cut and end."""
+        return self[self.order.index((cut, end))]
 
 
 def candidates(
     code: Code, open_string: bool = False, end: End | None = None, by_diagram: bool = False
-) -> list[Weave]:
+) -> Candidates:
     """Cuts and ends in the order a plan tries them.
 
     A weaving sequence whose pull would cross itself cannot be one straight
@@ -78,21 +119,29 @@ def candidates(
     cut code's :func:`~knotloom.knots.canonical.diagram_key` instead, so the
     order does not depend on where the code started or how it is numbered.
     Every cut is ranked in one sweep (:func:`~knotloom.knots.cuts.cut_ranks`)
-    before WEAVE runs at each; a code of more than
+    and woven when read (:class:`Candidates`); a code of more than
     :data:`~knotloom.knots.cuts.ALL_CUTS_BUDGET` crossings keeps its cut, as an
-    open string does.
+    open string does, and its ends are woven to rank them.
     """
     if _own_cut_only(code, open_string) or end is not None:
         ends = (end,) if end is not None else ENDS
-        return sorted((weave(code, e) for e in ends), key=lambda w: _weave_rank(w, by_diagram))
-    ranked = sorted(cuts.cut_ranks(code), key=lambda c: c.plan_key)
-    found = [weave(code, c.end, c.cut) for c in ranked]
-    if by_diagram:  # the sort is stable: equal keys keep the smaller cut first
-        first_keys = {(c.cut, c.end): c.plan_key[:4] for c in ranked}
-        found.sort(
-            key=lambda w: (*first_keys[(w.cut, w.end)], diagram_key(w.code), ENDS.index(w.end))
+        woven = sorted((weave(code, e) for e in ends), key=lambda w: _weave_rank(w, by_diagram))
+        least = fewest(woven)
+        return Candidates(
+            code,
+            tuple((w.cut, w.end) for w in woven),
+            (least.cut, least.end),
+            dict(enumerate(woven)),
         )
-    return found
+    ranks = cuts.cut_ranks(code)
+    ranked = sorted(ranks, key=lambda c: c.plan_key)
+    if by_diagram:  # the sort is stable: equal keys keep the smaller cut first
+        drawn = {cut: diagram_key(code.rotated(cut)) for cut in {c.cut for c in ranked}}
+        ranked.sort(key=lambda c: (*c.plan_key[:4], drawn[c.cut], ENDS.index(c.end)))
+    fewest_rank = min(ranks, key=lambda c: c.fewest_key)
+    return Candidates(
+        code, tuple((c.cut, c.end) for c in ranked), (fewest_rank.cut, fewest_rank.end)
+    )
 
 
 def _own_cut_only(code: Code, open_string: bool) -> bool:
@@ -155,7 +204,7 @@ class Realisable:
 
 
 def realisable(
-    code: Code, open_string: bool = False, ranked: Sequence[Weave] | None = None
+    code: Code, open_string: bool = False, ranked: Candidates | None = None
 ) -> Realisable:
     """WEAVE's best m against what a plan of ``code`` can realise; ``ranked``
     is :func:`candidates` of ``code`` (every cut and end) when already made."""
@@ -174,5 +223,5 @@ def realisable(
         same = at.regrasps == fewer.regrasps
         return Realisable(plan if same else weave(code, fewer.end, fewer.cut), plan)
     ranked = candidates(code, open_string) if ranked is None else ranked
-    first, best = ranked[0], fewest(ranked)
+    first, best = ranked[0], ranked.fewest()
     return Realisable(first if first.regrasps == best.regrasps else best, first, searched)

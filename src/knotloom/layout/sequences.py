@@ -44,7 +44,7 @@ def toward_tip(w: Weave) -> Weave:
         code.notation,
     )
     flipped = weave(reverse, "right")
-    assert flipped.removal_order == w.removal_order
+    assert (flipped.removed, flipped.removed_over) == (w.removed, w.removed_over)
     return flipped
 
 

@@ -18,6 +18,7 @@ import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import partial
+from itertools import islice
 
 import numpy as np
 
@@ -300,7 +301,7 @@ def choose_layout(
     best: tuple[tuple[bool, int, int, int], Weave, Layout] | None = None
     found = candidates(code, open_string, end) if found is None else found
     budget = LAYOUT_BUDGET  # read when called, so a test can lower it
-    for tried, w in enumerate(found[:budget], start=1):
+    for tried, w in enumerate(islice(found, budget), start=1):  # woven as tried
         layout = lay_out(w, method, pitch, diameter, closed=not open_string)
         over = code.crossings >= 3 and layout.segments > layout.bound
         if all(layout.straight) and not over:
