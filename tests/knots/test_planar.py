@@ -4,6 +4,9 @@ import dataclasses
 import json
 import time
 
+import networkx as nx
+import numpy as np
+
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -11,7 +14,7 @@ from knotloom import Code
 from knotloom.errors import KnotInputError
 from knotloom.knots import table
 from knotloom.knots.diagram import check_planar, realise
-from knotloom.knots.planar import planar
+from knotloom.knots.planar import _two_sides, _without_twins, planar
 
 
 def _networkx_says(code: Code) -> bool:
@@ -81,3 +84,43 @@ def test_virtual_knot_of_10000_crossings_refused_in_linear_time() -> None:
     else:
         raise AssertionError("a virtual code was not refused")
     assert time.perf_counter() - start < 10
+
+
+@st.composite
+def chord_diagrams(draw: st.DrawFn) -> tuple[list[int], list[int]]:
+    """Random chords on 2m points, with nests of twins (as twist regions draw)."""
+    m = draw(st.integers(0, 12))
+    order = draw(st.permutations([c for c in range(m) for _ in (0, 1)]))
+    for _ in range(draw(st.integers(0, 3))):  # nest a twin inside a chord
+        if order:
+            c = draw(st.sampled_from(order))
+            a, b = (i for i, x in enumerate(order) if x == c)
+            order = [*order[: a + 1], m, *order[a + 1 : b], m, *order[b:]]
+            m += 1
+    ends: dict[int, list[int]] = {}
+    for position, c in enumerate(order):
+        ends.setdefault(c, []).append(position)
+    pairs = sorted(ends.values())
+    return [a for a, _ in pairs], [b for _, b in pairs]
+
+
+def _bipartite(opens: list[int], closes: list[int]) -> bool:
+    g: nx.Graph[int] = nx.Graph()
+    g.add_nodes_from(range(len(opens)))
+    for c, (a, b) in enumerate(zip(opens, closes, strict=True)):
+        for d, (x, y) in enumerate(zip(opens, closes, strict=True)):
+            if a < x < b < y:
+                g.add_edge(c, d)
+    return nx.is_bipartite(g)
+
+
+@settings(max_examples=300, deadline=None)
+@given(chord_diagrams())
+def test_chords_without_twins_split_in_two_exactly_when_all_of_them_do(
+    chords: tuple[list[int], list[int]],
+) -> None:
+    opens, closes = chords
+    o, c = _without_twins(np.array(opens, dtype=np.int64), np.array(closes, dtype=np.int64))
+    assert sorted(np.concatenate((o, c)).tolist()) == list(range(2 * len(o)))
+    assert _two_sides(o.tolist(), c.tolist(), 2 * len(o)) == _bipartite(opens, closes)
+    assert _two_sides(opens, closes, 2 * len(opens)) == _bipartite(opens, closes)

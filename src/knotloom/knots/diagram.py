@@ -25,13 +25,15 @@ import string
 from dataclasses import dataclass
 from functools import cached_property
 from itertools import pairwise, product
-
-import networkx as nx
+from typing import TYPE_CHECKING
 
 from knotloom.errors import KnotInputError
 from knotloom.knots.code import Code
 from knotloom.knots.pd import CrossingEnds, PieceEnd, crossing_ends, passage_ends, pd_of
 from knotloom.knots.planar import planar
+
+if TYPE_CHECKING:
+    import networkx as nx
 
 __all__ = ["Cell", "Dart", "Diagram", "check_planar", "extreme_segments", "realise"]
 
@@ -140,6 +142,8 @@ class Diagram:
         n = self.passages
         tip = self.exterior
         s1 = next(i for i, c in enumerate(self.cells) if (0, False) in c.darts)
+        import networkx as nx  # here: weave and the table's knots never need it
+
         graph: nx.Graph[int] = nx.Graph()
         graph.add_nodes_from(range(len(self.cells)))
         for piece in range(n + 1):
@@ -235,6 +239,8 @@ def _reflect(rotation: tuple[CrossingEnds, ...]) -> tuple:
 
 
 def _planar_rotation(code: Code, closed: bool) -> tuple[CrossingEnds, ...]:
+    import networkx as nx  # here: a code with its crossing signs never needs it
+
     n = len(code.labels)
     graph: nx.Graph[object] = nx.Graph()
     rims: dict[PieceEnd, tuple[str, PieceEnd]] = {}

@@ -31,6 +31,8 @@ runs to find a rotation took over a minute on 10^4 crossings.
 
 from __future__ import annotations
 
+import numpy as np
+
 from knotloom.knots.code import Code
 
 __all__ = ["planar"]
@@ -39,42 +41,34 @@ __all__ = ["planar"]
 def planar(code: Code) -> bool:
     """True when the closed curve of ``code`` (its signs ignored) can be drawn
     in the plane with a transverse crossing at each of its crossings only."""
-    labels = code.labels
+    labels = code.label_array
     n = len(labels)
-    k = n // 2
-    first = [-1] * (k + 1)
-    second = [-1] * (k + 1)
-    for p, label in enumerate(labels):
-        if first[label] < 0:
-            first[label] = p
-        else:
-            second[label] = p
+    by_label = np.argsort(labels, kind="stable")  # label j's passages at 2j - 2, 2j - 1
+    first, second = by_label[0::2], by_label[1::2]
     # 1. evenness; then per crossing its passage the trail arrives at twice (odd)
     # and the one it leaves twice from (even)
-    arrive = [0] * (k + 1)
-    depart = [0] * (k + 1)
-    for j in range(1, k + 1):
-        a, b = first[j], second[j]
-        if (b - a) % 2 == 0:
-            return False
-        arrive[j], depart[j] = (a, b) if a % 2 else (b, a)
+    if ((second - first) % 2 == 0).any():
+        return False
+    odd = first % 2 == 1
+    arrive = np.where(odd, first, second)
+    depart = np.where(odd, second, first)
     # Piece i runs from passage i to passage i + 1 (mod n); the trail walks it
     # forwards when i is even. At the odd passage q it arrives along pieces q - 1
     # (forwards) and q (backwards); at the even passage p it leaves along pieces
     # p (forwards) and p - 1 (backwards). Pairing A: q-1 -> p, q -> p-1.
-    nxt = [0] * n
-    for j in range(1, k + 1):
-        q, p = arrive[j], depart[j]
-        nxt[(q - 1) % n] = p
-        nxt[q] = (p - 1) % n
-    # 2. cycles of the pairing, joined into one trail
-    cycle = [-1] * n
+    after = np.empty(n, dtype=np.int64)
+    after[(arrive - 1) % n] = depart
+    after[arrive] = (depart - 1) % n
+    # 2. cycles of the pairing, joined into one trail: where two cycles meet at
+    # a crossing, pairing B there joins them, along a spanning forest
+    nxt = after.tolist()
+    cycle_of = [-1] * n
     count = 0
     for start in range(n):
-        if cycle[start] < 0:
+        if cycle_of[start] < 0:
             i = start
-            while cycle[i] < 0:
-                cycle[i] = count
+            while cycle_of[i] < 0:
+                cycle_of[i] = count
                 i = nxt[i]
             count += 1
     if count > 1:
@@ -86,46 +80,78 @@ def planar(code: Code) -> bool:
                 x = parent[x]
             return x
 
-        for j in range(1, k + 1):
-            q, p = arrive[j], depart[j]
-            a, b = find(cycle[(q - 1) % n]), find(cycle[q])
+        cycle = np.array(cycle_of)
+        before = (arrive - 1) % n
+        meets = np.flatnonzero(cycle[before] != cycle[arrive])  # only these can join two
+        sides = zip(cycle[before[meets]].tolist(), cycle[arrive[meets]].tolist(), strict=True)
+        joins = count - 1
+        for j, (a, b) in zip(meets.tolist(), sides, strict=True):
+            a, b = find(a), find(b)
             if a != b:
                 parent[a] = b
-                nxt[(q - 1) % n] = (p - 1) % n  # pairing B at this crossing
-                nxt[q] = p
+                q, p = int(arrive[j]), int(depart[j])
+                nxt[(q - 1) % n], nxt[q] = (p - 1) % n, p  # pairing B at this crossing
+                joins -= 1
+                if not joins:
+                    break
         # the curve is connected, so the joins leave one trail
-    # 3. the trail's visits: crossing j is visited when the trail arrives at q
-    where = [-1] * (k + 1)  # first visit's step, then -2 once both are seen
-    chords: list[tuple[int, int]] = [(0, 0)] * (k + 1)
-    arrives_at = [0] * n  # the passage each piece, walked the trail's way, arrives at
-    for i in range(n):
-        arrives_at[i] = (i + 1) % n if i % 2 == 0 else i
+    # 3. the trail's pieces in order; crossing j is visited when the trail
+    # arrives at its passage q, and its two visits are a chord
+    walk = [0] * n
     i = 0
     for step in range(n):
-        j = labels[arrives_at[i]]
-        if where[j] < 0:
-            where[j] = step
-        else:
-            chords[j] = (where[j], step)
+        walk[step] = i
         i = nxt[i]
     if i != 0:
         raise AssertionError("the joined trail is not one closed trail")
-    return _two_sides(chords[1:], n)
+    pieces = np.array(walk)
+    reached = np.where(pieces % 2 == 0, (pieces + 1) % n, pieces)  # the passage it arrives at
+    visits = np.argsort(labels[reached], kind="stable")  # steps, two per crossing in order
+    opens, closes = _without_twins(visits[0::2], visits[1::2])
+    return _two_sides(opens.tolist(), closes.tolist(), 2 * len(opens))
 
 
-def _two_sides(chords: list[tuple[int, int]], n: int) -> bool:
-    """Whether chords ``(opens, closes)`` on positions 0..n-1 split into two
-    sets of pairwise non-interlacing chords.
+def _without_twins(opens: np.ndarray, closes: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """The chords that decide :func:`_two_sides`, renumbered in order.
+
+    A chord with a twin nested just inside it (both ends adjacent, as a twist
+    region draws them) interlaces exactly the chords its twin does and not the
+    twin, so it can take the twin's colour; a chord with adjacent ends
+    interlaces none. Dropping both, a round at array speed, repeats until none
+    is left: T(2, k) keeps 2 of its k chords.
+    """
+    for _ in range(8):  # one round takes a whole nest; later rounds find little
+        m = len(opens)
+        if m == 0:
+            break
+        chord = np.arange(m)
+        owner = np.empty(2 * m, dtype=np.int64)
+        owner[opens], owner[closes] = chord, chord
+        inner = owner[np.minimum(opens + 1, 2 * m - 1)]
+        twin = (opens[inner] == opens + 1) & (closes[inner] == closes - 1)
+        keep = ~twin & (closes != opens + 1)
+        if keep.all():
+            break
+        opens, closes = opens[keep], closes[keep]
+        kept = np.sort(np.concatenate((opens, closes)))
+        opens, closes = np.searchsorted(kept, opens), np.searchsorted(kept, closes)
+    return opens, closes
+
+
+def _two_sides(opens: list[int], closes: list[int], n: int) -> bool:
+    """Whether chords from ``opens[c]`` to ``closes[c]`` (the later) on
+    positions 0..n-1 split into two sets of pairwise non-interlacing chords.
 
     Sweeping the positions, the chords still open form a stack in the order
     they opened; closing chord c interlaces exactly those above it, which must
     all take the other colour, so they merge into one block of one colour. A
     block with a chord above c in it has c's own colour: no two-colouring.
     """
-    m = len(chords)
-    at = [-1] * n  # position -> chord closing there, or chord opening there (~chord)
-    for c, (a, b) in enumerate(chords):
-        at[a], at[b] = ~c, c
+    m = len(opens)
+    chord = np.arange(m)
+    spots = np.full(n, -1, dtype=np.int64)
+    spots[opens], spots[closes] = ~chord, chord
+    at = spots.tolist()  # position -> chord closing there, or chord opening there (~chord)
     colour = list(range(m))  # union-find over chords with parity to the parent
     parity = [0] * m
 
@@ -145,7 +171,21 @@ def _two_sides(chords: list[tuple[int, int]], n: int) -> bool:
         return x, par
 
     def join(x: int, y: int, differ: int) -> bool:
-        (rx, px), (ry, py) = root(x), root(y)
+        # a root, or a child of one, is found without the walk: nearly every chord
+        rx = colour[x]
+        if rx == x:
+            px = 0
+        elif colour[rx] == rx:
+            px = parity[x]
+        else:
+            rx, px = root(x)
+        ry = colour[y]
+        if ry == y:
+            py = 0
+        elif colour[ry] == ry:
+            py = parity[y]
+        else:
+            ry, py = root(y)
         if rx == ry:
             return px ^ py == differ
         colour[rx], parity[rx] = ry, px ^ py ^ differ
@@ -163,8 +203,7 @@ def _two_sides(chords: list[tuple[int, int]], n: int) -> bool:
     down = [-1] * m
     top = -1
     blocks: list[int] = []  # the blocks of open chords, bottom to top
-    for pos in range(n):
-        c = at[pos]
+    for c in at:
         if c < 0:  # opens
             c = ~c
             down[c], up[c] = top, -1
@@ -173,9 +212,10 @@ def _two_sides(chords: list[tuple[int, int]], n: int) -> bool:
             top = c
             blocks.append(c)
             continue
-        mine = block_of(c)
+        # block_of inlined where a chord names its own block, as most do
+        mine = c if block[c] == c else block_of(c)
         above = up[c]
-        if above >= 0 and block_of(above) == mine:
+        if above >= 0 and (above if block[above] == above else block_of(above)) == mine:
             return False  # a chord above c shares its colour
         merged = -1
         while blocks[-1] != mine:
@@ -189,7 +229,7 @@ def _two_sides(chords: list[tuple[int, int]], n: int) -> bool:
         if merged >= 0 and not join(c, merged, 1):
             return False
         below = down[c]
-        if below < 0 or block_of(below) != mine:
+        if below < 0 or (below if block[below] == below else block_of(below)) != mine:
             blocks.pop()  # c was its block's last open chord
         if merged >= 0:
             blocks.append(merged)
