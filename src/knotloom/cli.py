@@ -718,18 +718,15 @@ def _verify(args: argparse.Namespace) -> int:
 
 
 def _weave(args: argparse.Namespace) -> None:
-    from knotloom.knots import best_weave, read_knot, weave
+    from knotloom.knots import read_knot
     from knotloom.knots.diagram import check_planar
-    from knotloom.knots.realisable import realisable
+    from knotloom.knots.realisable import candidates, realisable
 
     code = read_knot(args.knot)
     check_planar(code, closed=not args.open)  # a virtual knot is refused here too
-    r = realisable(code, open_string=args.open)  # over every cut, whatever --end says
-    if args.end == "best":
-        w = best_weave(code, open_string=args.open)
-    else:  # a weave realisable made already, if it is this one (10^6 crossings: 1 s each)
-        made = [x for x in (r.plan, r.best) if (x.cut, x.end) == (0, args.end)]
-        w = made[0] if made else weave(code, args.end)
+    ranked = candidates(code, open_string=args.open)  # every cut, whatever --end says
+    r = realisable(code, open_string=args.open, ranked=ranked)
+    w = ranked.fewest() if args.end == "best" else ranked.at(0, args.end)  # woven once
     if args.json:
         print(json_text(w.to_json() | {"realisable": r.to_json()}))
     else:
@@ -737,33 +734,49 @@ def _weave(args: argparse.Namespace) -> None:
 
 
 def _weave_text(w: Weave, r: Realisable) -> str:
+    import numpy as np
+
+    # numpy str arrays indexed by label, joined by _text_rows: a code may have
+    # 10^6 crossings, and a Python string a cell took seconds
     code, u = w.code, w.code.user
-    role = {lab: "W" for lab in w.weft} | {lab: "w" for lab in w.warp} | {w.kink: "k"}
-    users = ("", *code.user_labels)  # indexed by label: a code may have 10^6 crossings
-    tokens = [users[lab] + ("+" if over else "-") for lab, over in code.entries()]
-    width = max(map(len, tokens))
-    seq_of = {lab: i for i, s in enumerate(w.weaving_sequences, 1) for lab in s}
+    users = np.array(("", *code.user_labels), dtype=bytes)  # labels are ASCII
+    role = np.full(len(users), b"w")  # warp, unless weft or the kink
+    role[list(w.weft)] = b"W"
+    role[w.kink] = b"k"
+    seq_of = np.full(len(users), b"", dtype=f"S{len(str(w.regrasps))}")
+    if w.weaving_sequences:
+        seq_of[np.concatenate(w.weaving_sequences)] = np.repeat(
+            np.arange(1, w.regrasps + 1).astype(bytes), list(map(len, w.weaving_sequences))
+        )
+    width = int(np.char.str_len(users).max()) + 1
+    # each passage's token: label + sign, at label + k * over
+    signed = np.concatenate((np.char.add(users, b"-"), np.char.add(users, b"+")))
+    tokens = np.char.rjust(signed, width)[code.label_array + len(users) * code.over_array]
     title = code.name or "code"
     chirality = "chirality fixed" if code.chirality_fixed else "up to mirror image"
     lines = [
         f"{title}: {code.crossings} crossings ({chirality}), cut {w.cut}, "
         f"removed from the {w.end} end",
         "",
-        "code  " + " ".join(t.rjust(width) for t in tokens),
-        "role  " + " ".join(role[lab].rjust(width) for lab in code.labels),
+        "code  " + _text_rows([tokens], "", " "),
+        "role  " + _text_rows([np.char.rjust(role, width)[code.label_array]], "", " "),
         "      (W weft, w warp, k kink)",
         "",
         "step  crossing  sign  role  sequence",
     ]
-    names = {"W": "weft", "w": "warp", "k": "kink"}
-    lines += [
-        f"{step:4}  {users[lab]:>8}  {'+' if over else '-':>4}  {names[role[lab]]}  "
-        f"{seq_of.get(lab, ''):>8}"
-        for step, (lab, over) in enumerate(w.removal_order, 1)
+    names = np.array([b"warp", b"weft", b"kink"])[(role == b"W") + 2 * (role == b"k")]
+    at = np.array(w.removed)
+    steps = [
+        np.char.rjust(np.arange(1, len(at) + 1).astype(bytes), 4),
+        np.char.rjust(users[at], 8),
+        np.where(np.array(w.removed_over), b"   +", b"   -"),
+        names[at],
+        np.char.rjust(seq_of[at], 8),
     ]
+    lines.append(_text_rows(steps, "  ", "\n"))
     lines.append("")
     for i, s in enumerate(w.weaving_sequences, 1):
-        lines.append(f"weaving sequence {i}: {' '.join(u(x) for x in s)}")
+        lines.append(f"weaving sequence {i}: {_text_rows([users[list(s)]], '', ' ')}")
     if not w.weaving_sequences:
         lines.append("no weaving sequence: every crossing is warp")
     lines += [
@@ -789,6 +802,28 @@ def _weave_text(w: Weave, r: Realisable) -> str:
     if r.why():
         lines.append(r.why())
     return "\n".join(lines)
+
+
+def _text_rows(columns: list[Any], sep: str, end: str) -> str:
+    """Rows of cells, one cell from each column (numpy bytes arrays of one
+    length, ASCII) joined by ``sep``, each row ended by ``end`` but the last:
+    made as one array of characters, dropping the NULs numpy pads shorter
+    cells with (no label holds one)."""
+    import numpy as np
+
+    n = len(columns[0])
+
+    def filler(text: str) -> Any:
+        return np.tile(np.frombuffer(text.encode("ascii"), dtype=np.uint8), (n, 1))
+
+    parts = []
+    for i, column in enumerate(columns):
+        if i and sep:
+            parts.append(filler(sep))
+        parts.append(np.ascontiguousarray(column).view(np.uint8).reshape(n, -1))
+    parts.append(filler(end))
+    text = np.concatenate(parts, axis=1).tobytes().replace(b"\0", b"").decode("ascii")
+    return text[: len(text) - len(end)]
 
 
 def _census(args: argparse.Namespace) -> None:

@@ -165,7 +165,9 @@ def _check_arm(
     return worst
 
 
-def _problem(r: Robot, sol: PathSolution, pts: Array, idx: Array, phase: str, arm: str) -> str:
+def _problem(
+    r: Robot, sol: PathSolution, pts: Array, idx: NDArray[np.intp], phase: str, arm: str
+) -> str:
     """The message for the first of the plan's points ``pts`` whose tool
     point ``sol`` misses, or ''."""
     margins, ratio = _margin_ratio(r, sol.qpos[:, idx])
