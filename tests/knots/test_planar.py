@@ -6,7 +6,6 @@ import time
 
 import networkx as nx
 import numpy as np
-
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
