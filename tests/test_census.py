@@ -11,11 +11,13 @@ import pytest
 from knotloom import best_weave, census, read_knot, weave
 from knotloom.errors import KnotInputError
 from knotloom.knots import table
+from knotloom.knots.realisable import realisable
 
 
 def _expected(knot: table.TableKnot) -> census.CensusRow:
     code = read_knot(knot.name)
     best = best_weave(code)
+    can = realisable(code)  # the plan's m and re-grasps, from the weaves themselves
     return census.CensusRow(
         name=knot.name,
         crossings=knot.crossings,
@@ -25,6 +27,8 @@ def _expected(knot: table.TableKnot) -> census.CensusRow:
         best_cut=best.cut,
         best_end=best.end,
         naive_regrasps=best.naive_regrasps,
+        m_plan=can.plan.regrasps,
+        plan_regrasps=can.plan_regrasps,
     )
 
 

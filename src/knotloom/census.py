@@ -61,6 +61,8 @@ COLUMNS = (
     "best_cut",
     "best_end",
     "naive_regrasps",
+    "m_plan",
+    "plan_regrasps",
 )
 
 
@@ -72,6 +74,9 @@ class CensusRow:
     ``m_best`` is the fewest over all cuts and ends (ties broken as in
     :func:`knotloom.knots.weave.best_weave`), found at ``best_cut`` from ``best_end``;
     ``naive_regrasps`` is paper §3.3's count for that same cut and end.
+    ``m_plan`` and ``plan_regrasps`` are what a plan can realise
+    (:func:`~knotloom.knots.realisable.realisable`): m of the first
+    candidate, and that with the re-grasps its warp adds.
     """
 
     name: str
@@ -82,6 +87,8 @@ class CensusRow:
     best_cut: int
     best_end: str
     naive_regrasps: int
+    m_plan: int
+    plan_regrasps: int
 
     def as_tuple(self) -> tuple[object, ...]:
         return tuple(getattr(self, c) for c in COLUMNS)
@@ -97,7 +104,11 @@ def measure(codes: np.ndarray) -> dict[str, np.ndarray]:
 
     ``codes`` is an (N, n) array of signed labels. Returns arrays of shape
     (N, n, 2), indexed by code, cut and end (0 right, 1 left): ``m``,
-    ``first`` (length of the first weaving sequence) and ``naive``.
+    ``first`` (length of the first weaving sequence), ``naive``, ``crossed``
+    (some weaving sequence pulls a stretch that crosses itself, as
+    :func:`~knotloom.knots.weave.weave` finds) and ``under`` (the crossings
+    whose laying passes the tip under a laid strand, as
+    :func:`~knotloom.knots.realisable.passes_under` counts them).
     """
     n_codes, n = codes.shape
     k = n // 2
@@ -110,7 +121,13 @@ def measure(codes: np.ndarray) -> dict[str, np.ndarray]:
 
     cut = np.arange(n)[:, None]
     step = np.arange(n)[None, :]
-    out: dict[str, list[np.ndarray]] = {"m": [], "first": [], "naive": []}
+    out: dict[str, list[np.ndarray]] = {
+        "m": [],
+        "first": [],
+        "naive": [],
+        "crossed": [],
+        "under": [],
+    }
     for end in ENDS:
         # rotated position q of the j-th passage read from this end, for each cut
         q = n - 1 - step if end == "right" else step
@@ -118,23 +135,42 @@ def measure(codes: np.ndarray) -> dict[str, np.ndarray]:
         partner_q = (partner[:, pos] - cut) % n
         removed = partner_q < q if end == "right" else partner_q > q
         signs = over[:, pos][removed].reshape(n_codes, n, k)
-        for name, value in _runs(signs).items():
+        at = np.broadcast_to(q, removed.shape)[removed].reshape(n_codes, n, k)
+        partner_at = partner_q[removed].reshape(n_codes, n, k)
+        for name, value in _runs(signs, at, partner_at, end).items():
             out[name].append(value)
     return {name: np.stack(v, axis=-1) for name, v in out.items()}
 
 
-def _runs(signs: np.ndarray) -> dict[str, np.ndarray]:
-    """m, first-sequence length and naive count from signs in removal order."""
+def _runs(
+    signs: np.ndarray, at: np.ndarray, partner_at: np.ndarray, end: str
+) -> dict[str, np.ndarray]:
+    """m, first-sequence length, naive count, self-crossing and passes under,
+    from the signs, positions and partners' positions in removal order."""
     weft = signs[..., :-1] != signs[..., 1:]
     before = np.zeros_like(weft)
     before[..., 1:] = weft[..., :-1]
     starts = weft & ~before
     warp_starts = ~weft & (before | (np.arange(weft.shape[-1]) == 0))
     run = np.cumsum(starts, axis=-1)
+    # each weft step's sequence ends at the first sequence end from it on
+    after = np.zeros_like(weft)
+    after[..., :-1] = weft[..., 1:]
+    ends = weft & ~after
+    step = np.arange(weft.shape[-1])
+    last = np.minimum.accumulate(np.where(ends, step, len(step))[..., ::-1], axis=-1)[..., ::-1]
+    last_at = np.take_along_axis(at, np.minimum(last, len(step) - 1), axis=-1)
+    beyond = partner_at[..., :-1] > last_at if end == "right" else partner_at[..., :-1] < last_at
+    # drawn by the passes: every step up to the end of the first sequence
+    first_end = np.where((ends & (run == 1)).any(axis=-1), (ends & (run == 1)).argmax(axis=-1), -1)
+    laid = np.arange(signs.shape[-1]) > first_end[..., None]
+    not_weft = np.concatenate((~weft, np.ones_like(weft[..., :1])), axis=-1)
     return {
         "m": starts.sum(axis=-1),
         "first": (weft & (run == 1)).sum(axis=-1),
         "naive": weft.sum(axis=-1) + warp_starts.sum(axis=-1),
+        "crossed": (weft & beyond).any(axis=-1),
+        "under": (laid & ~signs & not_weft).sum(axis=-1),
     }
 
 
@@ -152,8 +188,15 @@ def census_rows(knots: Sequence[table.TableKnot]) -> list[CensusRow]:
         key = ((m * (n + 1) + (n - first)) * n + np.arange(n)[:, None]) * 2 + np.arange(2)
         best = key.reshape(len(members), -1).argmin(axis=1)
         best_cut, best_end = np.divmod(best, 2)
+        # the candidates' order (realisable.candidates): no self-crossing, m,
+        # passes under, -first, cut, end
+        under = result["under"]
+        first_key = ((result["crossed"] * (n + 1) + m) * (n + 1) + under) * (n + 1)
+        plan_key = ((first_key + (n - first)) * n + np.arange(n)[:, None]) * 2 + np.arange(2)
+        plan_cut, plan_end = np.divmod(plan_key.reshape(len(members), -1).argmin(axis=1), 2)
         for row, i in enumerate(members):
             c, e = best_cut[row], best_end[row]
+            pc, pe = plan_cut[row], plan_end[row]
             rows[i] = CensusRow(
                 name=knots[i].name,
                 crossings=knots[i].crossings,
@@ -163,6 +206,8 @@ def census_rows(knots: Sequence[table.TableKnot]) -> list[CensusRow]:
                 best_cut=int(c),
                 best_end=ENDS[e],
                 naive_regrasps=int(result["naive"][row, c, e]),
+                m_plan=int(m[row, pc, pe]),
+                plan_regrasps=int(m[row, pc, pe] + under[row, pc, pe]),
             )
     return [r for r in rows if r is not None]
 
@@ -386,19 +431,25 @@ def plan_summary(rows: Sequence[PlanRow], weaves: Sequence[CensusRow]) -> list[d
 
 class Summary(TypedDict):
     """One crossing number of the census: its knots, mean m from the right end
-    and at the best cut, the mean naive count, and knots by their best m."""
+    and at the best cut, what a plan can realise (m_plan, re-grasps, and the
+    knots whose re-grasps are best m), the mean naive count, and knots by
+    their best m."""
 
     crossings: int
     knots: int
     mean_m_right: float
     mean_m_best: float
+    mean_m_plan: float
+    mean_plan_regrasps: float
+    at_best_m: int
     mean_naive: float
     m_best_counts: dict[int, int]
 
 
 def summary(rows: Sequence[CensusRow]) -> list[Summary]:
-    """Per crossing number: knots, mean m (right end, best) and the naive count,
-    and how many knots need each best m."""
+    """Per crossing number: knots, mean m (right end, best, a plan's) and
+    re-grasps (a plan's, the naive count), the knots a plan re-grasps for
+    only best m times, and how many knots need each best m."""
     out: list[Summary] = []
     for k in sorted({r.crossings for r in rows}):
         group = [r for r in rows if r.crossings == k]
@@ -411,6 +462,9 @@ def summary(rows: Sequence[CensusRow]) -> list[Summary]:
                 "knots": len(group),
                 "mean_m_right": float(np.mean([r.m_right for r in group])),
                 "mean_m_best": float(np.mean([r.m_best for r in group])),
+                "mean_m_plan": float(np.mean([r.m_plan for r in group])),
+                "mean_plan_regrasps": float(np.mean([r.plan_regrasps for r in group])),
+                "at_best_m": sum(1 for r in group if r.plan_regrasps == r.m_best),
                 "mean_naive": float(np.mean([r.naive_regrasps for r in group])),
                 "m_best_counts": dict(sorted(counts.items())),
             }

@@ -1116,14 +1116,22 @@ def _plan_summary_text(summary: list[dict[str, object]]) -> str:
 
 def _summary_text(summary: Sequence[census.Summary]) -> str:
     ms = sorted({m for s in summary for m in s["m_best_counts"]})
-    head = f"{'crossings':>9} {'knots':>6} {'m right':>8} {'m best':>7} {'naive':>6}"
+    head = (
+        f"{'crossings':>9} {'knots':>6} {'m right':>8} {'m best':>7} {'m_plan':>7} "
+        f"{'plan':>6} {'naive':>6} {'at best':>8}"
+    )
     head += "".join(f" {'m=' + str(m):>6}" for m in ms)
-    lines = ["re-grasps by crossing number (means; then knots by best m)", head]
+    lines = [
+        "re-grasps by crossing number: means of m (right end, best, a plan's), of a plan's\n"
+        "re-grasps and the naive count; knots whose plan re-grasps best m times; knots by best m",
+        head,
+    ]
     for s in summary:
         counts = s["m_best_counts"]
         line = (
             f"{s['crossings']:>9} {s['knots']:>6} {s['mean_m_right']:>8.2f} "
-            f"{s['mean_m_best']:>7.2f} {s['mean_naive']:>6.2f}"
+            f"{s['mean_m_best']:>7.2f} {s['mean_m_plan']:>7.2f} {s['mean_plan_regrasps']:>6.2f} "
+            f"{s['mean_naive']:>6.2f} {s['at_best_m']:>8}"
         )
         line += "".join(f" {counts.get(m, 0):>6}" for m in ms)
         lines.append(line)
