@@ -27,8 +27,8 @@ def _expected(knot: table.TableKnot) -> census.CensusRow:
         best_cut=best.cut,
         best_end=best.end,
         naive_regrasps=best.naive_regrasps,
-        m_plan=can.plan.regrasps,
-        plan_regrasps=can.plan_regrasps,
+        realisable_m=can.plan.regrasps,
+        realisable_regrasps=can.plan_regrasps,
     )
 
 

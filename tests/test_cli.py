@@ -115,8 +115,8 @@ def test_census_writes_csv_atomically(capsys: pytest.CaptureFixture[str], tmp_pa
         "best_cut",
         "best_end",
         "naive_regrasps",
-        "m_plan",
-        "plan_regrasps",
+        "realisable_m",
+        "realisable_regrasps",
     ]
     assert [p.name for p in tmp_path.iterdir()] == ["census.csv"]
 

@@ -61,8 +61,8 @@ COLUMNS = (
     "best_cut",
     "best_end",
     "naive_regrasps",
-    "m_plan",
-    "plan_regrasps",
+    "realisable_m",
+    "realisable_regrasps",
 )
 
 
@@ -74,9 +74,10 @@ class CensusRow:
     ``m_best`` is the fewest over all cuts and ends (ties broken as in
     :func:`knotloom.knots.weave.best_weave`), found at ``best_cut`` from ``best_end``;
     ``naive_regrasps`` is paper §3.3's count for that same cut and end.
-    ``m_plan`` and ``plan_regrasps`` are what a plan can realise
-    (:func:`~knotloom.knots.realisable.realisable`): m of the first
-    candidate, and that with the re-grasps its warp adds.
+    ``realisable_m`` and ``realisable_regrasps`` are what a plan can realise
+    (:func:`~knotloom.knots.realisable.realisable`'s m_plan and plan
+    re-grasps): m of the first candidate, and that with the re-grasps its warp
+    adds (``census --plan``'s ``m_plan`` and ``regrasps`` are the plan's own).
     """
 
     name: str
@@ -87,8 +88,8 @@ class CensusRow:
     best_cut: int
     best_end: str
     naive_regrasps: int
-    m_plan: int
-    plan_regrasps: int
+    realisable_m: int
+    realisable_regrasps: int
 
     def as_tuple(self) -> tuple[object, ...]:
         return tuple(getattr(self, c) for c in COLUMNS)
@@ -206,8 +207,8 @@ def census_rows(knots: Sequence[table.TableKnot]) -> list[CensusRow]:
                 best_cut=int(c),
                 best_end=ENDS[e],
                 naive_regrasps=int(result["naive"][row, c, e]),
-                m_plan=int(m[row, pc, pe]),
-                plan_regrasps=int(m[row, pc, pe] + under[row, pc, pe]),
+                realisable_m=int(m[row, pc, pe]),
+                realisable_regrasps=int(m[row, pc, pe] + under[row, pc, pe]),
             )
     return [r for r in rows if r is not None]
 
@@ -462,9 +463,9 @@ def summary(rows: Sequence[CensusRow]) -> list[Summary]:
                 "knots": len(group),
                 "mean_m_right": float(np.mean([r.m_right for r in group])),
                 "mean_m_best": float(np.mean([r.m_best for r in group])),
-                "mean_m_plan": float(np.mean([r.m_plan for r in group])),
-                "mean_plan_regrasps": float(np.mean([r.plan_regrasps for r in group])),
-                "at_best_m": sum(1 for r in group if r.plan_regrasps == r.m_best),
+                "mean_m_plan": float(np.mean([r.realisable_m for r in group])),
+                "mean_plan_regrasps": float(np.mean([r.realisable_regrasps for r in group])),
+                "at_best_m": sum(1 for r in group if r.realisable_regrasps == r.m_best),
                 "mean_naive": float(np.mean([r.naive_regrasps for r in group])),
                 "m_best_counts": dict(sorted(counts.items())),
             }
