@@ -171,21 +171,7 @@ def _two_sides(opens: list[int], closes: list[int], n: int) -> bool:
         return x, par
 
     def join(x: int, y: int, differ: int) -> bool:
-        # a root, or a child of one, is found without the walk: nearly every chord
-        rx = colour[x]
-        if rx == x:
-            px = 0
-        elif colour[rx] == rx:
-            px = parity[x]
-        else:
-            rx, px = root(x)
-        ry = colour[y]
-        if ry == y:
-            py = 0
-        elif colour[ry] == ry:
-            py = parity[y]
-        else:
-            ry, py = root(y)
+        (rx, px), (ry, py) = root(x), root(y)
         if rx == ry:
             return px ^ py == differ
         colour[rx], parity[rx] = ry, px ^ py ^ differ
