@@ -108,13 +108,15 @@ class Code:
         up = np.asarray(over, dtype=bool)
         if lab.size == 0:
             raise KnotInputError("empty code: a knot needs at least one crossing")
+        if lab.shape != up.shape:
+            raise KnotInputError("a code of k crossings has 2k passages, each over or under")
         values, first, inverse = np.unique(lab, return_index=True, return_inverse=True)
         by_first = np.argsort(first)
         rank = np.empty(len(values), dtype=np.int64)
         rank[by_first] = np.arange(1, len(values) + 1)
         normal = rank[inverse.ravel()]
         over_t = tuple(up.tolist())
-        if len(up) != len(lab) or not _counts_ok(normal, up, len(values)):
+        if not _counts_ok(normal, up, len(values)):
             _check_passages(list(zip(lab.tolist(), over_t, strict=True)))
         code = cls(
             labels=tuple(normal.tolist()),
