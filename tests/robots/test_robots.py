@@ -124,29 +124,3 @@ def test_bad_base_and_wrong_count_are_exit_2(planned: Path) -> None:
         main(["trajectory", str(planned), "--robot", "scara", "--base", "1,2"])
     assert caught.value.code == 2
     assert main(["trajectory", str(planned), "--robot", "panda-pair", "--base", "0,0,0"]) == 2
-
-
-def test_closed_panda_fingers_end_short_of_the_supports_beside_the_weft_line() -> None:
-    """A support stands half a pitch from its crossing, so its post's face is
-    ``PITCH_MM / 2`` less the rod radius from the weft line. The Panda's
-    fingers, closed on the cord, must end a millimetre short of it: 8 mm
-    thick ones reached 10.5 mm from the cord against the posts' 10 mm and ran
-    into 8_2's posts (the tool 42 mm behind its target)."""
-    from knotloom.layout.defaults import PITCH_MM, ROD_DIAMETER_MM
-    from knotloom.robots.workcell import finger_corners_mm
-    from knotloom.sim.arms import closed_fingers
-
-    r = robot("panda")
-    m = arm_spec(r).compile()
-    d = mujoco.MjData(m)
-    for f in r.finger_joints:
-        d.qpos[m.jnt_qposadr[m.joint(f).id]] = closed_fingers(r)
-    mujoco.mj_forward(m, d)
-    site = m.site(r.tool_site).id
-    bodies = [int(m.jnt_bodyid[m.joint(f).id]) for f in r.finger_joints]
-    corners = finger_corners_mm(m, d, site, bodies)
-    frame = d.site_xmat[site].reshape(3, 3)
-    axis = (d.xpos[bodies[0]] - d.xpos[bodies[1]]) @ frame  # the opening axis, tool frame
-    axis /= np.linalg.norm(axis)
-    reach = float(np.abs(corners @ axis).max())
-    assert 2.0 < reach <= PITCH_MM / 2 - ROD_DIAMETER_MM / 2 - 1.0

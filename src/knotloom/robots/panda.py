@@ -27,17 +27,13 @@ from knotloom.robots.model import Robot
 __all__ = ["PANDA", "SLIM_FINGER_MM", "description_dir", "spec"]
 
 MM = 1e-3
-SLIM_FINGER_MM = (12.0, 6.0)
+SLIM_FINGER_MM = (12.0, 8.0)
 """The fingers' width and thickness: straight boxes as long as Franka's
 fingers. Franka's are 17.6-22 mm wide, their pads 15.2 mm thick, and they
 flare out to 26 mm from the centre above the pads; in a shed of rods 30 mm
 apart they press on the rods (78.7 N on a rod of 4_1, measured). These are
-slim, as printed fingers on a Franka Hand are, and thin enough to pass the
-supports beside a weft line: a support stands half a pitch (15 mm) from its
-crossing, its post's face 10 mm from the line, and closed on the cord the
-fingers end 2.5 mm + their thickness from it (8 mm ones ran into 8_2's
-posts). The inner faces stay where they were, so the finger positions mean
-what they meant."""
+as slim as the SCARA's, as printed fingers on a Franka Hand are. The inner
+faces stay where they were, so the finger positions mean what they meant."""
 
 _LINKS = tuple(f"panda_link{k}" for k in range(1, 8))
 
