@@ -5,7 +5,7 @@ import pytest
 
 from knotloom import plan, read_knot
 from knotloom.knots import table
-from knotloom.planning.fixtures import fixtures
+from knotloom.planning.fixtures import ARM_THICKNESS, fixtures
 
 
 @pytest.fixture(scope="module")
@@ -29,22 +29,89 @@ def test_a_rod_inside_every_turn(double_coin) -> None:  # type: ignore[no-untype
         assert d.min() >= wrap - 0.05
 
 
+def _above(pts: np.ndarray, xy: np.ndarray) -> np.ndarray:
+    """The point of the polyline ``pts`` nearest ``xy`` seen from above."""
+    a, b = pts[:-1], pts[1:]
+    ab = (b - a)[:, :2]
+    t = np.clip(((xy - a[:, :2]) * ab).sum(1) / (ab * ab).sum(1), 0, 1)
+    near = a + t[:, None] * (b - a)
+    return near[np.argmin(np.linalg.norm(near[:, :2] - xy, axis=1))]
+
+
 def test_supports_hold_the_strands_the_weft_passes_under(double_coin) -> None:  # type: ignore[no-untyped-def]
     fix = double_coin.fixtures
     w = double_coin.layout.weave
+    r = double_coin.layout.diameter / 2
     unders = sum(1 for lab, over in w.removal_order if lab in w.weaving_sequences[0] and not over)
-    assert fix.supports == unders == 3
+    up = [f for f in fix.items if f.kind == "support" and f.holds == "up"]
+    assert len(up) == unders == 3
     pts = fix.array
-    for f in fix.items:
-        if f.kind == "support":
-            # the hook is right under the string: find the string above (x, y)
-            a, b = pts[:-1], pts[1:]
-            ab = (b - a)[:, :2]
-            t = np.clip(((np.array([f.x, f.y]) - a[:, :2]) * ab).sum(1) / (ab * ab).sum(1), 0, 1)
-            near = a + t[:, None] * (b - a)
-            i = np.argmin(np.linalg.norm(near[:, :2] - [f.x, f.y], axis=1))
-            assert np.linalg.norm(near[i, :2] - [f.x, f.y]) < 1e-6
-            assert near[i, 2] - f.height == pytest.approx(double_coin.layout.diameter / 2)
+    z = double_coin.shape.array[:, 2]
+    for f in up:
+        assert f.arm is not None
+        top = np.asarray(f.arm.top)
+        # the post is right under the string, and the string rests on the whole arm,
+        # the crossing included, at the shape's heights
+        assert np.allclose(top[0], (f.x, f.y, f.height))
+        for q in top:
+            assert _above(pts, q[:2])[2] - q[2] == pytest.approx(r, abs=1e-6)
+        crossing = double_coin.shape.array[f.vertex]
+        assert np.allclose(top[1], crossing - (0, 0, r))
+        # the weft passes under the arm with room for the tip: its top clears the
+        # arm's underside by the planned gap less a diameter and the arm's thickness
+        weft = min(
+            z[i]
+            for i in double_coin.layout.passage_index
+            if np.allclose(double_coin.shape.array[i][:2], crossing[:2])
+        )
+        room = top[1][2] - f.arm.thickness - (weft + r)
+        gap = double_coin.shape.vertical_gap_mm
+        assert room == pytest.approx(gap - 2 * r - ARM_THICKNESS * 2 * r)
+        assert room > 2 * r
+
+
+def test_supports_hold_down_the_strands_the_weft_passes_over(double_coin) -> None:  # type: ignore[no-untyped-def]
+    fix = double_coin.fixtures
+    lay = double_coin.layout
+    r = lay.diameter / 2
+    down = [f for f in fix.items if f.kind == "support" and f.holds == "down"]
+    assert len(down) == fix.hold_downs == 2  # the weft passes over 7 and 8
+    pts = double_coin.shape.array
+    for f in down:
+        assert f.arm is not None
+        (a, b) = np.asarray(f.arm.top)
+        under = pts[f.vertex]
+        # the arm reaches across the strand at the crossing, clear of it by its post
+        # and its lip, level, and the weft passes over it
+        d = b[:2] - a[:2]
+        t = (under[:2] - a[:2]) @ d / (d @ d)
+        assert 0 < t < 1
+        assert np.linalg.norm(a[:2] + t * d - under[:2]) < 1e-6
+        assert np.hypot(f.x - under[0], f.y - under[1]) >= f.radius + r
+        assert a[2] == b[2] == f.height
+        underside = f.height - f.arm.thickness
+        assert under[2] + r < underside <= under[2] + r + lay.pitch  # over it, not on it
+        weft = max(pts[i][2] for i in lay.passage_index if np.allclose(pts[i][:2], under[:2]))
+        assert weft - r - f.height > 2 * r
+
+
+def test_every_sample_plan_keeps_its_passes_clear_of_the_arms(
+    sample: list[table.TableKnot],
+) -> None:
+    for knot in sample[::10]:
+        p = plan(read_knot(knot.name))
+        assert p.motion.clear, (knot.name, p.motion.collisions)
+        pts = p.shape.array
+        for f in p.fixtures.items:
+            if f.kind != "support":
+                continue
+            assert f.arm is not None
+            # each arm reaches over the crossing it serves, seen from above
+            top = np.asarray(f.arm.top)
+            a, b = top[:-1, :2], top[1:, :2]
+            c = pts[f.vertex][:2]
+            t = np.clip(((c - a) * (b - a)).sum(1) / ((b - a) ** 2).sum(1), 0, 1)
+            assert np.linalg.norm(a + t[:, None] * (b - a) - c, axis=1).min() < 1e-6, knot.name
 
 
 def test_the_wrapped_string_is_verified_again(sample: list[table.TableKnot]) -> None:

@@ -4,15 +4,22 @@ A string under tension takes the shortest path in its homotopy class. With a
 vertical rod on the inside of every turn, that path is made of straight
 tangent lines and arcs around the rods: the centreline wraps each rod at one
 rod radius plus one string radius from its axis. A *support* (the paper's
-upside-down L: a hook on a rod) holds a strand up wherever a weft line must
-pass under it, at the height the shape gives, set back along the strand so
-that the weft passes clear of it.
+upside-down L) holds a strand up wherever a weft line must pass under it: a
+post under the strand half a pitch back from the crossing, beside the weft
+line, and an arm from the post's top along the strand to one string diameter
+past the crossing, whose upper face is the shape's centreline less one string
+radius. The strand rests on the arm at the shape's heights, at the crossing
+too, and the weft passes under the arm. Where the weft passes *over* a
+strand, the same L turned to hold it down: a post beside the strand on the
+weft line and an arm across over it at the crossing, ending in a lip, whose
+lower face touches the shape's centreline, so the pull on the string cannot
+lift it toward the weft.
 
 >>> from knotloom.knots.notation import read_knot
 >>> from knotloom.planning.pipeline import plan
 >>> f = fixtures(plan(read_knot("double-coin")).shape)
->>> f.rods, f.supports
-(11, 3)
+>>> f.rods, f.supports, f.hold_downs
+(11, 5, 2)
 """
 
 from __future__ import annotations
@@ -27,22 +34,66 @@ from knotloom.geometry import min_clearance
 from knotloom.layout.types import ROD_DIAMETER_MM
 from knotloom.planning.shape import Shape
 
-__all__ = ["ARC_STEPS", "ROD_HEADROOM", "Fixture", "FixtureKind", "Fixtures", "fixtures"]
+__all__ = [
+    "ARC_STEPS",
+    "ARM_THICKNESS",
+    "ROD_HEADROOM",
+    "Arm",
+    "Fixture",
+    "FixtureKind",
+    "Fixtures",
+    "Holds",
+    "fixtures",
+]
 
 FixtureKind = Literal["rod", "support"]
-"""A rod inside a turn, or a support holding a raised strand."""
+"""A rod inside a turn, or a support holding a strand at a crossing."""
+
+Holds = Literal["up", "down"]
+"""Which way a support holds its strand: up from below (the weft passes under
+it), or down from above (the weft passes over it)."""
 
 ARC_STEPS = 8  # points per quarter turn of an arc
 ROD_HEADROOM = 3.0  # a rod's top stands this many string diameters above the string
+ARM_THICKNESS = 0.5  # a support's arm, in string diameters: the weft keeps the rest of the gap
+ARM_WALL = 0.15  # its walls' (or lip's) half-thickness, in string diameters
+HOLD_WIDTH = 1.0  # a holding-down arm along the strand, in string diameters
+ARM_WIDTH = 2.0  # a support's arm, in string diameters: a channel 1.4 wide between its walls
+
+
+@dataclass(frozen=True)
+class Arm:
+    """The arm of a support (the upside-down L's top stroke): ``top`` is the
+    centre line of its upper face, from the post to its free end past the
+    crossing; the arm is ``width`` across and ``thickness`` deep below that
+    face. Holding up, the arm runs along the strand, its upper face the
+    shape's centreline one string radius lower, with a wall one string
+    diameter high along each edge so the strand cannot slide off. Holding
+    down, it runs across the strand, level, its lower face on the centreline
+    one radius higher where the strand meets its edges, and a lip half a
+    diameter deep at its free end."""
+
+    top: tuple[tuple[float, float, float], ...]
+    width: float
+    thickness: float
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "top": [[round(v, 3) for v in p] for p in self.top],
+            "width": round(self.width, 3),
+            "thickness": round(self.thickness, 3),
+        }
 
 
 @dataclass(frozen=True)
 class Fixture:
     """A rod or a support standing on the table: centre (x, y), radius, and the
-    height of its top (a rod) or of its hook (a support). ``collar``: the
-    height of the ledge a rod carries for a string wrapped above the table to
-    rest on (0 when it wraps on the table): a smooth rod alone lets a raised
-    wrap slide down it."""
+    height of its top (a rod) or of its arm's upper face over the post (a
+    support). ``collar``: the height of the ledge a rod carries for a string
+    wrapped above the table to rest on (0 when it wraps on the table): a
+    smooth rod alone lets a raised wrap slide down it. ``arm``: a support's
+    arm, reaching from the post over the crossing it serves; ``holds``: which
+    way it holds the strand of layout vertex ``vertex``."""
 
     kind: FixtureKind
     x: float
@@ -51,6 +102,8 @@ class Fixture:
     height: float
     vertex: int  # the layout vertex it serves
     collar: float = 0.0
+    arm: Arm | None = None
+    holds: Holds = "up"
 
     def to_json(self) -> dict[str, object]:
         out: dict[str, object] = {
@@ -62,6 +115,9 @@ class Fixture:
         }
         if self.kind == "rod":
             out["collar"] = round(self.collar, 3)
+        if self.arm is not None:
+            out["holds"] = self.holds
+            out["arm"] = self.arm.to_json()
         return out
 
 
@@ -85,6 +141,11 @@ class Fixtures:
     @property
     def supports(self) -> int:
         return sum(1 for f in self.items if f.kind == "support")
+
+    @property
+    def hold_downs(self) -> int:
+        """The supports that hold a strand down where the weft passes over it."""
+        return sum(1 for f in self.items if f.kind == "support" and f.holds == "down")
 
     @property
     def array(self) -> np.ndarray:
@@ -189,26 +250,72 @@ def _arc(
 
 
 def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
-    """A hook under the over-strand wherever a weft line passes under it."""
+    """An upside-down L at the crossings of the weft lines: under the over-strand
+    where a weft line passes under it (unless that strand is itself a weft line
+    laid later, which its own pass holds), and over the under-strand where a
+    weft line passes over a strand laid before it that is on no weft line."""
     lay = shape.layout
     pts = shape.array
+    d = lay.diameter
     code, index = lay.weave.code, lay.passage_index
     on_line = set()
     for line in lay.weft_lines:
         on_line |= set(range(line.first, line.last + 1))
-    over_vertex = {label: index[p] for p, (label, over) in enumerate(code.entries()) if over}
+    at: dict[int, dict[bool, int]] = {}
+    for p, (label, over) in enumerate(code.entries()):
+        at.setdefault(label, {})[over] = index[p]
     out = []
     for p, (label, over) in enumerate(code.entries()):
-        if over or index[p] not in on_line:
+        w, v = index[p], at[label][not over]  # the passage on a line, the strand it meets
+        if w not in on_line:
             continue
-        v = over_vertex[label]
-        # set back along the raised strand by half a pitch, toward its lower side
-        ends = [pts[v - 1], pts[v + 1]]
-        low = min(ends, key=lambda e: e[2])
-        step = (low - pts[v])[:2]
-        step *= min(lay.pitch / 2, float(np.linalg.norm(step)) / 2) / np.linalg.norm(step)
-        x, y = pts[v][:2] + step
-        t = np.linalg.norm(step) / np.linalg.norm((low - pts[v])[:2])
-        z = pts[v][2] + t * (low[2] - pts[v][2])
-        out.append(Fixture("support", float(x), float(y), rod_r, float(z - lay.diameter / 2), v))
+        if not over and not (v in on_line and v > w):
+            out.append(_holding_up(pts, v, lay.pitch, d, rod_r))
+        elif over and v not in on_line and v < w:
+            # the post on the side where the weft runs higher (a sloping line comes
+            # down toward the post on the other), else the side it comes from
+            rise = pts[w + 1][2] - pts[w - 1][2]
+            toward = pts[w + 1] if rise > 1e-9 else pts[w - 1]
+            out.append(_holding_down(pts, v, (toward - pts[w])[:2], d))
     return out
+
+
+def _holding_up(pts: np.ndarray, v: int, pitch: float, d: float, rod_r: float) -> Fixture:
+    # the post half a pitch back along the raised strand, toward its lower side,
+    # beside the weft line; the arm over the crossing and a diameter past it
+    back, ahead = sorted((pts[v - 1], pts[v + 1]), key=lambda e: e[2])
+    post = _toward(pts[v], back, pitch / 2)
+    tip = _toward(pts[v], ahead, d)
+    top = tuple((float(q[0]), float(q[1]), float(q[2] - d / 2)) for q in (post, pts[v], tip))
+    x, y, z = top[0]
+    return Fixture("support", x, y, rod_r, z, v, arm=Arm(top, ARM_WIDTH * d, ARM_THICKNESS * d))
+
+
+def _holding_down(pts: np.ndarray, v: int, toward: np.ndarray, d: float) -> Fixture:
+    # the strand runs along s; the post stands beside it on the side ``toward``
+    # points to, its near face a fifth of a diameter clear of it
+    s = (pts[v + 1] - pts[v - 1])[:2]
+    s /= np.linalg.norm(s)
+    n = np.array([-s[1], s[0]])
+    side = 1.0 if n @ toward >= 0 else -1.0
+    c = pts[v][:2]
+    # a thin post (a pin one diameter across): a weft sloping down from the crossing
+    # stays over it
+    post = c + side * n * (d / 2 + 0.2 * d + d / 2)
+    end = c - side * n * (d / 2 + 0.2 * d + ARM_WALL * d)
+    # level, touching the strand's centreline at the edges of the arm's width
+    width = HOLD_WIDTH * d
+    slope = max(
+        abs(pts[v + k][2] - pts[v][2]) / np.linalg.norm((pts[v + k] - pts[v])[:2]) for k in (-1, 1)
+    )
+    face = float(pts[v][2] + d / 2 + slope * width / 2 + ARM_THICKNESS * d)
+    top = ((float(post[0]), float(post[1]), face), (float(end[0]), float(end[1]), face))
+    arm = Arm(top, width, ARM_THICKNESS * d)
+    return Fixture("support", top[0][0], top[0][1], d / 2, face, v, arm=arm, holds="down")
+
+
+def _toward(a: np.ndarray, b: np.ndarray, distance: float) -> np.ndarray:
+    """The point ``distance`` from ``a`` toward ``b`` in plan (at most half way),
+    on the straight line from ``a`` to ``b`` in 3D."""
+    run = float(np.linalg.norm((b - a)[:2]))
+    return a + (b - a) * min(distance, run / 2) / run
