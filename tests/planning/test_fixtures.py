@@ -79,20 +79,30 @@ def test_supports_hold_down_the_strands_the_weft_passes_over(double_coin) -> Non
     pts = double_coin.shape.array
     for f in down:
         assert f.arm is not None
-        (a, b) = np.asarray(f.arm.top)
+        top = np.asarray(f.arm.top)
         under = pts[f.vertex]
-        # the arm reaches across the strand at the crossing, clear of it by its post
-        # and its lip, level, and the weft passes over it
-        d = b[:2] - a[:2]
-        t = (under[:2] - a[:2]) @ d / (d @ d)
-        assert 0 < t < 1
-        assert np.linalg.norm(a[:2] + t * d - under[:2]) < 1e-6
-        assert np.hypot(f.x - under[0], f.y - under[1]) >= f.radius + r
-        assert a[2] == b[2] == f.height
-        underside = f.height - f.arm.thickness
-        assert under[2] + r < underside <= under[2] + r + lay.pitch  # over it, not on it
+        # the arm's lower face lies on the strand, the centreline one radius higher,
+        # from half a pitch back to past the crossing; the post stands beside the
+        # strand, clear of it and its walls, and level with the arm's first piece
+        assert np.allclose(top[-2], under + np.array([0, 0, r + f.arm.thickness]))
+        for q in top[1:]:
+            assert _above(fix.array, q[:2])[2] + r == pytest.approx(q[2] - f.arm.thickness)
+        assert np.allclose(top[0], (f.x, f.y, f.height)) and top[0][2] == top[1][2]
+        assert np.linalg.norm(_above(fix.array, top[0][:2])[:2] - top[0][:2]) >= (
+            f.radius + f.arm.width / 2
+        )
+        # off the weft line, and the weft passes over the arm with the gap less a
+        # diameter and the arm's thickness to spare
         weft = max(pts[i][2] for i in lay.passage_index if np.allclose(pts[i][:2], under[:2]))
-        assert weft - r - f.height > 2 * r
+        assert np.hypot(f.x - under[0], f.y - under[1]) > lay.pitch / 2
+        room = weft - r - top[-2][2]
+        assert room == pytest.approx(double_coin.shape.vertical_gap_mm - 2 * r - f.arm.thickness)
+
+
+def test_without_hold_downs_only_the_supports_holding_up_stay(double_coin) -> None:  # type: ignore[no-untyped-def]
+    fix = fixtures(double_coin.shape, hold_down=False)
+    assert fix.hold_downs == 0 and fix.supports == double_coin.fixtures.supports - 2
+    assert fix.path == double_coin.fixtures.path
 
 
 def test_every_sample_plan_keeps_its_passes_clear_of_the_arms(

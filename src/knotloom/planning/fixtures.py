@@ -10,10 +10,12 @@ line, and an arm from the post's top along the strand to one string diameter
 past the crossing, whose upper face is the shape's centreline less one string
 radius. The strand rests on the arm at the shape's heights, at the crossing
 too, and the weft passes under the arm. Where the weft passes *over* a
-strand, the same L turned to hold it down: a post beside the strand on the
-weft line and an arm across over it at the crossing, ending in a lip, whose
-lower face touches the shape's centreline, so the pull on the string cannot
-lift it toward the weft.
+strand laid before it, the same L holds that strand down: a post beside the
+strand half a pitch back from the crossing, and an arm reaching across over
+the strand and along it over the crossing, whose lower face is the shape's
+centreline plus one string radius, with walls down its edges, so the pull on
+the string cannot lift the strand toward the weft. Nothing stands on the weft
+line but the arms' ends at the crossings.
 
 >>> from knotloom.knots.notation import read_knot
 >>> from knotloom.planning.pipeline import plan
@@ -56,8 +58,6 @@ it), or down from above (the weft passes over it)."""
 ARC_STEPS = 8  # points per quarter turn of an arc
 ROD_HEADROOM = 3.0  # a rod's top stands this many string diameters above the string
 ARM_THICKNESS = 0.5  # a support's arm, in string diameters: the weft keeps the rest of the gap
-ARM_WALL = 0.15  # its walls' (or lip's) half-thickness, in string diameters
-HOLD_WIDTH = 1.0  # a holding-down arm along the strand, in string diameters
 ARM_WIDTH = 2.0  # a support's arm, in string diameters: a channel 1.4 wide between its walls
 
 
@@ -69,9 +69,9 @@ class Arm:
     face. Holding up, the arm runs along the strand, its upper face the
     shape's centreline one string radius lower, with a wall one string
     diameter high along each edge so the strand cannot slide off. Holding
-    down, it runs across the strand, level, its lower face on the centreline
-    one radius higher where the strand meets its edges, and a lip half a
-    diameter deep at its free end."""
+    down, a first piece reaches level from the post across to the strand and
+    the rest runs along it, its lower face the centreline one radius higher,
+    with a wall half a diameter deep down each edge."""
 
     top: tuple[tuple[float, float, float], ...]
     width: float
@@ -185,8 +185,11 @@ class Fixtures:
         return [self.path_index[i] for i in self.shape.layout.passage_index]
 
 
-def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
-    """Rods in every turn, supports under raised strands, and the wrapped path."""
+def fixtures(
+    shape: Shape, rod_diameter: float = ROD_DIAMETER_MM, hold_down: bool = True
+) -> Fixtures:
+    """Rods in every turn, supports at the weft lines' crossings (without
+    ``hold_down``, only those holding strands up), and the wrapped path."""
     lay = shape.layout
     pts = shape.array
     rod_r = rod_diameter / 2
@@ -213,7 +216,7 @@ def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
         )
     index.append(len(path))
     path.append(pts[-1])
-    items += _supports(shape, rod_r)
+    items += [f for f in _supports(shape, rod_r) if hold_down or f.holds == "up"]
     return Fixtures(
         shape,
         tuple(items),
@@ -272,11 +275,7 @@ def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
         if not over and not (v in on_line and v > w):
             out.append(_holding_up(pts, v, lay.pitch, d, rod_r))
         elif over and v not in on_line and v < w:
-            # the post on the side where the weft runs higher (a sloping line comes
-            # down toward the post on the other), else the side it comes from
-            rise = pts[w + 1][2] - pts[w - 1][2]
-            toward = pts[w + 1] if rise > 1e-9 else pts[w - 1]
-            out.append(_holding_down(pts, v, (toward - pts[w])[:2], d))
+            out.append(_holding_down(pts, v, lay.pitch, d, rod_r))
     return out
 
 
@@ -291,27 +290,22 @@ def _holding_up(pts: np.ndarray, v: int, pitch: float, d: float, rod_r: float) -
     return Fixture("support", x, y, rod_r, z, v, arm=Arm(top, ARM_WIDTH * d, ARM_THICKNESS * d))
 
 
-def _holding_down(pts: np.ndarray, v: int, toward: np.ndarray, d: float) -> Fixture:
-    # the strand runs along s; the post stands beside it on the side ``toward``
-    # points to, its near face a fifth of a diameter clear of it
-    s = (pts[v + 1] - pts[v - 1])[:2]
-    s /= np.linalg.norm(s)
-    n = np.array([-s[1], s[0]])
-    side = 1.0 if n @ toward >= 0 else -1.0
-    c = pts[v][:2]
-    # a thin post (a pin one diameter across): a weft sloping down from the crossing
-    # stays over it
-    post = c + side * n * (d / 2 + 0.2 * d + d / 2)
-    end = c - side * n * (d / 2 + 0.2 * d + ARM_WALL * d)
-    # level, touching the strand's centreline at the edges of the arm's width
-    width = HOLD_WIDTH * d
-    slope = max(
-        abs(pts[v + k][2] - pts[v][2]) / np.linalg.norm((pts[v + k] - pts[v])[:2]) for k in (-1, 1)
-    )
-    face = float(pts[v][2] + d / 2 + slope * width / 2 + ARM_THICKNESS * d)
-    top = ((float(post[0]), float(post[1]), face), (float(end[0]), float(end[1]), face))
-    arm = Arm(top, width, ARM_THICKNESS * d)
-    return Fixture("support", top[0][0], top[0][1], d / 2, face, v, arm=arm, holds="down")
+def _holding_down(pts: np.ndarray, v: int, pitch: float, d: float, rod_r: float) -> Fixture:
+    # the mirror of holding up: the arm over the strand from half a pitch back to a
+    # diameter past the crossing, its lower face the centreline a radius higher;
+    # the post beside the strand there (it cannot stand under it), off the weft
+    # line, and the arm's first piece reaching across to the strand from it
+    back, ahead = sorted((pts[v - 1], pts[v + 1]), key=lambda e: e[2])
+    corner = _toward(pts[v], back, pitch / 2)
+    tip = _toward(pts[v], ahead, d)
+    t = ARM_THICKNESS * d
+    on = [(float(q[0]), float(q[1]), float(q[2] + d / 2 + t)) for q in (corner, pts[v], tip)]
+    run = (pts[v] - corner)[:2]
+    n = np.array([-run[1], run[0]]) / np.linalg.norm(run)
+    x, y = corner[:2] + n * (ARM_WIDTH * d / 2 + rod_r)  # clear of the arm's walls
+    top = ((float(x), float(y), on[0][2]), *on)
+    arm = Arm(top, ARM_WIDTH * d, t)
+    return Fixture("support", float(x), float(y), rod_r, on[0][2], v, arm=arm, holds="down")
 
 
 def _toward(a: np.ndarray, b: np.ndarray, distance: float) -> np.ndarray:

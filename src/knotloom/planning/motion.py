@@ -277,7 +277,7 @@ def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
 
 def _hits(f: Fixture, dense: np.ndarray, r: float, max_slope: float) -> bool:
     """Whether a string of radius ``r`` along the samples ``dense`` meets the
-    fixture ``f``: its rod or post, or a support's arm (walls and lip
+    fixture ``f``: its rod or post, or a support's arm (its walls
     included), each as the solid the scene builds."""
     near = np.linalg.norm(dense[:, :2] - [f.x, f.y], axis=1) < f.radius + r - 1e-6
     if f.arm is None:
@@ -288,7 +288,8 @@ def _hits(f: Fixture, dense: np.ndarray, r: float, max_slope: float) -> bool:
     if np.any(near & (dense[:, 2] < f.height - arm.thickness + r - 1e-6)):
         return True
     d = 2 * r
-    # holding up: walls one diameter above the face; holding down: a lip under it
+    # holding up: walls one diameter above the face; holding down: walls half a
+    # diameter deep under the arm
     above, below = (d, arm.thickness) if f.holds == "up" else (0.0, arm.thickness + d / 2)
     top = np.asarray(arm.top, dtype=float)
     for p, q in itertools.pairwise(top):

@@ -547,9 +547,10 @@ def _hook(world: ET.Element, k: int, f: Mapping[str, Any], diameter_mm: float) -
     (``f["arm"]``), boxes under its upper face. Holding up, the arm runs along
     the strand over the crossing, the planned centreline less a radius, with a
     wall one diameter high along each edge so the strand cannot slide off
-    sideways; holding down, it reaches across over the strand and ends in a
-    lip. Without an arm (an older plan), the post's top is a notch along
-    ``f["along"]`` (radians)."""
+    sideways; holding down, it reaches from the post across to the strand
+    and along it over the crossing, the centreline plus a radius, with walls
+    half a diameter deep down its edges. Without an arm (an older plan), the
+    post's top is a notch along ``f["along"]`` (radians)."""
     x, y, rad, h = (f[key] * MM for key in ("x", "y", "radius", "height"))
     d = diameter_mm * MM
     arm = f.get("arm")
@@ -578,16 +579,15 @@ def _hook(world: ET.Element, k: int, f: Mapping[str, Any], diameter_mm: float) -
                  pos=_nums((a + b) / 2 - ez * thick / 2), xyaxes=axes,
                  rgba=".16 .62 .56 1")  # fmt: skip
         wall = 0.15 * d
-        if f.get("holds") == "down":  # a lip under the free end keeps the strand in
-            c = b - ex * wall - ez * (thick + d / 4)
-            _sub(world, "geom", name=f"support{k}_lip", type="box",
-                 size=_nums((wall, width / 2, d / 4)), pos=_nums(c), xyaxes=axes,
-                 rgba=".16 .62 .56 1")  # fmt: skip
-            continue
+        down = f.get("holds") == "down"
+        if down and n == 0:
+            continue  # the piece from the post across to the strand: no walls
         for side in (-1, 1):
-            c = (a + b) / 2 + ey * side * (width / 2 - wall) + ez * d / 2
+            # walls up beside a strand resting on the arm, down beside one held under it
+            rise = -(thick + d / 4) if down else d / 2
+            c = (a + b) / 2 + ey * side * (width / 2 - wall) + ez * rise
             _sub(world, "geom", name=f"support{k}_wall{n}{(side + 1) // 2}", type="box",
-                 size=_nums((half, wall, d / 2)), pos=_nums(c), xyaxes=axes,
+                 size=_nums((half, wall, d / 4 if down else d / 2)), pos=_nums(c), xyaxes=axes,
                  rgba=".16 .62 .56 1")  # fmt: skip
 
 
