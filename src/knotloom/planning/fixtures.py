@@ -262,8 +262,12 @@ def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
     d = lay.diameter
     code, index = lay.weave.code, lay.passage_index
     on_line = set()
+    # and the vertices either side of a line: its re-grasp lets go and takes the
+    # tip half a pitch from its ends, and a line of one crossing draws the next on
+    drawn = set()
     for line in lay.weft_lines:
         on_line |= set(range(line.first, line.last + 1))
+        drawn |= {line.first - 1, line.last + 1}
     at: dict[int, dict[bool, int]] = {}
     for p, (label, over) in enumerate(code.entries()):
         at.setdefault(label, {})[over] = index[p]
@@ -273,16 +277,22 @@ def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
         if w not in on_line:
             continue
         if not over and not (v in on_line and v > w):
-            out.append(_holding_up(pts, v, lay.pitch, d, rod_r))
-        elif over and v not in on_line and v < w:
+            out.append(_holding_up(pts, v, lay.pitch, d, rod_r, v in on_line))
+        elif over and v not in on_line | drawn and v < w:
             out.append(_holding_down(pts, v, lay.pitch, d, rod_r))
     return out
 
 
-def _holding_up(pts: np.ndarray, v: int, pitch: float, d: float, rod_r: float) -> Fixture:
+def _holding_up(
+    pts: np.ndarray, v: int, pitch: float, d: float, rod_r: float, woven: bool = False
+) -> Fixture:
     # the post half a pitch back along the raised strand, toward its lower side,
-    # beside the weft line; the arm over the crossing and a diameter past it
+    # beside the weft line; the arm over the crossing and a diameter past it. A
+    # strand on a weft line of its own (``woven``) has the post ahead of it, where
+    # its pass has already gone by: behind, its re-grasp would land on the arm
     back, ahead = sorted((pts[v - 1], pts[v + 1]), key=lambda e: e[2])
+    if woven:
+        back, ahead = pts[v + 1], pts[v - 1]
     post = _toward(pts[v], back, pitch / 2)
     tip = _toward(pts[v], ahead, d)
     top = tuple((float(q[0]), float(q[1]), float(q[2] - d / 2)) for q in (post, pts[v], tip))

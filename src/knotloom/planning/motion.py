@@ -288,18 +288,34 @@ def _hits(f: Fixture, dense: np.ndarray, r: float, max_slope: float) -> bool:
     if np.any(near & (dense[:, 2] < f.height - arm.thickness + r - 1e-6)):
         return True
     d = 2 * r
-    # holding up: walls one diameter above the face; holding down: walls half a
-    # diameter deep under the arm
-    above, below = (d, arm.thickness) if f.holds == "up" else (0.0, arm.thickness + d / 2)
+    # the arm's body under its upper face, and its walls along the edges: one
+    # diameter up beside a strand resting on it (holding up), half a diameter down
+    # beside a strand held under it; between the walls a string's room is open
+    inner = arm.width / 2 - 0.3 * d
+    walls = (0.0, d) if f.holds == "up" else (-arm.thickness - d / 2, -arm.thickness)
     top = np.asarray(arm.top, dtype=float)
     for p, q in itertools.pairwise(top):
         run = q[:2] - p[:2]
-        t = np.clip((dense[:, :2] - p[:2]) @ run / (run @ run), 0.0, 1.0)
+        # a box from end to end of the piece (the post stands under its first end)
+        t = (dense[:, :2] - p[:2]) @ run / (run @ run)
+        along = (t >= 0) & (t <= 1)
         across = np.linalg.norm(dense[:, :2] - (p[:2] + t[:, None] * run), axis=1)
         face = p[2] + t * (q[2] - p[2])
-        inside = across < arm.width / 2 + r - 1e-6
-        level = (dense[:, 2] + r > face - below + 1e-6) & (dense[:, 2] - r < face + above - 1e-6)
-        if np.any(inside & level):
+        z = dense[:, 2]
+        body = (
+            along
+            & (across < arm.width / 2 + r - 1e-6)
+            & (z + r > face - arm.thickness + 1e-6)
+            & (z - r < face - 1e-6)
+        )
+        wall = (
+            along
+            & (across + r > inner + 1e-6)
+            & (across - r < arm.width / 2 - 1e-6)
+            & (z + r > face + walls[0] + 1e-6)
+            & (z - r < face + walls[1] - 1e-6)
+        )
+        if np.any(body | wall):
             return True
     return False
 
