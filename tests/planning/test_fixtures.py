@@ -71,7 +71,7 @@ def test_supports_hold_the_strands_the_weft_passes_under(double_coin) -> None:  
 
 
 def test_supports_hold_down_the_strands_the_weft_passes_over(double_coin) -> None:  # type: ignore[no-untyped-def]
-    fix = fixtures(double_coin.shape, hold_down=True)
+    fix = double_coin.fixtures
     lay = double_coin.layout
     r = lay.diameter / 2
     down = [f for f in fix.items if f.kind == "support" and f.holds == "down"]
@@ -99,10 +99,9 @@ def test_supports_hold_down_the_strands_the_weft_passes_over(double_coin) -> Non
         assert room == pytest.approx(double_coin.shape.vertical_gap_mm - 2 * r - f.arm.thickness)
 
 
-def test_with_hold_downs_the_supports_holding_up_stay(double_coin) -> None:  # type: ignore[no-untyped-def]
-    fix = fixtures(double_coin.shape, hold_down=True)
-    assert double_coin.fixtures.hold_downs == 0  # the default: the motion plan cannot place them
-    assert fix.hold_downs == 2 and fix.supports == double_coin.fixtures.supports + 2
+def test_without_hold_downs_only_the_supports_holding_up_stay(double_coin) -> None:  # type: ignore[no-untyped-def]
+    fix = fixtures(double_coin.shape, hold_down=False)
+    assert fix.hold_downs == 0 and fix.supports == double_coin.fixtures.supports - 2
     assert fix.path == double_coin.fixtures.path
 
 

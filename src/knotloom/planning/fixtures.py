@@ -19,10 +19,9 @@ line but the arms' ends at the crossings.
 
 >>> from knotloom.knots.notation import read_knot
 >>> from knotloom.planning.pipeline import plan
->>> shape = plan(read_knot("double-coin")).shape
->>> f = fixtures(shape)
->>> f.rods, f.supports, fixtures(shape, hold_down=True).hold_downs
-(11, 3, 2)
+>>> f = fixtures(plan(read_knot("double-coin")).shape)
+>>> f.rods, f.supports, f.hold_downs
+(11, 5, 2)
 """
 
 from __future__ import annotations
@@ -187,16 +186,10 @@ class Fixtures:
 
 
 def fixtures(
-    shape: Shape, rod_diameter: float = ROD_DIAMETER_MM, hold_down: bool = False
+    shape: Shape, rod_diameter: float = ROD_DIAMETER_MM, hold_down: bool = True
 ) -> Fixtures:
-    """Rods in every turn, supports holding strands up at the weft lines'
-    crossings (with ``hold_down`` also those holding strands down), and the
-    wrapped path.
-
-    Hold-downs are off by default: each sits over a strand laid before the
-    pass, so it goes on after that strand is laid, and the motion plan has no
-    step for that yet; in the mocap batch they also cost 7_6 its tie (the
-    strands they keep down give no slack to the pull)."""
+    """Rods in every turn, supports at the weft lines' crossings (without
+    ``hold_down``, only those holding strands up), and the wrapped path."""
     lay = shape.layout
     pts = shape.array
     rod_r = rod_diameter / 2
