@@ -6,10 +6,7 @@ through ``knotloom census --simulate --robot R``, and keeps each batch's rows
 in ``benchmarks/results/sim-R.csv``. Without ``--run`` it only reads those
 files. Either way it prints the tables and rewrites the README between
 ``<!-- figures: sim-batch -->`` and ``<!-- /figures -->`` (with
-:mod:`readme`), so the figures there are the rows' and cannot go stale; the
-same for ``sim-at-pass``: over the mocap batch's weft crossings, the
-simulated separation when the tip went through each (``tie_at_pass``) as a
-share of the planned one.
+:mod:`readme`), so the figures there are the rows' and cannot go stale.
 
     PYTHONPATH=src python benchmarks/sim_batch_figures.py [--run] [--jobs 2]
 """
@@ -113,49 +110,6 @@ def four(batches: dict[str, list[dict[str, str]]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def at_pass(got: list[dict[str, str]]) -> str:
-    """The shed as the tip went through it: the distribution over every weft
-    crossing of the batch of the simulated separation at the pass over the
-    planned one, and each crossing below 80 % of it."""
-    shares: list[tuple[float, str, str]] = []
-    missed: list[str] = []
-    for r in got:
-        for cell in r.get("tie_at_pass", "").split():
-            label, value = cell.split("=")
-            at, planned = value.split("/")
-            if at == "-":
-                missed.append(f"{r['name']} crossing {label}")
-            else:
-                shares.append((float(at) / float(planned), r["name"], label))
-    if not shares:
-        return "no `tie_at_pass` in the rows: run the batch with `--run`\n"
-    values = sorted(v for v, _, _ in shares)
-
-    def quantile(q: float) -> float:  # linear between order statistics, as numpy's default
-        pos = q * (len(values) - 1)
-        lo = int(pos)
-        hi = min(lo + 1, len(values) - 1)
-        return values[lo] + (pos - lo) * (values[hi] - values[lo])
-
-    knots = len({name for _, name, _ in shares})
-    lines = [
-        "| weft crossings passed | knots | min | lower quartile | median | upper quartile "
-        "| max | at least 80 % |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- |",
-        f"| {len(values)} | {knots} | "
-        + " | ".join(f"{100 * quantile(q):.0f} %" for q in (0, 0.25, 0.5, 0.75, 1))
-        + f" | {sum(v >= 0.8 for v in values)} of {len(values)} |",
-    ]
-    low = [
-        f"{name} crossing {label}: {100 * v:.0f} %" for v, name, label in sorted(shares) if v < 0.8
-    ]
-    if low:
-        lines += ["", "Below 80 %: " + "; ".join(low) + "."]
-    if missed:
-        lines += ["", "Never passed (the tie stopped first): " + "; ".join(missed) + "."]
-    return "\n".join(lines) + "\n"
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--run", action="store_true", help="run the batches first (hours)")
@@ -177,10 +131,7 @@ def main() -> None:
     batches = {robot: rows(robot) for robot in HOLDERS if (RESULTS / f"sim-{robot}.csv").exists()}
     if not batches:
         sys.exit("no batch rows in benchmarks/results: run with --run first")
-    texts = [("sim-four", four(batches)), ("sim-batch", tables(batches))]
-    if "none" in batches:
-        texts.append(("sim-at-pass", at_pass(batches["none"])))
-    for name, text in texts:
+    for name, text in (("sim-four", four(batches)), ("sim-batch", tables(batches))):
         print(text)
         rewrite(name, text, "sim_batch_figures.py")
 

@@ -1,13 +1,11 @@
 from __future__ import annotations
 
-import dataclasses
 import itertools
 
 import numpy as np
 
 from knotloom import plan, read_knot
 from knotloom.knots import table
-from knotloom.planning.motion import motion
 
 
 def test_double_coin_phases() -> None:
@@ -44,23 +42,3 @@ def test_up_to_ten_crossings_fixtures_and_motion_verify(sample: list[table.Table
         assert p.motion.clear, (knot.name, p.motion.collisions)
         assert p.motion.regrasps >= p.weave.regrasps
         assert sum(1 for ph in p.motion.phases if ph.kind == "weave") == p.weave.regrasps
-
-
-def test_an_arm_low_enough_to_meet_the_weft_is_a_collision() -> None:
-    p = plan(read_knot("double-coin"))
-    fix = p.fixtures
-    gap = p.shape.vertical_gap_mm
-    for holds, shift in (("up", -0.75 * gap), ("down", 0.75 * gap)):
-        # the last: the pass's path runs under (or over) it, where the first crossing
-        # is passed in the re-grasp before the pass
-        k, f = [
-            (k, f) for k, f in enumerate(fix.items) if f.kind == "support" and f.holds == holds
-        ][-1]
-        assert f.arm is not None
-        # the arm moved three quarters of the gap toward the weft: the pass meets it
-        arm = dataclasses.replace(f.arm, top=tuple((x, y, z + shift) for x, y, z in f.arm.top))
-        moved = dataclasses.replace(f, arm=arm, height=f.height + shift)
-        items = (*fix.items[:k], moved, *fix.items[k + 1 :])
-        hit = motion(dataclasses.replace(fix, items=items))
-        assert any("weave" in c and f"({f.x:.0f}, {f.y:.0f})" in c for c in hit.collisions), holds
-    assert motion(fix).clear

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import copy
-import itertools
 import json
 import math
 import xml.etree.ElementTree as ET
@@ -47,28 +46,13 @@ def test_tying_scene_compiles_with_the_planned_fixtures(trefoil: tuple[dict, dic
     rods = [f for f in plan_json["fixtures"] if f["kind"] == "rod"]
     supports = [f for f in plan_json["fixtures"] if f["kind"] == "support"]
     assert sum(n.startswith("rod") and "collar" not in n for n in names) == len(rods)
-    assert sum(n.startswith("support") and "_" not in n for n in names) == len(supports)
-    # each support's arm: one box per piece of its upper face, its top on that face
-    for k, f in enumerate(plan_json["fixtures"]):
-        if f["kind"] != "support":
-            continue
-        top = np.asarray(f["arm"]["top"]) / 1000
-        arms = [i for i in range(m.ngeom) if m.geom(i).name.startswith(f"support{k}_arm")]
-        assert len(arms) == len(top) - 1
-        for i, (a, b) in zip(arms, itertools.pairwise(top), strict=True):
-            half = m.geom_size[i]
-            assert 2 * half[0] == pytest.approx(np.linalg.norm(b - a), rel=1e-4)
-            assert 2 * half[2] == pytest.approx(f["arm"]["thickness"] / 1000, rel=1e-4)
-            # the box's centre lies half its thickness under the face's midpoint
-            below = (a + b) / 2 - m.geom_pos[i]
-            assert np.linalg.norm(below) == pytest.approx(half[2], rel=1e-3)
+    assert sum(n.startswith("support") and "wall" not in n for n in names) == len(supports)
     assert [mv.kind for mv in s.moves] == ["settle", "thread", "regrasp", "weave", "settle"]
     # segments of about 2.5 string diameters at most, the whole string's length kept
     assert s.spacing_mm <= MAX_SEGMENT_DIAMETERS * s.diameter_mm + 1e-9
     pts = np.asarray(s.start)
     edges = np.linalg.norm(np.diff(pts, axis=0), axis=1)
-    # after pushing clear of the rods and of the arms its chords cut into at the crossings
-    assert np.allclose(edges, s.spacing_mm, rtol=3e-3)
+    assert np.allclose(edges, s.spacing_mm, rtol=1e-3)  # after pushing clear of the rods
     assert np.allclose(pts[0], plan_json["string"]["points"][0])
     # the weft part starts clear of the knot: the tail stands above everything laid
     assert pts[len(pts) // 2 :, 2].max() > max(f["height"] for f in plan_json["fixtures"])

@@ -45,9 +45,6 @@ def draw_fixtures(ax: plt.Axes, fix: Fixtures) -> None:
                     zorder=1.5,
                 )
             )
-            if f.arm is not None:  # the L's arm, over the crossing, seen from above
-                arm = np.asarray(f.arm.top)
-                ax.plot(arm[:, 0], arm[:, 1], color=SUPPORT, lw=2, alpha=0.6, zorder=1.5)
 
 
 def view3d(fix: Fixtures, title: str = "") -> Figure:
@@ -62,9 +59,6 @@ def view3d(fix: Fixtures, title: str = "") -> Figure:
     for f in fix.items:
         color = ROD if f.kind == "rod" else SUPPORT
         ax.plot([f.x, f.x], [f.y, f.y], [0, f.height], color=color, lw=4 if f.kind == "rod" else 3)
-        if f.arm is not None:  # the upside-down L's arm, from the post over the crossing
-            arm = np.asarray(f.arm.top)
-            ax.plot(arm[:, 0], arm[:, 1], arm[:, 2], color=SUPPORT, lw=3)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_zlabel("z (mm)")

@@ -47,8 +47,7 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
     key = (
         "Steps: "
         + "; ".join(f"{n} {SAYS[ph.kind]}" for n, ph in enumerate(moves.phases, 1))
-        + ". The string breaks where it passes under; each support (an upside-down L, its arm "
-        "drawn over the crossing it holds) is marked with its arm's height at the post."
+        + ". The string breaks where it passes under; each support is marked with its height."
     )
     cord = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
     key += f" Cut {cord + 100:.0f} mm of cord: the path in 3D is {cord:.0f} mm, and 100 mm to hold."

@@ -41,10 +41,6 @@ def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: Mapping[s
                 xs += [f.x, f.x, None]
                 ys += [f.y, f.y, None]
                 zs += [0.0, f.height, None]
-                if f.arm is not None:  # the upside-down L's arm, from the post over the crossing
-                    xs += [q[0] for q in f.arm.top] + [None]
-                    ys += [q[1] for q in f.arm.top] + [None]
-                    zs += [q[2] for q in f.arm.top] + [None]
         traces.append(
             go.Scatter3d(
                 x=xs,

@@ -60,8 +60,6 @@ def _fixtures(canvas: Canvas, fix: Fixtures) -> None:
             canvas.circle((f.x, f.y), f.radius, fill=ROD)
         else:
             canvas.square((f.x, f.y), f.radius, SUPPORT)
-            if f.arm is not None:  # the L's arm, over the crossing, seen from above
-                canvas.polyline([q[:2] for q in f.arm.top], SUPPORT, f.arm.width, opacity=0.6)
 
 
 def _board(fix: Fixtures, title: str, laid_upto: int = -1) -> Canvas:

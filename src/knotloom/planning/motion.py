@@ -29,7 +29,7 @@ import numpy as np
 
 from knotloom.geometry import arc_lengths, densify, point_along, point_segment_distances
 from knotloom.knots.weave import laid_over_first
-from knotloom.planning.fixtures import Fixture, Fixtures
+from knotloom.planning.fixtures import Fixtures
 
 __all__ = ["SAFE_MM", "MotionPlan", "Phase", "PhaseKind", "motion", "one_by_one_regrasps"]
 
@@ -112,8 +112,7 @@ def motion(fix: Fixtures) -> MotionPlan:
     path = fix.array
     at = fix.passage_points()  # path index of each passage
     last = {label: p for p, label in enumerate(w.code.labels)}
-    tops = [max(p[2] for p in f.arm.top) for f in fix.items if f.arm is not None]
-    top = max([float(path[:, 2].max())] + [f.height for f in fix.items] + tops) + SAFE_MM
+    top = max([float(path[:, 2].max())] + [f.height for f in fix.items]) + SAFE_MM
     lines = {line.sequence: line for line in lay.weft_lines}
     phases: list[Phase] = []
     cursor = 0
@@ -262,8 +261,11 @@ def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
         a, b = ph.span
         for f in fix.items:
             if a <= fix.path_index[f.vertex] <= b:
-                continue  # this stretch wraps the rod or rests on the support: the point of it
-            if _hits(f, dense, r, fix.shape.max_slope):
+                continue  # this stretch wraps the rod or rests on the hook: the point of it
+            near = np.linalg.norm(dense[:, :2] - [f.x, f.y], axis=1) < f.radius + r - 1e-6
+            # a string resting on a flat hook, sloping, dips below its top toward the edge
+            dip = fix.shape.max_slope * (f.radius + r) if f.kind == "support" else 1e-6
+            if np.any(near & (dense[:, 2] < f.height + r - dip)):
                 found.append(
                     f"phase {n} ({ph.kind}) passes through the {f.kind} at ({f.x:.0f}, {f.y:.0f})"
                 )
@@ -273,51 +275,6 @@ def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
         if gap < lay.diameter - 1e-6:
             found.append(f"phase {n} ({ph.kind}) comes within {gap:.1f} mm of a laid strand")
     return found
-
-
-def _hits(f: Fixture, dense: np.ndarray, r: float, max_slope: float) -> bool:
-    """Whether a string of radius ``r`` along the samples ``dense`` meets the
-    fixture ``f``: its rod or post, or a support's arm (its walls
-    included), each as the solid the scene builds."""
-    near = np.linalg.norm(dense[:, :2] - [f.x, f.y], axis=1) < f.radius + r - 1e-6
-    if f.arm is None:
-        # a string resting on a flat hook, sloping, dips below its top toward the edge
-        dip = max_slope * (f.radius + r) if f.kind == "support" else 1e-6
-        return bool(np.any(near & (dense[:, 2] < f.height + r - dip)))
-    arm = f.arm
-    if np.any(near & (dense[:, 2] < f.height - arm.thickness + r - 1e-6)):
-        return True
-    d = 2 * r
-    # the arm's body under its upper face, and its walls along the edges: one
-    # diameter up beside a strand resting on it (holding up), half a diameter down
-    # beside a strand held under it; between the walls a string's room is open
-    inner = arm.width / 2 - 0.3 * d
-    walls = (0.0, d) if f.holds == "up" else (-arm.thickness - d / 2, -arm.thickness)
-    top = np.asarray(arm.top, dtype=float)
-    for p, q in itertools.pairwise(top):
-        run = q[:2] - p[:2]
-        # a box from end to end of the piece (the post stands under its first end)
-        t = (dense[:, :2] - p[:2]) @ run / (run @ run)
-        along = (t >= 0) & (t <= 1)
-        across = np.linalg.norm(dense[:, :2] - (p[:2] + t[:, None] * run), axis=1)
-        face = p[2] + t * (q[2] - p[2])
-        z = dense[:, 2]
-        body = (
-            along
-            & (across < arm.width / 2 + r - 1e-6)
-            & (z + r > face - arm.thickness + 1e-6)
-            & (z - r < face - 1e-6)
-        )
-        wall = (
-            along
-            & (across + r > inner + 1e-6)
-            & (across - r < arm.width / 2 - 1e-6)
-            & (z + r > face + walls[0] + 1e-6)
-            & (z - r < face + walls[1] - 1e-6)
-        )
-        if np.any(body | wall):
-            return True
-    return False
 
 
 def _gap_to_laid(fix: Fixtures, dense: np.ndarray, laid_up_to: int) -> float:
@@ -354,21 +311,9 @@ def _clear_point(fix: Fixtures, start: int, toward: int) -> tuple[np.ndarray, in
     r = fix.shape.layout.diameter / 2
     for share in (0.5, 0.25, 0.75):
         point, after = _along(fix.array, start, toward, share * pitch)
-        if all(_clear_of(f, point, 2 * r) for f in fix.items):
+        if all(np.hypot(point[0] - f.x, point[1] - f.y) >= f.radius + 2 * r for f in fix.items):
             return point, after
     return _along(fix.array, start, toward, pitch / 2)
-
-
-def _clear_of(f: Fixture, point: np.ndarray, room: float) -> bool:
-    """Whether ``point`` lies ``room`` clear of ``f`` seen from above: its rod or
-    post, and a support's arm."""
-    if np.hypot(point[0] - f.x, point[1] - f.y) < f.radius + room:
-        return False
-    if f.arm is None:
-        return True
-    top = np.asarray(f.arm.top, dtype=float)[:, :2]
-    d = point_segment_distances(np.asarray(point[:2])[None, None], top[None, :-1], top[None, 1:])
-    return bool(d.min() >= f.arm.width / 2 + room)
 
 
 def _along(path: np.ndarray, start: int, stop: int, distance: float) -> tuple[np.ndarray, int]:

@@ -30,7 +30,6 @@ pulls along the plan's line.
 from __future__ import annotations
 
 import dataclasses
-import itertools
 import math
 import re
 import xml.etree.ElementTree as ET
@@ -543,52 +542,22 @@ def mjcf(
 
 
 def _hook(world: ET.Element, k: int, f: Mapping[str, Any], diameter_mm: float) -> None:
-    """A support as the paper's upside-down L: a post up to the arm, and the arm
-    (``f["arm"]``), boxes under its upper face. Holding up, the arm runs along
-    the strand over the crossing, the planned centreline less a radius, with a
-    wall one diameter high along each edge so the strand cannot slide off
-    sideways; holding down, it reaches from the post across to the strand
-    and along it over the crossing, the centreline plus a radius, with walls
-    half a diameter deep down its edges. Without an arm (an older plan), the
-    post's top is a notch along ``f["along"]`` (radians)."""
+    """A support as the paper's hook: a post whose top, at the planned height,
+    is a notch along the strand (``f["along"]``, radians) with a wall one
+    diameter high on either side, so the strand cannot slide off sideways."""
     x, y, rad, h = (f[key] * MM for key in ("x", "y", "radius", "height"))
     d = diameter_mm * MM
-    arm = f.get("arm")
     along = float(f.get("along", 0.0))
-    if arm is not None:
-        top = np.asarray(arm["top"], dtype=float) * MM
-        along = math.atan2(*(top[1] - top[0])[1::-1])
-        thick, width = arm["thickness"] * MM, arm["width"] * MM
-    else:
-        top, thick, width = None, 0.0, 2.0 * d
-    post = h - thick
-    _sub(world, "geom", name=f"support{k}", type="box", size=_nums((rad, rad, post / 2)),
-         pos=_nums((x, y, post / 2)), euler=f"0 0 {along:.5g}", rgba=".16 .62 .56 1")  # fmt: skip
-    if top is None:
-        top = np.array([[x - rad * math.cos(along), y - rad * math.sin(along), h],
-                        [x + rad * math.cos(along), y + rad * math.sin(along), h]])  # fmt: skip
-    for n, (a, b) in enumerate(itertools.pairwise(top)):
-        ex = (b - a) / np.linalg.norm(b - a)
-        ey = np.array([-ex[1], ex[0], 0.0]) / np.linalg.norm(ex[:2])
-        ez = np.cross(ex, ey)
-        half = float(np.linalg.norm(b - a)) / 2
-        axes = _nums((*ex, *ey), ".6g")
-        if thick > 0:
-            _sub(world, "geom", name=f"support{k}_arm{n}", type="box",
-                 size=_nums((half, width / 2, thick / 2)),
-                 pos=_nums((a + b) / 2 - ez * thick / 2), xyaxes=axes,
-                 rgba=".16 .62 .56 1")  # fmt: skip
-        wall = 0.15 * d
-        down = f.get("holds") == "down"
-        if down and n == 0:
-            continue  # the piece from the post across to the strand: no walls
-        for side in (-1, 1):
-            # walls up beside a strand resting on the arm, down beside one held under it
-            rise = -(thick + d / 4) if down else d / 2
-            c = (a + b) / 2 + ey * side * (width / 2 - wall) + ez * rise
-            _sub(world, "geom", name=f"support{k}_wall{n}{(side + 1) // 2}", type="box",
-                 size=_nums((half, wall, d / 4 if down else d / 2)), pos=_nums(c), xyaxes=axes,
-                 rgba=".16 .62 .56 1")  # fmt: skip
+    turn = f"0 0 {along:.5g}"
+    wall = 0.15 * d
+    _sub(world, "geom", name=f"support{k}", type="box", size=_nums((rad, rad, h / 2)),
+         pos=_nums((x, y, h / 2)), euler=turn, rgba=".16 .62 .56 1")  # fmt: skip
+    for side in (-1, 1):
+        off = side * (0.5 * d + 0.2 * d + wall)
+        c, s = math.cos(along), math.sin(along)
+        _sub(world, "geom", name=f"support{k}_wall{(side + 1) // 2}", type="box",
+             size=_nums((rad, wall, d / 2)), pos=_nums((x - s * off, y + c * off, h + d / 2)),
+             euler=turn, rgba=".16 .62 .56 1")  # fmt: skip
 
 
 def _sub(parent: ET.Element, tag: str, **attributes: str) -> ET.Element:
