@@ -203,11 +203,12 @@ def waypoint_margins(
     """For each waypoint: the least joint margin of the arm whose tool passes
     nearest to it in the sampled trajectory (``positions``: rows of every arm
     joint, in the scene's arm order): that arm's joint margins (one row per
-    waypoint, :meth:`Robot.margins`), which arm it is, and how near (mm)."""
+    waypoint, :meth:`Robot.margins`), which arm it is, and how near (mm) it
+    passes to where the tool works that point (:meth:`Workcell.tool_points`)."""
     r = cell.robot
     m = cell.model
     d = mujoco.MjData(m)
-    wp = np.asarray(waypoints_mm, dtype=float).reshape(-1, 3)
+    wp = cell.tool_points(np.asarray(waypoints_mm, dtype=float))  # where the tool works each
     best = np.full(len(wp), np.inf)
     margin = np.zeros((len(wp), r.dofs))
     arm_of = np.zeros(len(wp), dtype=int)

@@ -28,7 +28,7 @@ import numpy as np
 from tqdm import tqdm
 
 from knotloom.robots.ik import Solver, tool_rotation
-from knotloom.robots.workcell import FINGERTIP_CLEAR_MM, fingertip_reach_mm
+from knotloom.robots.workcell import FINGERTIP_CLEAR_MM, finger_corners_mm, fingertip_reach_mm
 from knotloom.sim import run as _run
 from knotloom.sim.arms import LIFT_MM, ArmScene, closed_fingers, joint_addresses, open_fingers
 from knotloom.sim.passes import PassWatch
@@ -37,8 +37,6 @@ from knotloom.sim.scene import MM, Rope
 
 __all__ = [
     "CONTROL_STEPS",
-    "GRASP_DEPTH_MM",
-    "GRASP_PAD_MM",
     "GRASP_TOLERANCE_MM",
     "GRASP_TRIES",
     "IK_ITERATIONS",
@@ -47,6 +45,7 @@ __all__ = [
     "Arm",
     "Driver",
     "Target",
+    "between_fingers",
     "min_jerk",
     "travel_yaw",
 ]
@@ -57,8 +56,6 @@ PAD_HALF_MM = 10.0  # half the width of a finger's pad, for keeping grasps clear
 GRASP_TRIES = 3  # yaws tried before a grasp gives up
 OPEN_MARGIN_MM = 8.0  # each finger opens this far beyond closed on the cord (16 mm more gap)
 GRASP_TOLERANCE_MM = 4.0  # between the fingers: the vertex this near the tool across them
-GRASP_PAD_MM = 10.0  # and this near along the pads' width
-GRASP_DEPTH_MM = 15.0  # and along the fingers: a vertex on the table lies below the tool
 
 Array = np.ndarray
 Target = tuple[str, Callable[[float], Array]]
@@ -72,6 +69,35 @@ _KIND = {"final": "release"}  # the step's move as sim.json names it (regrasp:li
 def min_jerk(u: float) -> float:
     u = min(max(u, 0.0), 1.0)
     return u**3 * (10 - 15 * u + 6 * u * u)
+
+
+def between_fingers(off: Array, axis: Array, box: Array) -> tuple[bool, str]:
+    """Whether closed fingers hold a point, and where it is. ``off`` is the
+    point in the tool's frame (mm), ``axis`` the fingers' closing direction in
+    that frame and ``box`` the corners of the finger boxes there. It is held
+    within :data:`GRASP_TOLERANCE_MM` of the tool across the fingers, and
+    inside the boxes along the pads and along the tool's z: between the pads,
+    not below the fingertips.
+
+    >>> box = np.array([[x, y, z] for x in (-6, 6) for y in (-8, 8) for z in (-62, 8)])
+    >>> between_fingers(np.array([0.0, 1.0, 6.0]), np.array([1.0, 0.0, 0.0]), box)[0]
+    True
+    >>> print(between_fingers(np.array([0.0, 1.0, 12.0]), np.array([1.0, 0.0, 0.0]), box)[1])
+    0.0 mm across the fingers, 1.0 mm along the pads, 12.0 mm deep (the fingertips at 8.0)
+    """
+    width = np.cross([0.0, 0.0, 1.0], axis)
+    across, pad, depth = float(abs(off @ axis)), float(off @ width), float(off[2])
+    pads, depths = box @ width, box[:, 2]
+    where = (
+        f"{across:.1f} mm across the fingers, {abs(pad):.1f} mm along the pads, "
+        f"{depth:.1f} mm deep (the fingertips at {depths.max():.1f})"
+    )
+    held = bool(
+        across <= GRASP_TOLERANCE_MM
+        and pads.min() <= pad <= pads.max()
+        and depths.min() <= depth <= depths.max()
+    )
+    return held, where
 
 
 def travel_yaw(here: Array, way: Array, current: float) -> float:
@@ -450,17 +476,15 @@ class Driver:
         d = self.d
         d.ctrl[arm.grip] = arm.closed
         self.hold(label + ":close", 0.25)
-        off = (self.rope.points(d)[vertex] - d.site_xpos[arm.site]) / MM
-        axis = d.xpos[arm.fingers[0]] - d.xpos[arm.fingers[1]]
+        frame = d.site_xmat[arm.site].reshape(3, 3)
+        off = (self.rope.points(d)[vertex] - d.site_xpos[arm.site]) / MM @ frame
+        axis = (d.xpos[arm.fingers[0]] - d.xpos[arm.fingers[1]]) @ frame
         axis /= np.linalg.norm(axis)
-        z = d.site_xmat[arm.site].reshape(3, 3)[:, 2]
-        across, depth = float(abs(off @ axis)), float(abs(off @ z))
-        pad = float(np.sqrt(max(0.0, off @ off - across**2 - depth**2)))
-        where = (
-            f"{across:.1f} mm across the fingers, {pad:.1f} mm along the pads, "
-            f"{depth:.1f} mm deep, tool yaw {arm.yaw % 360:.0f} deg"
-        )
-        if across <= GRASP_TOLERANCE_MM and pad <= GRASP_PAD_MM and depth <= GRASP_DEPTH_MM:
+        box = finger_corners_mm(self.m, d, arm.site, arm.fingers)
+        held, where = between_fingers(off, axis, box)
+        at = np.round(self.rope.points(d)[vertex] / MM, 1).tolist()
+        where += f", tool yaw {arm.yaw % 360:.0f} deg, the string at {at} mm"
+        if held:
             self.events.append(
                 f"{label}: {arm.who}'s fingers closed on the string ({where}) at t = {d.time:.2f} s"
             )
