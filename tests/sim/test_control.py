@@ -59,7 +59,9 @@ def test_a_grasp_counts_a_cord_on_the_table_only_between_the_pads(
     beyond = np.abs(box @ pad).max() + 1.0  # past the pads' ends
 
     def held(across: float, along: float, depth: float) -> bool:
-        return between_fingers(across * axis + along * pad + [0.0, 0.0, depth], axis, box)[0]
+        return between_fingers(
+            np.array([across * axis + along * pad + [0.0, 0.0, depth]]), axis, box
+        )[0]
 
     assert held(0.5, 1.0, on_table)
     assert not held(0.5, 1.0, arm.reach_past + 0.5)  # below the fingertips

@@ -42,6 +42,7 @@ __all__ = [
     "IK_ITERATIONS",
     "OPEN_MARGIN_MM",
     "PAD_HALF_MM",
+    "ROOM_MM",
     "Arm",
     "Driver",
     "Target",
@@ -55,6 +56,7 @@ IK_ITERATIONS = 8
 PAD_HALF_MM = 10.0  # half the width of a finger's pad, for keeping grasps clear of fixtures
 GRASP_TRIES = 3  # yaws tried before a grasp gives up
 OPEN_MARGIN_MM = 8.0  # each finger opens this far beyond closed on the cord (16 mm more gap)
+ROOM_MM = 2.0  # how far open fingers keep from the fixtures where a grasp has room
 GRASP_TOLERANCE_MM = 4.0  # between the fingers: the vertex this near the tool across them
 
 Array = np.ndarray
@@ -71,33 +73,42 @@ def min_jerk(u: float) -> float:
     return u**3 * (10 - 15 * u + 6 * u * u)
 
 
-def between_fingers(off: Array, axis: Array, box: Array) -> tuple[bool, str]:
-    """Whether closed fingers hold a point, and where it is. ``off`` is the
-    point in the tool's frame (mm), ``axis`` the fingers' closing direction in
-    that frame and ``box`` the corners of the finger boxes there. It is held
-    within :data:`GRASP_TOLERANCE_MM` of the tool across the fingers, and
-    inside the boxes along the pads and along the tool's z: between the pads,
-    not below the fingertips.
+def between_fingers(cord: Array, axis: Array, box: Array) -> tuple[bool, str]:
+    """Whether closed fingers hold the cord, and where its grasped vertex is.
+    ``cord`` is the cord's centreline by that vertex (rows, the vertex first)
+    in the tool's frame (mm), ``axis`` the fingers' closing direction in that
+    frame and ``box`` the corners of the finger boxes there. The cord is held
+    where a point of its centreline lies within :data:`GRASP_TOLERANCE_MM` of
+    the tool across the fingers, and inside the boxes along the pads and the
+    tool's z: between the pads, not below the fingertips. (A hand leaning
+    along the string holds a cord on the table under the low end of its pads
+    only.)
 
     >>> box = np.array([[x, y, z] for x in (-6, 6) for y in (-8, 8) for z in (-62, 8)])
-    >>> between_fingers(np.array([0.0, 1.0, 6.0]), np.array([1.0, 0.0, 0.0]), box)[0]
+    >>> across = np.array([1.0, 0.0, 0.0])
+    >>> between_fingers(np.array([[0.0, 1.0, 6.0]]), across, box)[0]
     True
-    >>> print(between_fingers(np.array([0.0, 1.0, 12.0]), np.array([1.0, 0.0, 0.0]), box)[1])
-    0.0 mm across the fingers, 1.0 mm along the pads, 12.0 mm deep (the fingertips at 8.0)
+    >>> held, where = between_fingers(np.array([[0.0, 1.0, 12.0], [0.0, 9.0, 7.0]]), across, box)
+    >>> print(held, where)
+    False 0.0 mm across the fingers, 1.0 mm along the pads, 12.0 mm deep (the fingertips at 8.0)
+    >>> between_fingers(np.array([[0.0, 1.0, 12.0], [0.0, 5.0, 7.0]]), across, box)[0]
+    True
     """
     width = np.cross([0.0, 0.0, 1.0], axis)
-    across, pad, depth = float(abs(off @ axis)), float(off @ width), float(off[2])
+    across, pad, depth = np.abs(cord @ axis), cord @ width, cord[:, 2]
     pads, depths = box @ width, box[:, 2]
     where = (
-        f"{across:.1f} mm across the fingers, {abs(pad):.1f} mm along the pads, "
-        f"{depth:.1f} mm deep (the fingertips at {depths.max():.1f})"
+        f"{across[0]:.1f} mm across the fingers, {abs(pad[0]):.1f} mm along the pads, "
+        f"{depth[0]:.1f} mm deep (the fingertips at {depths.max():.1f})"
     )
-    held = bool(
-        across <= GRASP_TOLERANCE_MM
-        and pads.min() <= pad <= pads.max()
-        and depths.min() <= depth <= depths.max()
+    inside = (
+        (across <= GRASP_TOLERANCE_MM)
+        & (pads.min() <= pad)
+        & (pad <= pads.max())
+        & (depths.min() <= depth)
+        & (depth <= depths.max())
     )
-    return held, where
+    return bool(inside.any()), where
 
 
 def travel_yaw(here: Array, way: Array, current: float) -> float:
@@ -477,12 +488,16 @@ class Driver:
         d.ctrl[arm.grip] = arm.closed
         self.hold(label + ":close", 0.25)
         frame = d.site_xmat[arm.site].reshape(3, 3)
-        off = (self.rope.points(d)[vertex] - d.site_xpos[arm.site]) / MM @ frame
+        pts = self.rope.points(d)
+        # the centreline from halfway to the vertex before to halfway to the one after
+        ends = [pts[max(vertex - 1, 0)], pts[min(vertex + 1, len(pts) - 1)]]
+        u = np.linspace(0.0, 0.5, 10)[:, None]
+        cord = np.vstack([pts[vertex]] + [pts[vertex] + u * (e - pts[vertex]) for e in ends])
         axis = (d.xpos[arm.fingers[0]] - d.xpos[arm.fingers[1]]) @ frame
         axis /= np.linalg.norm(axis)
         box = finger_corners_mm(self.m, d, arm.site, arm.fingers)
-        held, where = between_fingers(off, axis, box)
-        at = np.round(self.rope.points(d)[vertex] / MM, 1).tolist()
+        held, where = between_fingers((cord - d.site_xpos[arm.site]) / MM @ frame, axis, box)
+        at = np.round(pts[vertex] / MM, 1).tolist()
         where += f", tool yaw {arm.yaw % 360:.0f} deg, the string at {at} mm"
         if held:
             self.events.append(
@@ -511,11 +526,32 @@ class Driver:
         axis (mm; 0 when they end above it)."""
         return fingertip_reach_mm(self.m, self.d, arm.site, arm.fingers)
 
-    def grasp_yaws(self, arm: Arm, before: Array, at: Array, posts: Array) -> list[float]:
-        """The tool yaws to try, in turn, for a grasp at ``at`` of the strand
-        coming from ``before``. First the one with the fingers opening along
-        the strand, unless another (up to 90 degrees off) keeps their footprint
-        clearly farther from the fixtures; then along, across and that one."""
+    def roomiest(self, arm: Arm, vertex: int, spare: int, posts: Array) -> int:
+        """``vertex``, or of the ``spare`` vertices after it along the string
+        (away from the string's end it is at), the first where the open
+        fingers keep :data:`ROOM_MM` from the fixtures at some yaw; the
+        clearest when none does. A tip let go beside a rod is held a little
+        farther back, where the fingers fit."""
+        x = self.points()
+        step = -1 if vertex == len(x) - 1 else 1
+        best, most = vertex, -math.inf
+        for k in range(spare + 1):
+            v = vertex + step * k
+            if not 0 <= v < len(x):
+                break
+            clear = max(c for c, _ in self.footprints(arm, x[v - 1] if v else x[1], x[v], posts))
+            if clear >= ROOM_MM:
+                return v
+            if clear > most:
+                best, most = v, clear
+        return best
+
+    def footprints(
+        self, arm: Arm, before: Array, at: Array, posts: Array
+    ) -> list[tuple[float, float]]:
+        """For each yaw tried at ``at`` (the strand coming from ``before``):
+        how far the open fingers' footprint keeps from the fixtures (mm, at
+        most 6) and the tool yaw, along the strand first, across it last."""
         phi, reach_mm = arm.phi_reach
         strand = math.degrees(math.atan2(at[1] - before[1], at[0] - before[0]))
         scored = []
@@ -533,6 +569,14 @@ class Driver:
             )
             gap = np.linalg.norm(tips[:, None, :] - posts[None, :, :2], axis=2) - posts[None, :, 2]
             scored.append((min(float(gap.min(initial=1e9)), 6.0), strand + delta - phi))
+        return scored
+
+    def grasp_yaws(self, arm: Arm, before: Array, at: Array, posts: Array) -> list[float]:
+        """The tool yaws to try, in turn, for a grasp at ``at`` of the strand
+        coming from ``before``. First the one with the fingers opening along
+        the strand, unless another (up to 90 degrees off) keeps their footprint
+        clearly farther from the fixtures; then along, across and that one."""
+        scored = self.footprints(arm, before, at, posts)
         clear, turned = max(scored, key=lambda c: c[0])
         first = turned if clear > scored[0][0] + 3.0 else scored[0][1]
         chosen: list[float] = []

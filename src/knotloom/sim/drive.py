@@ -45,7 +45,7 @@ from knotloom.sim.control import Arm, Driver, min_jerk, posts, travel_yaw
 from knotloom.sim.run import FrameSink, Simulation
 from knotloom.sim.scene import MM, Move
 
-__all__ = ["BEST_YAW", "Yaw", "simulate_arms"]
+__all__ = ["BEST_YAW", "TIP_SPARE", "Yaw", "simulate_arms"]
 
 Yaw = Literal["auto", "base", "travel"]
 """The tool's yaw while it carries the tip: along the base's x axis, or along
@@ -54,6 +54,7 @@ each move's direction of travel; ``auto`` is what ties most for the arm
 the slim-fingered Panda alone ties 2 of them with it, 1 with ``base``)."""
 
 BEST_YAW: dict[str, Yaw] = {"scara": "travel", "panda": "travel"}
+TIP_SPARE = 2  # a re-grasp may hold the string up to this many vertices back from its tip
 
 Array = np.ndarray
 
@@ -175,13 +176,14 @@ def _tie(drv: Driver, a: ArmScene, yaw: Yaw, restore: bool) -> None:
                 if yaw == "travel" and onward is not None:
                     taker.set_yaw(travel_yaw(drv.points()[tip], onward, taker.yaw))
 
-            let_go = drv.points()[tip]
+            let_go = drv.points()
             drv.release_and_retreat(arm, "regrasp")
             arm = drv.arms[(arm.index + 1) % len(drv.arms)]  # a pair's other arm takes the tip
-            if not drv.grasp(arm, tip, "regrasp", at_posts, after=turn):
+            hold_at = drv.roomiest(arm, tip, TIP_SPARE, at_posts)
+            if not drv.grasp(arm, hold_at, "regrasp", at_posts, after=turn):
                 return
-            if restore:
-                drv.straight(arm, let_go + arm.offset, 0.6, "regrasp:restore")
+            if restore:  # the vertex held back where it was let go: the tip leads the pass
+                drv.straight(arm, let_go[hold_at] + arm.offset, 0.6, "regrasp:restore")
         elif mv.paths:
             way = _way(mv) + arm.offset
             here = arm.tool_mm()
