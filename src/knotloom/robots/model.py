@@ -29,6 +29,9 @@ class Robot:
     (the fingers are not among them: they hold the string where the plan
     says). ``reach_mm``: the distance from the base to the board's centre that
     placement tries first. ``home``: the joint positions the arm retreats to.
+    ``open_margin_mm``: how far each finger opens beyond closed on the cord
+    for a grasp (mm); ``None``: the simulation's default,
+    :data:`knotloom.sim.control.OPEN_MARGIN_MM`.
     """
 
     name: str
@@ -48,6 +51,7 @@ class Robot:
     gripper_closed: float
     collision_geoms: tuple[str, ...]
     reach_mm: tuple[float, ...]
+    open_margin_mm: float | None = None
 
     @property
     def dofs(self) -> int:

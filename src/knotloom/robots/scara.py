@@ -4,6 +4,9 @@ Its MJCF (``assets/scara.xml``) is written from the published kinematics:
 links of 325 and 275 mm about z, a 210 mm quill, a wrist roll, and a parallel
 gripper. The acceleration and jerk limits are not on the datasheet: we take
 each joint to reach its top speed in 0.25 s and its top acceleration in 0.1 s.
+The gripper is ours: slim printed fingers (4 mm thick, 8 mm wide pads) that
+close to 5 mm apart on the 4 mm cord and open only 4 mm more each for a grasp
+(``open_margin_mm``), so they come down beside a cord lying 10 mm from a rod.
 
 >>> SCARA.joints, SCARA.prismatic
 (('j1', 'j2', 'j3', 'j4'), (False, False, True, False))
@@ -39,9 +42,10 @@ SCARA = Robot(
     tool_site="tool",
     finger_joints=("finger1", "finger2"),
     gripper_open=0.02,
-    gripper_closed=0.0,
+    gripper_closed=0.0005,
     collision_geoms=("quill_col", "wrist_col", "palm_col"),
     reach_mm=(420.0, 360.0, 480.0, 300.0, 540.0),
+    open_margin_mm=4.0,  # each finger opens to 4.5 mm: 13 mm between the pads
 )
 
 

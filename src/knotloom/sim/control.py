@@ -145,7 +145,8 @@ class Arm:
         self.fingers = [int(m.jnt_bodyid[m.joint(prefix + j).id]) for j in r.finger_joints]
         self.closed = closed_fingers(r)
         # open only as wide as a grasp needs: wide-open fingers land on the rods nearby
-        self.opened = open_fingers(r, OPEN_MARGIN_MM)
+        margin = OPEN_MARGIN_MM if r.open_margin_mm is None else r.open_margin_mm
+        self.opened = open_fingers(r, margin)
         self.q_prev = self.q.copy()
         self.yaw = self.base_yaw = float(a.bases[arm].yaw_deg)
         self.ik_calls, self.ik_seconds = 0, 0.0

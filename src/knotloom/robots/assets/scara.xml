@@ -6,7 +6,11 @@
      J3 quill along z, 210 mm stroke, 1100 mm/s; J4 wrist roll, +-360 deg, 1200 deg/s.
      The shoulder is 387 mm above the base mount; the tool site "tool" lies between the finger pads,
      8 mm above the fingertips (so a cord on the table is held low in the pads), its z axis pointing down: it spans z = 205 mm (J3 = 0) to -5 mm (J3 = -210 mm) above the mount.
-     A parallel gripper: two slide fingers, 0 (4 mm apart: closed on the cord) to 20 mm each. -->
+     A parallel gripper: two slide fingers, 0 (4 mm apart) to 20 mm each; closed on the cord at
+     0.5 mm (5 mm apart on the 4 mm cord, as the Panda's), open for a grasp 4 mm beyond that
+     (knotloom.robots.scara.SCARA.open_margin_mm). Printed fingers 4 mm thick with pads 8 mm wide
+     and 70 mm long (8 mm past the tool): slim enough to come down on a cord 10 mm from a rod
+     (7_1's re-grasp beside rod12 and support13). -->
 <mujoco model="scara">
   <compiler angle="degree" autolimits="true"/>
   <default>
@@ -34,15 +38,15 @@
               <inertial pos="0 0 -0.03" mass="0.4" diaginertia="0.0004 0.0004 0.0002"/>
               <geom name="wrist_col" type="cylinder" size="0.025 0.02" pos="0 0 0"/>
               <geom name="palm_col" type="box" size="0.03 0.012 0.01" pos="0 0 -0.03"/>
-              <body name="finger1" pos="0.006 0 -0.075">
+              <body name="finger1" pos="0.004 0 -0.075">
                 <joint name="finger1" type="slide" axis="1 0 0" range="0 0.02" damping="5"/>
                 <inertial pos="0 0 0" mass="0.02" diaginertia="1e-6 1e-6 1e-6"/>
-                <geom name="finger1_col" type="box" size="0.004 0.008 0.035" friction="1.5 0.01 0.001"/>
+                <geom name="finger1_col" type="box" size="0.002 0.004 0.035" friction="1.5 0.01 0.001"/>
               </body>
-              <body name="finger2" pos="-0.006 0 -0.075">
+              <body name="finger2" pos="-0.004 0 -0.075">
                 <joint name="finger2" type="slide" axis="-1 0 0" range="0 0.02" damping="5"/>
                 <inertial pos="0 0 0" mass="0.02" diaginertia="1e-6 1e-6 1e-6"/>
-                <geom name="finger2_col" type="box" size="0.004 0.008 0.035" friction="1.5 0.01 0.001"/>
+                <geom name="finger2_col" type="box" size="0.002 0.004 0.035" friction="1.5 0.01 0.001"/>
               </body>
               <site name="tool" pos="0 0 -0.102" euler="180 0 0" size="0.004"/>
             </body>
