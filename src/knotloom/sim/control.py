@@ -37,6 +37,7 @@ from knotloom.sim.scene import MM, Rope
 
 __all__ = [
     "CONTROL_STEPS",
+    "FINGERS_SHUT_MM",
     "GRASP_TOLERANCE_MM",
     "GRASP_TRIES",
     "IK_ITERATIONS",
@@ -57,6 +58,7 @@ PAD_HALF_MM = 10.0  # half the width of a finger's pad, for keeping grasps clear
 GRASP_TRIES = 3  # yaws tried before a grasp gives up
 OPEN_MARGIN_MM = 8.0  # each finger opens this far beyond closed on the cord (16 mm more gap)
 ROOM_MM = 2.0  # how far open fingers keep from the fixtures where a grasp has room
+FINGERS_SHUT_MM = 1.5  # each finger closes to this near its closed position on the cord
 GRASP_TOLERANCE_MM = 4.0  # between the fingers: the vertex this near the tool across them
 
 Array = np.ndarray
@@ -498,6 +500,11 @@ class Driver:
         axis /= np.linalg.norm(axis)
         box = finger_corners_mm(self.m, d, arm.site, arm.fingers)
         held, where = between_fingers((cord - d.site_xpos[arm.site]) / MM @ frame, axis, box)
+        # and the fingers shut on it: a rod caught between a finger and the cord holds them open
+        short = float(np.max(d.qpos[arm.f_idx] - arm.closed)) / MM
+        if short > FINGERS_SHUT_MM:
+            held = False
+            where += f", the fingers {short:.1f} mm short of closed"
         at = np.round(pts[vertex] / MM, 1).tolist()
         where += f", tool yaw {arm.yaw % 360:.0f} deg, the string at {at} mm"
         if held:
