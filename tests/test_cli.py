@@ -6,6 +6,7 @@ import io
 import json
 import os
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 
 import pyarrow.parquet as pq
@@ -564,6 +565,24 @@ def _signalled(how: str) -> int:
     return {"SIGINT": 130, "SIGTERM": 143}[how]
 
 
+@pytest.fixture(autouse=True)
+def _ctrl_c_reaches_us() -> Iterator[None]:
+    """Ctrl-C raises here as in a terminal, even when the test run was started
+    in the background (which starts it with SIGINT ignored, and so its
+    children too)."""
+    import signal
+
+    old = signal.signal(signal.SIGINT, signal.default_int_handler)
+    yield
+    signal.signal(signal.SIGINT, old)
+
+
+def _ctrl_c_default() -> None:  # for a child: SIGINT as a terminal gives it
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 @pytest.mark.parametrize("how", ["SIGINT", "SIGTERM"])
 def test_ctrl_c_and_sigterm_during_plan_leave_the_old_plan_whole(
     capsys: pytest.CaptureFixture[str],
@@ -644,6 +663,7 @@ def test_ctrl_c_and_sigterm_stop_plan_and_census_without_a_traceback(
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        preexec_fn=_ctrl_c_default,
     )
     deadline = time.monotonic() + 30
     while not started.exists() and time.monotonic() < deadline:
