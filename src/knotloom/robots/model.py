@@ -31,7 +31,7 @@ class Robot:
     placement tries first. ``home``: the joint positions the arm retreats to.
     ``open_margin_mm``: how far each finger opens beyond closed on the cord
     for a grasp (mm); ``None``: the simulation's default,
-    :data:`knotloom.sim.control.OPEN_MARGIN_MM`.
+    :data:`knotloom.sim.control.OPEN_MARGIN_MM` (:func:`knotloom.sim.arms.open_fingers`).
     """
 
     name: str

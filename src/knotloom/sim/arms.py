@@ -107,10 +107,13 @@ def closed_fingers(r: Robot) -> float:
 
 def open_fingers(r: Robot, margin_mm: float) -> float:
     """How far each finger opens for a grasp: only ``margin_mm`` beyond closed
-    (wide-open fingers land on the rods nearby) unless :func:`servos` says."""
+    (wide-open fingers land on the rods nearby), or the robot's own
+    ``open_margin_mm``, unless :func:`servos` says."""
     s = servos(r)
     if s is not None and s.opened is not None:
         return s.opened
+    if r.open_margin_mm is not None:
+        margin_mm = r.open_margin_mm
     return min(r.gripper_open, closed_fingers(r) + margin_mm * MM)
 
 

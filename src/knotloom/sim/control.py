@@ -113,6 +113,11 @@ def between_fingers(cord: Array, axis: Array, box: Array) -> tuple[bool, str]:
     return bool(inside.any()), where
 
 
+def _before(x: Array, v: int) -> Array:
+    """The string's vertex next to ``v`` that gives its strand's direction there."""
+    return x[v - 1] if v else x[1]
+
+
 def travel_yaw(here: Array, way: Array, current: float) -> float:
     """The direction from ``here`` to the end of ``way`` seen from above, of the
     two opposite ones (the gripper is symmetric) the nearer to ``current``."""
@@ -147,8 +152,7 @@ class Arm:
         self.fingers = [int(m.jnt_bodyid[m.joint(prefix + j).id]) for j in r.finger_joints]
         self.closed = closed_fingers(r)
         # open only as wide as a grasp needs: wide-open fingers land on the rods nearby
-        margin = OPEN_MARGIN_MM if r.open_margin_mm is None else r.open_margin_mm
-        self.opened = open_fingers(r, margin)
+        self.opened = open_fingers(r, OPEN_MARGIN_MM)
         self.q_prev = self.q.copy()
         self.yaw = self.base_yaw = float(a.bases[arm].yaw_deg)
         self.ik_calls, self.ik_seconds = 0, 0.0
@@ -457,7 +461,7 @@ class Driver:
         d = self.d
         x = self.points()
         p = x[vertex]
-        yaws = self.grasp_yaws(arm, x[vertex - 1] if vertex else x[1], p, posts)
+        yaws = self.grasp_yaws(arm, _before(x, vertex), p, posts)
         misses: list[str] = []
         for attempt, turn in enumerate(yaws[:GRASP_TRIES]):
             arm.set_yaw(turn)
@@ -547,7 +551,7 @@ class Driver:
             v = vertex + step * k
             if not 0 <= v < len(x):
                 break
-            clear = max(c for c, _ in self.footprints(arm, x[v - 1] if v else x[1], x[v], posts))
+            clear = max(c for c, _ in self.footprints(arm, _before(x, v), x[v], posts))
             if clear >= ROOM_MM:
                 return v
             if clear > most:
