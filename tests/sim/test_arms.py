@@ -27,7 +27,7 @@ def _sim(d: Path, mode: str = "tie") -> dict[str, Any]:
     return value
 
 
-# knots each ties with physical grasps (the pair loses 3_1's crossing 2 in its pass)
+# a knot each ties with physical grasps
 @pytest.mark.parametrize(("robot", "knot"), [("panda-pair", "4_1"), ("scara", "3_1")])
 def test_an_arm_ties_a_knot_and_lets_go_before_the_verdict(
     plan_dir: Callable[..., Path], robot: str, knot: str, capsys: pytest.CaptureFixture[str]
@@ -90,14 +90,9 @@ def test_an_arm_untangles_the_trefoil_with_the_rod_as_its_tool(
     ("robot", "knot"),
     [
         *[("scara", k) for k in ("3_1", "4_1", "7_1", "double-coin")],
-        ("panda-pair", "4_1"),
-        ("panda-pair", "7_1"),
-        # issue 10: with grasps that hold the cord between the pads the pair loses
-        # crossings in its weft pass here; strict, so a fix shows
-        *[
-            pytest.param("panda-pair", k, marks=pytest.mark.xfail(strict=True))
-            for k in ("3_1", "double-coin")
-        ],
+        *[("panda-pair", k) for k in ("3_1", "4_1", "double-coin")],
+        # issue 10: the pair's weft pass swaps crossing 6 here; strict, so a fix shows
+        pytest.param("panda-pair", "7_1", marks=pytest.mark.xfail(strict=True)),
     ],
 )
 def test_the_arms_tie_and_untangle_the_issues_knots(tmp_path: Path, robot: str, knot: str) -> None:

@@ -27,12 +27,14 @@ from knotloom.robots.model import Robot
 __all__ = ["PANDA", "SLIM_FINGER_MM", "description_dir", "spec"]
 
 MM = 1e-3
-SLIM_FINGER_MM = (12.0, 8.0)
+SLIM_FINGER_MM = (8.0, 4.0)
 """The fingers' width and thickness: straight boxes as long as Franka's
-fingers. Franka's are 17.6-22 mm wide, their pads 15.2 mm thick, and they
-flare out to 26 mm from the centre above the pads; in a shed of rods 30 mm
-apart they press on the rods (78.7 N on a rod of 4_1, measured). These are
-as slim as the SCARA's, as printed fingers on a Franka Hand are. The inner
+fingers, the SCARA's printed fingers on a Franka Hand. Franka's are 17.6-22
+mm wide, their pads 15.2 mm thick, and they flare out to 26 mm from the
+centre above the pads; in a shed of rods 30 mm apart they press on the rods
+(78.7 N on a rod of 4_1, measured). Fingers 12 mm wide and 8 mm thick, opening
+8 mm, tied 2 of 3_1, 4_1, 7_1 and the double coin with the pair; these,
+opening 4 mm (``open_margin_mm``), tie 3 of them (one run each). The inner
 faces stay where they were, so the finger positions mean what they meant."""
 
 _LINKS = tuple(f"panda_link{k}" for k in range(1, 8))
@@ -53,6 +55,7 @@ PANDA = Robot(
     finger_joints=("panda_finger_joint1", "panda_finger_joint2"),
     gripper_open=0.04,
     gripper_closed=0.002,
+    open_margin_mm=4.0,  # each finger opens to 6 mm: 12 mm between the pads
     # link1 and link2 turn about the shoulder, far above the board
     collision_geoms=tuple(f"{b}_col" for b in (*_LINKS[2:], "panda_hand")),
     reach_mm=(550.0, 500.0, 600.0, 450.0, 650.0),
