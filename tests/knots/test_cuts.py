@@ -13,8 +13,8 @@ from knotloom.knots.realisable import candidates, passes_under, realisable
 from knotloom.knots.weave import ENDS, fewest
 
 
-def _brute_force(code: Code) -> dict[tuple[int, str], tuple[int, int, bool, int]]:
-    """The four measures of every cut and end, WEAVE run from scratch at each."""
+def _brute_force(code: Code) -> dict[tuple[int, str], tuple[int, int, bool, int, bool]]:
+    """The five measures of every cut and end, WEAVE run from scratch at each."""
     out = {}
     for cut in range(len(code.labels)):
         for end in ENDS:
@@ -25,13 +25,14 @@ def _brute_force(code: Code) -> dict[tuple[int, str], tuple[int, int, bool, int]
                 first,
                 any(w.weft_self_crossings),
                 len(passes_under(w)),
+                any(w.weft_under_trail),
             )
     return out
 
 
-def _swept(code: Code) -> dict[tuple[int, str], tuple[int, int, bool, int]]:
+def _swept(code: Code) -> dict[tuple[int, str], tuple[int, int, bool, int, bool]]:
     return {
-        (c.cut, c.end): (c.regrasps, c.first, c.self_crossing, c.passes_under)
+        (c.cut, c.end): (c.regrasps, c.first, c.self_crossing, c.passes_under, c.under_trail)
         for c in cut_ranks(code)
     }
 
@@ -82,7 +83,7 @@ def test_best_weave_and_the_plans_candidates_are_the_brute_forces() -> None:
         assert r == realisable(code, ranked=ranked)
 
 
-def _plan_rank(w: object) -> tuple[bool, int, int, int, int, int]:
+def _plan_rank(w: object) -> tuple[object, ...]:
     from knotloom.knots.realisable import _weave_rank
 
     return _weave_rank(w)  # type: ignore[arg-type]

@@ -22,16 +22,32 @@ def test_the_counts_are_ordered_and_the_reason_is_given_exactly_when_they_differ
     assert r.best.regrasps == best_weave(read_knot(name)).regrasps
     assert r.best.regrasps <= r.plan.regrasps <= r.plan_regrasps
     assert (r.why() == "") == (r.plan_regrasps == r.best.regrasps)
+    every = candidates(read_knot(name))
+    # the tip under its own trail only when every cut and end has it so
+    assert not any(r.plan.weft_under_trail) or all(any(w.weft_under_trail) for w in every)
+    # a polyline pass only where no straight one makes as few weaving sequences
     assert not any(r.plan.weft_self_crossings) or all(
-        any(w.weft_self_crossings) for w in candidates(read_knot(name))
+        any(w.weft_self_crossings)
+        for w in every
+        if w.regrasps == r.plan.regrasps and not any(w.weft_under_trail)
     )
 
 
-def test_a_plan_below_best_m_is_one_whose_best_pull_crosses_itself() -> None:
-    r = realisable(read_knot("8_19"))
+def test_a_plan_below_best_m_is_one_whose_best_pull_passes_under_its_trail() -> None:
+    r = realisable(read_knot("10_57"))
     assert (r.best.regrasps, r.plan.regrasps) == (1, 2)
-    assert any(r.best.weft_self_crossings) and not any(r.plan.weft_self_crossings)
+    assert any(r.best.weft_under_trail) and not any(r.plan.weft_under_trail)
     assert r.why().startswith("m_plan = 2, not WEAVE's best m = 1: ")
+
+
+def test_a_pull_over_its_own_trail_reaches_best_m() -> None:
+    # 8_19: every cut with m = 1 crosses itself; some only with the tip over its trail
+    r = realisable(read_knot("8_19"))
+    assert (r.best.regrasps, r.plan.regrasps) == (1, 1)
+    assert any(r.plan.weft_self_crossings) and not any(r.plan.weft_under_trail)
+    over = dict(zip(r.plan.removed, r.plan.removed_over, strict=True))
+    assert all(over[c] for s in r.plan.weft_self_crossings for c in s)
+    assert r.why() == ""
 
 
 # knots whose plan lays its warp with re-grasps (9_46), or none, or has two sequences

@@ -1,8 +1,10 @@
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
-from knotloom import lay_out, plan, read_knot, weave
+from knotloom import lay_out, read_knot, weave
 from knotloom.knots import table
 from knotloom.layout.sequences import straight_pieces, toward_tip
 from knotloom.layout.types import PITCH_MM
@@ -49,7 +51,12 @@ def test_sample_layouts_keep_their_lines_straight(sample: list[table.TableKnot])
         w = candidates(read_knot(knot.name))[0]
         lay = lay_out(w)
         for line in lay.weft_lines:
-            assert _on_line(lay.array[line.first : line.last + 1]), knot.name
+            span = lay.array[line.first : line.last + 1]
+            if line.kind == "straight":
+                assert _on_line(span), knot.name
+            else:  # a polyline only where the pull crosses itself: a vertex met twice
+                assert len({tuple(p) for p in span}) < len(span), knot.name
+                assert len(lay.corners(line)) > 2, knot.name
         if knot.crossings >= 3:
             assert lay.segments <= lay.bound, knot.name
         assert lay.min_clearance_mm >= PITCH_MM - 1e-9
@@ -76,11 +83,35 @@ def test_priority_lays_out_a_configuration_for_that_sequence() -> None:
     assert {x.sequence for x in own.weft_lines} == {i for i, s in enumerate(own.straight) if s}
 
 
+def test_a_pull_over_its_own_trail_is_laid_as_a_polyline() -> None:
+    # 8_19 cut 14 from the left: one sequence whose pull crosses itself at 3, the
+    # tip over its trail; a straight line cannot make it, a polyline does
+    w = weave(read_knot("8_19"), "left", 14)
+    assert w.weft_self_crossings == ((3,),) and w.weft_under_trail == ((),)
+    lay = lay_out(w)
+    (line,) = lay.weft_lines
+    assert line.kind == "polyline" and line.complete and line.crossings == (3, 1, 2, 4, 5, 6)
+    assert lay.straight == (False,) and lay.passable == (True,)
+    assert lay.segments <= lay.bound
+    # the line passes crossing 3 twice: its trail first, then the tip over it
+    code, index = lay.weave.code, lay.passage_index
+    at = [index[p] for p, c in enumerate(code.labels) if c == 3]
+    assert all(line.first <= v <= line.last for v in at)
+    assert lay.points[at[0]] == lay.points[at[1]]
+    assert code.over[code.labels.index(3, code.labels.index(3) + 1)]  # the later is over
+    # every piece between corners is straight, each corner a turn
+    ends = lay.corners(line)
+    for a, b in itertools.pairwise(ends):
+        assert _on_line(lay.array[a : b + 1])
+
+
 def test_priority_cannot_straighten_a_pull_that_crosses_itself() -> None:
     w = weave(read_knot("10_24"), "right")
     assert lay_out(w, priority=0).points == lay_out(w).points
-    # 12n_844's chosen weave: the second sequence's pull crosses itself
-    p = plan(read_knot("12n_844"))
-    assert p.weave.weft_self_crossings[1]
-    alone = lay_out(p.weave, priority=1)
+    # 12n_844 cut 1 from the left: the second sequence's pull crosses itself, its
+    # tip under its own trail at 7, so not even a polyline makes it
+    w = weave(read_knot("12n_844"), "left", 1)
+    assert w.weft_self_crossings[1] and w.weft_under_trail[1] == (7,)
+    alone = lay_out(w, priority=1)
     assert not alone.straight[1] and all(x.sequence != 1 for x in alone.weft_lines)
+    assert not alone.passable[1]

@@ -42,3 +42,29 @@ def test_up_to_ten_crossings_fixtures_and_motion_verify(sample: list[table.Table
         assert p.motion.clear, (knot.name, p.motion.collisions)
         assert p.motion.regrasps >= p.weave.regrasps
         assert sum(1 for ph in p.motion.phases if ph.kind == "weave") == p.weave.regrasps
+
+
+def test_a_polyline_pass_goes_corner_to_corner_over_its_own_trail() -> None:
+    import dataclasses
+
+    from knotloom.planning.motion import _collisions
+
+    p = plan(read_knot("11n_15"))  # one polyline line, straight from corner to corner
+    (line,) = p.layout.weft_lines
+    assert line.kind == "polyline" and p.shape.polyline_lines == (0,)
+    (weave,) = (ph for ph in p.motion.phases if ph.kind == "weave")
+    assert weave.polyline and not weave.straight
+    way = np.asarray(weave.waypoints)
+    corners = p.layout.corners(line)
+    # from the grasp, through the layout's corners (outside the rods), to the line's end
+    assert np.allclose(way[1:-1], p.shape.array[list(corners[1:-1])])
+    assert np.allclose(way[-1], p.fixtures.array[p.fixtures.path_index[line.last]])
+    assert len(weave.trail) == len(way) and list(weave.trail) == sorted(weave.trail)
+    assert p.motion.clear and p.verified
+    assert p.weave.regrasps == p.realisable.best.regrasps == 1  # (Lemma 2 adds two here)
+    # the same corners with the hand sunk to the table would run into its own trail
+    low = dataclasses.replace(weave, waypoints=tuple((x, y, 0.0) for x, y, _ in weave.waypoints))
+    found = _collisions(p.fixtures, [low])
+    assert any("of a laid strand" in f for f in found)
+    j = p.to_json()["weft_lines"][0]["pass"]  # type: ignore[index]
+    assert j["kind"] == "polyline" and len(j["waypoints"]) == len(way)

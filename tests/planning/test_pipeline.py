@@ -140,10 +140,26 @@ def test_a_pass_the_main_layout_cannot_straighten_gets_its_own_configuration() -
         assert cj["weft_line"]["start"] != cj["weft_line"]["end"]
 
 
-def test_no_configuration_for_a_pull_that_crosses_itself() -> None:
-    p = plan(read_knot("12n_844"))
-    assert not p.layout.straight[1] and p.weave.weft_self_crossings[1]
+def test_no_configuration_for_a_pull_that_passes_under_its_own_trail() -> None:
+    # 8_17 as written, from the right: its one sequence's tip passes under its trail at 7
+    p = plan(read_knot("8_17"), end="right")
+    assert p.weave.weft_under_trail == ((7,),)
+    assert p.layout.passable == (False,) and p.layout.weft_lines[0].kind == "straight"
     assert p.configurations == () and p.verified
+
+
+def test_a_pull_over_its_own_trail_is_one_polyline_pass() -> None:
+    # 12n_844: the first sequence crosses itself at 5, the tip over its trail
+    p = plan(read_knot("12n_844"))
+    assert p.weave.weft_self_crossings[0] == (5,) and p.weave.weft_under_trail == ((), ())
+    assert p.layout.straight == (False, True) and p.layout.passable == (True, True)
+    assert [x.kind for x in p.layout.weft_lines] == ["polyline", "straight"]
+    assert p.configurations == () and p.one_layout and p.verified and p.motion.clear
+    assert p.motion.regrasps == p.realisable.best.regrasps == 2
+    j = p.to_json()
+    passes = [x["pass"] for x in j["weft_lines"]]
+    assert [x["kind"] for x in passes] == ["polyline", "straight"]
+    assert len(passes[1]["waypoints"]) == 2 and len(passes[0]["waypoints"]) > 2
 
 
 def _figures(p: Plan) -> tuple[object, ...]:
@@ -177,12 +193,13 @@ def test_plan_of_a_big_diagram_lays_out_at_most_the_budget_and_says_what_it_skip
     from knotloom.planning import pipeline
 
     assert pipeline.LAYOUT_BUDGET >= 4 * 15  # every candidate of a 15-crossing knot
-    full = plan(read_knot("12n_844"))
-    assert full.chosen_by == "most weaving sequences straight of 48 candidates"
+    # 12a_1202: no candidate makes every weaving sequence by one pass
+    full = plan(read_knot("12a_1202"))
+    assert full.chosen_by == "most weaving sequences made by one pass of 48 candidates"
     monkeypatch.setattr(pipeline, "LAYOUT_BUDGET", 5)
-    cut = plan(read_knot("12n_844"))
+    cut = plan(read_knot("12a_1202"))
     assert cut.chosen_by == (
-        "most weaving sequences straight of 5 candidates, "
+        "most weaving sequences made by one pass of 5 candidates, "
         "43 more not laid out (the budget of 5 layouts)"
     )
     assert cut.verified

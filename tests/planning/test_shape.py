@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -38,10 +40,9 @@ def _on_one_line(pts: np.ndarray) -> bool:
 
 
 def test_each_line_is_kept_straight_as_it_can_be_and_says_why_not() -> None:
-    from knotloom.planning.pipeline import plan
-
-    p = plan(read_knot("10_156"))
-    s, lines = p.shape, p.layout.weft_lines
+    # 10_156 cut 9 from the left (its plan before polyline passes): two sequences
+    lay = lay_out(weave(read_knot("10_156"), "left", 9))
+    s, lines = heights(lay), lay.weft_lines
     # its first line cannot be straight at slope 1 in 2; the second can, sloping
     assert s.straight_lines == (1,) and s.level_lines == ()
     second = lines[1]
@@ -49,8 +50,37 @@ def test_each_line_is_kept_straight_as_it_can_be_and_says_why_not() -> None:
     ((k, slope),) = s.slope_needed
     assert k == 0 and slope is not None and s.max_slope < slope <= s.max_slope + 0.15
     # the slope it names is enough: with it, the first line is straight too
-    steeper = heights(p.layout, max_slope=slope)
+    steeper = heights(lay, max_slope=slope)
     assert 0 in steeper.straight_lines
-    why = p.to_json()["weft_lines"][0]["why_not"]  # type: ignore[index]
-    assert why == f"it would need slopes up to {slope:g}, where the plan allows 0.5"
-    assert "why_not" not in p.to_json()["weft_lines"][1]  # type: ignore[index]
+    assert (
+        s.why_not_straight(0) == f"it would need slopes up to {slope:g}, where the plan allows 0.5"
+    )
+    assert s.why_not_straight(1) == ""
+
+
+def test_a_polyline_line_clears_its_own_trail_straight_from_corner_to_corner() -> None:
+    # 11n_15's plan: one polyline line; 8_19 cut 14 from the left: one whose pieces
+    # cannot all be straight in 3D at slope 1 in 2
+    for name, cut, end, pieces in (("11n_15", 14, "left", True), ("8_19", 14, "left", False)):
+        w = weave(read_knot(name), end, cut)  # type: ignore[arg-type]
+        lay = lay_out(w)
+        (line,) = lay.weft_lines
+        assert line.kind == "polyline"
+        s = heights(lay)
+        assert s.straight_lines == () and s.slope_needed == ()
+        assert s.polyline_lines == ((0,) if pieces else ())
+        assert s.why_not_straight(0).startswith("a polyline pass")
+        z = s.array[:, 2]
+        code, index = lay.weave.code, lay.passage_index
+        # the tip passes over its own trail by the planned gap, at every self-crossing
+        for c in w.weft_self_crossings[0]:
+            trail, tip = (index[p] for p, x in enumerate(code.labels) if x == c)
+            assert line.first <= trail < tip <= line.last
+            assert z[tip] - z[trail] >= s.vertical_gap_mm - 1e-6
+        # slopes stay bounded
+        d = np.diff(s.array, axis=0)
+        assert np.all(np.abs(d[:, 2]) <= s.max_slope * np.linalg.norm(d[:, :2], axis=1) + 1e-6)
+        if pieces:
+            ends = lay.corners(line)
+            for a, b in itertools.pairwise(ends):
+                assert _on_one_line(s.array[a : b + 1])

@@ -28,9 +28,17 @@ def test_untangling_ends_in_the_unknot(name: str) -> None:
 
 
 def test_two_pulls_for_two_weaving_sequences() -> None:
-    u = untangle(plan(read_knot("8_19")).fixtures.array)
+    from knotloom import lay_out, weave
+    from knotloom.planning.fixtures import fixtures
+    from knotloom.planning.shape import heights
+
+    # 8_19 cut 4 from the left, two straight sequences (its plan has one polyline)
+    u = untangle(fixtures(heights(lay_out(weave(read_knot("8_19"), "left", 4)))).array)
     # the first pull leaves a trefoil, the second the unknot
     assert [p.remaining_knot.split(" ")[0] for p in u.pulls] == ["3_1", "0_1"]
+    # the polyline plan, one weaving sequence, comes undone in one pull
+    one = untangle(plan(read_knot("8_19")).fixtures.array)
+    assert [p.remaining_knot.split(" ")[0] for p in one.pulls] == ["0_1"]
 
 
 def test_an_observed_loose_curve_untangles() -> None:

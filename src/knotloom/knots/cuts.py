@@ -16,13 +16,17 @@ partner comes earlier in the window. A weaving sequence spans the window from
 its last crossing's passage b up to its first's; it pulls a stretch that
 crosses itself exactly when some passage in that span has its partner above b,
 a range maximum over a fixed table (passages outside the removal order have
-their partner before the window). Each cut costs a few bitset scans, so the
+their partner before the window). The later of the two passages is the one
+nearer the tip, so the tip meets its own trail there: it passes *over* the
+trail when that passage is an over-passage (a polyline pass can make it with
+the hand above the tip), *under* it otherwise; a second table, of the
+under-passages alone, finds the latter. Each cut costs a few bitset scans, so the
 sweep is quadratic only in machine words: :data:`ALL_CUTS_BUDGET` bounds it.
 
 >>> from knotloom.knots.notation import read_knot
 >>> best = min(cut_ranks(read_knot("8_19")), key=lambda c: c.fewest_key)
->>> best.cut, best.end, best.regrasps, best.first
-(3, 'right', 1, 7)
+>>> best.cut, best.end, best.regrasps, best.first, best.self_crossing, best.under_trail
+(3, 'right', 1, 7, True, True)
 """
 
 from __future__ import annotations
@@ -52,8 +56,10 @@ ALL_CUTS_BUDGET = 30_000
 class CutRank:
     """WEAVE's measures at one cut and end, as :func:`~knotloom.knots.weave.weave`
     would give them: m, the length of the first weaving sequence, whether some
-    sequence pulls a stretch that crosses itself, and the number of crossings a
-    plan passes the tip under (:func:`~knotloom.knots.realisable.passes_under`)."""
+    sequence pulls a stretch that crosses itself, the number of crossings a
+    plan passes the tip under (:func:`~knotloom.knots.realisable.passes_under`),
+    and whether some such self-crossing has the tip pass under its own trail
+    (no pass with the hand above the tip makes that one)."""
 
     cut: int
     end: End
@@ -61,6 +67,7 @@ class CutRank:
     first: int
     self_crossing: bool
     passes_under: int
+    under_trail: bool = False
 
     @property
     def fewest_key(self) -> tuple[int, int, int, int]:
@@ -68,11 +75,14 @@ class CutRank:
         return (self.regrasps, -self.first, self.cut, self._end)
 
     @property
-    def plan_key(self) -> tuple[bool, int, int, int, int, int]:
-        """The order :func:`~knotloom.knots.realisable.candidates` sorts by."""
+    def plan_key(self) -> tuple[bool, int, bool, int, int, int, int]:
+        """The order :func:`~knotloom.knots.realisable.candidates` sorts by: a
+        cut whose tip passes under its own trail last, then fewer weaving
+        sequences, a straight pass before a polyline one at equal m."""
         return (
-            self.self_crossing,
+            self.under_trail,
             self.regrasps,
+            self.self_crossing,
             self.passes_under,
             -self.first,
             self.cut,
@@ -102,8 +112,9 @@ def _cut_ranks(code: Code) -> tuple[CutRank, ...]:
     return tuple(out + [CutRank(r, "left", *left[(n - r) % n]) for r in range(n)])
 
 
-def _sweep(labels: Sequence[int], over: Sequence[bool]) -> list[tuple[int, int, bool, int]]:
-    """(m, first, self-crossing, passes under) from the right end at every cut."""
+def _sweep(labels: Sequence[int], over: Sequence[bool]) -> list[tuple[int, int, bool, int, bool]]:
+    """(m, first, self-crossing, passes under, under its trail) from the right
+    end at every cut."""
     n = len(labels)
     k = n // 2
     seen = [-1] * (k + 1)
@@ -119,6 +130,8 @@ def _sweep(labels: Sequence[int], over: Sequence[bool]) -> list[tuple[int, int, 
     # the partner of the passage at u, in the window that holds u as a removal
     back = [u - (u % n - partner[u % n]) % n for u in range(size)]
     highest = _RangeMax(back)
+    # the same, where the later passage (the tip's) goes under: -1 never counts
+    highest_under = _RangeMax([-1 if sign[u] else b for u, b in enumerate(back)])
 
     active = [p for p in range(n) if partner[p] < p]
     up = [-1] * size  # the next crossing removed before, after: a linked list
@@ -144,6 +157,10 @@ def _sweep(labels: Sequence[int], over: Sequence[bool]) -> list[tuple[int, int, 
         t, b = span
         return highest(b, t) > b
 
+    def under_itself(span: tuple[int, int]) -> bool:
+        t, b = span
+        return highest_under(b, t) > b
+
     def runs_at(es: tuple[int, ...]) -> set[tuple[int, int]]:
         return {run(e) for e in es if e >= 0 and weft[e]}
 
@@ -163,6 +180,7 @@ def _sweep(labels: Sequence[int], over: Sequence[bool]) -> list[tuple[int, int, 
         e = down[e]
     m = len(spans)
     bad = sum(map(crosses_itself, spans))
+    worse = sum(map(under_itself, spans))
     out = []
     for r in range(n):
         flagged = act ^ plain
@@ -172,7 +190,7 @@ def _sweep(labels: Sequence[int], over: Sequence[bool]) -> list[tuple[int, int, 
             passes = (under & ((1 << b0) - 1)).bit_count()
         else:
             first, passes = 0, under.bit_count()
-        out.append((m, first, bad > 0, passes))
+        out.append((m, first, bad > 0, passes, worse > 0))
         if r == n - 1:
             break
         # cut r + 1: passage r leaves the window's front and comes back at its end,
@@ -210,6 +228,7 @@ def _sweep(labels: Sequence[int], over: Sequence[bool]) -> list[tuple[int, int, 
         after = runs_at((pp, p, q, old_top, y))
         m += len(after) - len(before)
         bad += sum(map(crosses_itself, after)) - sum(map(crosses_itself, before))
+        worse += sum(map(under_itself, after)) - sum(map(under_itself, before))
     return out
 
 

@@ -4,24 +4,28 @@ Three counts of re-grasps, each over every cut and both ends of a code:
 
 - *best m*: the fewest weaving sequences WEAVE finds (as :func:`best_weave`);
 - *m_plan*: the fewest weaving sequences among the cuts and ends whose
-  sequences can each be one straight pull, that is, none pulls a stretch
-  that crosses itself (the weave a plan starts from, :func:`candidates`);
+  sequences can each be one pull of the tip: a straight line where none pulls
+  a stretch that crosses itself, else a polyline round rods whose tip passes
+  over its own trail where it crosses it (the weave a plan starts from,
+  :func:`candidates`); a tip that must pass *under* its own trail cannot be
+  held from above, so such cuts come last;
 - *plan re-grasps*: m_plan, and one more for each crossing laid over first
   whose under-passage is laid with the warp: laying the string from the
   fixed end must pass the tip under a strand already laid there (Lemma 2
   fails).
 
-A plan takes the first candidate whose layout keeps every weaving sequence
-straight, so its m is m_plan unless no layout of that candidate does.
+A plan takes the first candidate whose layout makes every weaving sequence
+by one pass, so its m is m_plan unless no layout of that candidate does.
 
 >>> from knotloom.knots.notation import read_knot
 >>> import textwrap
->>> r = realisable(read_knot("8_19"))
+>>> r = realisable(read_knot("10_57"))
 >>> r.best.regrasps, r.plan.regrasps, r.plan_regrasps
 (1, 2, 2)
 >>> print(textwrap.fill(r.why(), 76))
 m_plan = 2, not WEAVE's best m = 1: every cut and end with m = 1 pulls a
-stretch that crosses itself (cut 3 from the right end, at 3 2 1)
+stretch whose tip passes under its own trail (cut 2 from the right end, at
+2)
 """
 
 from __future__ import annotations
@@ -111,9 +115,11 @@ def candidates(
 ) -> Candidates:
     """Cuts and ends in the order a plan tries them.
 
-    A weaving sequence whose pull would cross itself cannot be one straight
-    line, so weaves without such a sequence come first; then fewer weaving
-    sequences, fewer warp crossings (or kink) whose laying passes the tip under
+    A weaving sequence whose tip would pass under its own trail cannot be made
+    by one pass with the hand above the tip, so such weaves come last; then
+    fewer weaving sequences; then a weave whose sequences are all straight
+    before one with a polyline pass (a pull that crosses itself, over its
+    trail); then fewer warp crossings (or kink) whose laying passes the tip under
     a laid strand (each costs a re-grasp), the longest first sequence, the
     smallest cut, the right end. With ``by_diagram`` the cut is ranked by the
     cut code's :func:`~knotloom.knots.canonical.diagram_key` instead, so the
@@ -137,7 +143,7 @@ def candidates(
     ranked = sorted(ranks, key=lambda c: c.plan_key)
     if by_diagram:  # the sort is stable: equal keys keep the smaller cut first
         drawn = {cut: diagram_key(code.rotated(cut)) for cut in {c.cut for c in ranked}}
-        ranked.sort(key=lambda c: (*c.plan_key[:4], drawn[c.cut], ENDS.index(c.end)))
+        ranked.sort(key=lambda c: (*c.plan_key[:5], drawn[c.cut], ENDS.index(c.end)))
     fewest_rank = min(ranks, key=lambda c: c.fewest_key)
     return Candidates(
         code, tuple((c.cut, c.end) for c in ranked), (fewest_rank.cut, fewest_rank.end)
@@ -152,7 +158,15 @@ def _weave_rank(w: Weave, by_diagram: bool = False) -> tuple[object, ...]:
     first = len(w.weaving_sequences[0]) if w.weaving_sequences else 0
     under = len(passes_under(w))
     cut = diagram_key(w.code) if by_diagram else w.cut
-    return (any(w.weft_self_crossings), w.regrasps, under, -first, cut, ENDS.index(w.end))
+    return (
+        any(w.weft_under_trail),
+        w.regrasps,
+        any(w.weft_self_crossings),
+        under,
+        -first,
+        cut,
+        ENDS.index(w.end),
+    )
 
 
 @dataclass(frozen=True)
@@ -176,12 +190,12 @@ class Realisable:
         u = self.plan.code.user
         parts = [self.searched] if self.searched else []
         if self.plan.regrasps > self.best.regrasps:
-            crossed = next(s for s in self.best.weft_self_crossings if s)
+            crossed = next(s for s in self.best.weft_under_trail if s)
             parts.append(
                 f"m_plan = {self.plan.regrasps}, not WEAVE's best m = {self.best.regrasps}: "
-                f"every cut and end with m = {self.best.regrasps} pulls a stretch that crosses "
-                f"itself (cut {self.best.cut} from the {self.best.end} end, at "
-                f"{' '.join(str(self.best.code.user(c)) for c in crossed)})"
+                f"every cut and end with m = {self.best.regrasps} pulls a stretch whose tip "
+                f"passes under its own trail (cut {self.best.cut} from the {self.best.end} "
+                f"end, at {' '.join(str(self.best.code.user(c)) for c in crossed)})"
             )
         under = self._under
         if under:

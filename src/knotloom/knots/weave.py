@@ -83,6 +83,21 @@ class Weave:
         """m, the number of weaving sequences: a sufficient number of re-grasps."""
         return len(self.weaving_sequences)
 
+    @property
+    def weft_under_trail(self) -> tuple[tuple[int, ...], ...]:
+        """Of each sequence's :attr:`weft_self_crossings`, those where the tip
+        passes *under* its own trail: the crossing's later passage (removed
+        there, so nearer the tip) goes under. Where it goes over, a polyline
+        pass with the hand above the tip makes the crossing; not here.
+
+        >>> from knotloom.knots.notation import read_knot
+        >>> w = weave(read_knot("8_19"), "right", 3)
+        >>> w.weft_self_crossings, w.weft_under_trail
+        (((3, 2, 1),), ((3, 1),))
+        """
+        over = dict(zip(self.removed, self.removed_over, strict=True))
+        return tuple(tuple(c for c in s if not over[c]) for s in self.weft_self_crossings)
+
     def to_json(self) -> dict[str, object]:
         """The ``knotloom.weave/1`` object, with the user's own labels."""
 

@@ -6,7 +6,10 @@ to bend, so each sequence lies on one straight line; the first sequence's line
 runs on to the tip. When the constraints cannot all hold, the first weaving
 sequence (made last in tying, first in untying) is kept straight and the
 others are said not to be; if even that is impossible (its pull would cross
-itself), the longest straight run from the tip is kept. ``priority=i`` keeps
+itself), the longest straight run from the tip is kept. A sequence whose
+pulled stretch crosses itself with the tip passing over its own trail cannot
+be straight, and needs not be: its pieces may bend, each bend a rod the
+trailing string wraps, and its weft line is a polyline. ``priority=i`` keeps
 sequence i straight instead, whole, when it can be: the configuration of the
 string for that sequence's own pass.
 
@@ -15,6 +18,10 @@ string for that sequence's own pass.
 >>> lay = straight_layout(w, realise(w.code), pitch=30.0, diameter=4.0)
 >>> lay.weft_lines[0].crossings, lay.straight
 ((5, 8, 3, 7, 1), (True,))
+>>> w = weave(read_knot("8_19"), "left", 14)  # its pull passes over its own trail at 3
+>>> lay = straight_layout(w, realise(w.code), pitch=30.0, diameter=4.0)
+>>> lay.weft_lines[0].kind, lay.straight, lay.passable
+('polyline', (False,), (True,))
 """
 
 from __future__ import annotations
@@ -26,9 +33,21 @@ from knotloom.knots.diagram import Diagram
 from knotloom.knots.weave import Weave
 from knotloom.layout.orthogonal import OrthogonalDrawing, draw
 from knotloom.layout.sequences import line_start, removal_positions, straight_pieces
-from knotloom.layout.types import Layout, WeftLine
+from knotloom.layout.types import Layout, PassKind, WeftLine
 
-__all__ = ["straight_layout"]
+__all__ = ["polyline_sequences", "straight_layout"]
+
+
+def polyline_sequences(w: Weave) -> frozenset[int]:
+    """The weaving sequences (0 the first) made by a polyline pass: their pulled
+    stretch crosses itself, each time with the tip over its own trail."""
+    return frozenset(
+        i
+        for i, (crossed, under) in enumerate(
+            zip(w.weft_self_crossings, w.weft_under_trail, strict=True)
+        )
+        if crossed and not under
+    )
 
 
 def straight_layout(
@@ -52,20 +71,26 @@ def straight_layout(
             if i == 0
             else drawing.passage_index[removal_positions(w)[crossings[0]]],
             complete,
+            kind,
         )
-        for i, crossings, complete in lines
+        for i, crossings, complete, kind in lines
     )
     return Layout(
         "orthogonal", w, diagram, points, drawing.passage_index, weft, straight, pitch, diameter
     )
 
 
+_Line = tuple[int, tuple[int, ...], bool, PassKind]  # sequence, crossings, complete, kind
+
+
 def _straightest(
     w: Weave, diagram: Diagram, limit: int | None = None, priority: int = 0
-) -> tuple[OrthogonalDrawing, tuple[bool, ...], tuple[tuple[int, tuple[int, ...], bool], ...]]:
+) -> tuple[OrthogonalDrawing, tuple[bool, ...], tuple[_Line, ...]]:
     """The drawing with the most weaving sequences straight, and which they are.
 
-    When they cannot all be straight, sequence ``priority`` is kept straight
+    A polyline sequence (:func:`polyline_sequences`) is left free to bend and
+    counted made, not straight.
+    When they cannot all be made, sequence ``priority`` is kept straight
     whole (the others are not constrained, and said not to be); when it cannot
     be, or ``priority`` is 0, the longest straight run of the first sequence
     from the tip is kept.
@@ -82,13 +107,18 @@ def _straightest(
     sequences = w.weaving_sequences
     if not sequences:
         return draw(diagram), (), ()
-    everything = set().union(*(straight_pieces(w, i) for i in range(len(sequences))))
+    bent = polyline_sequences(w)
+    kept = [i for i in range(len(sequences)) if i not in bent]
+    everything = set().union(*(straight_pieces(w, i) for i in kept))
     try:
         drawing = within(everything)
         return (
             drawing,
-            (True,) * len(sequences),
-            tuple((i, s, True) for i, s in enumerate(sequences)),
+            tuple(i not in bent for i in range(len(sequences))),
+            tuple(
+                (i, s, True, "polyline" if i in bent else "straight")
+                for i, s in enumerate(sequences)
+            ),
         )
     except StraightnessInfeasible:
         pass
@@ -101,7 +131,7 @@ def _straightest(
             pass
         else:
             straight = tuple(i == priority for i in range(len(sequences)))
-            return drawing, straight, ((priority, sequences[priority], True),)
+            return drawing, straight, ((priority, sequences[priority], True, "straight"),)
     first = sequences[0]
     for upto in range(len(first), 0, -1):
         try:
@@ -112,6 +142,6 @@ def _straightest(
         return (
             drawing,
             (complete,) + (False,) * (len(sequences) - 1),
-            ((0, first[:upto], complete),),
+            ((0, first[:upto], complete, "straight"),),
         )
     return draw(diagram), (False,) * len(sequences), ()

@@ -12,23 +12,38 @@ from knotloom.knots.diagram import Diagram
 from knotloom.knots.weave import Weave
 from knotloom.layout.defaults import DIAMETER_MM, PITCH_MM, ROD_DIAMETER_MM
 
-__all__ = ["DIAMETER_MM", "PITCH_MM", "ROD_DIAMETER_MM", "Layout", "Method", "WeftLine"]
+__all__ = [
+    "DIAMETER_MM",
+    "PITCH_MM",
+    "ROD_DIAMETER_MM",
+    "Layout",
+    "Method",
+    "PassKind",
+    "WeftLine",
+]
 
 Method = Literal["orthogonal", "align"]
 """The layout methods :func:`~knotloom.layout.methods.lay_out` offers."""
 
+PassKind = Literal["straight", "polyline"]
+"""How the tip is pulled along a weft line: one straight segment, or a polyline
+whose corners are rods the trailing string wraps (where the pulled stretch
+crosses itself, the tip passing over its own trail)."""
+
 
 @dataclass(frozen=True)
 class WeftLine:
-    """A weaving sequence laid straight: the polyline from ``first`` to ``last``
-    (indices into the layout's points) is one segment; ``crossings`` are the
-    sequence's crossings on it, in removal order."""
+    """A weaving sequence's pass: the polyline from ``first`` to ``last``
+    (indices into the layout's points) is one segment when ``kind`` is
+    ``"straight"``; a ``"polyline"`` line may bend (at rods) and crosses
+    itself. ``crossings`` are the sequence's crossings on it, in removal order."""
 
     sequence: int
     crossings: tuple[int, ...]
     first: int
     last: int
     complete: bool
+    kind: PassKind = "straight"
 
 
 @dataclass(frozen=True)
@@ -52,6 +67,30 @@ class Layout:
     @property
     def array(self) -> np.ndarray:
         return np.asarray(self.points, dtype=float)
+
+    @property
+    def passable(self) -> tuple[bool, ...]:
+        """Each weaving sequence made by one pass: straight, or a complete
+        polyline line."""
+        poly = {x.sequence for x in self.weft_lines if x.kind == "polyline" and x.complete}
+        return tuple(ok or i in poly for i, ok in enumerate(self.straight))
+
+    def corners(self, line: WeftLine) -> tuple[int, ...]:
+        """The line's ends and the vertices between where it bends, in order:
+        a straight line's are its two ends.
+
+        >>> from knotloom.knots import read_knot, weave
+        >>> from knotloom.layout.methods import lay_out
+        >>> lay = lay_out(weave(read_knot("double-coin")))
+        >>> line = lay.weft_lines[0]
+        >>> lay.corners(line) == (line.first, line.last)
+        True
+        """
+        d = np.diff(self.array[line.first : line.last + 1], axis=0)
+        turn = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+        scale = np.linalg.norm(d[:-1], axis=1) * np.linalg.norm(d[1:], axis=1)
+        bends = line.first + 1 + np.flatnonzero(np.abs(turn) > 1e-9 * scale)
+        return (line.first, *bends.tolist(), line.last)
 
     @property
     def segments(self) -> int:
@@ -104,4 +143,5 @@ class Layout:
             "lead_out_mm": round(self.lead_out_mm, 3),
             "min_clearance_mm": round(self.min_clearance_mm, 3),
             "straight": list(self.straight),
+            "passable": list(self.passable),
         }

@@ -17,6 +17,7 @@ that the weft passes clear of it.
 
 from __future__ import annotations
 
+import itertools
 from dataclasses import dataclass
 from typing import Literal
 
@@ -103,14 +104,24 @@ class Fixtures:
     @property
     def weft_straight(self) -> bool:
         """Every weft line straight in 3D is still one straight segment of the
-        wrapped path."""
+        wrapped path, and every polyline line kept straight piece by piece is
+        straight from the arc round one corner's rod to the next's."""
         pts = self.array
-        lines = self.shape.layout.weft_lines
+        lay = self.shape.layout
+        lines = lay.weft_lines
         for line in (lines[k] for k in self.shape.straight_lines):
             span = pts[self.path_index[line.first] : self.path_index[line.last] + 1]
-            d = span - span[0]
-            if np.linalg.norm(np.cross(d, d[-1]), axis=1).max() > 1e-6 * np.linalg.norm(d[-1]) ** 2:
+            if not _collinear(span):
                 return False
+        for line in (lines[k] for k in self.shape.polyline_lines):
+            for a, b in itertools.pairwise(lay.corners(line)):
+                span = pts[self.path_index[a] : self.path_index[b] + 1]
+                # leave out the arcs round the rods: the points off the piece in plan
+                ends = lay.array[[a, b]]
+                d, rel = ends[1] - ends[0], span[:, :2] - ends[0]
+                off = np.abs(d[0] * rel[:, 1] - d[1] * rel[:, 0])
+                if not _collinear(span[off <= 1e-6 * np.linalg.norm(ends[1] - ends[0])]):
+                    return False
         return True
 
     @property
@@ -158,6 +169,16 @@ def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
         tuple(items),
         tuple((float(p[0]), float(p[1]), float(p[2])) for p in path),
         tuple(index),
+    )
+
+
+def _collinear(span: np.ndarray) -> bool:
+    """The points lie on one straight line in 3D (fewer than three always do)."""
+    if len(span) < 3:
+        return True
+    d = span - span[0]
+    return bool(
+        np.linalg.norm(np.cross(d, d[-1]), axis=1).max() <= 1e-6 * np.linalg.norm(d[-1]) ** 2
     )
 
 

@@ -1,13 +1,16 @@
-"""The tying motion plan: lay the warp, re-grasp, one straight weft pass per
+"""The tying motion plan: lay the warp, re-grasp, one weft pass per
 weaving sequence (paper §3.3-3.4), in millimetres, for an arm with no vision.
 
 Tying runs WEAVE backwards: the string is laid from the fixed end S1, and the
 weaving sequence removed last is made first. Each weaving sequence is made by
-one straight pass of the tip along its weft line, after one re-grasp (Lemma 3
-says one is needed). Laying the warp needs no re-grasp when every warp
-crossing is laid under first (Lemma 2); where a laid strand would have to be
-passed under, the plan adds a re-grasp there and says so. Every gripper path
-is checked against the rods, the supports and the strands already laid.
+one pass of the tip along its weft line, after one re-grasp (Lemma 3 says one
+is needed): straight, or, where the line is a polyline, from corner to corner
+round the rods there (the trailing string wraps them under the hand's
+tension), the tip passing over its own trail where the line crosses itself.
+Laying the warp needs no re-grasp when every warp crossing is laid under
+first (Lemma 2); where a laid strand would have to be passed under, the plan
+adds a re-grasp there and says so. Every gripper path is checked against the
+rods, the supports and the strands already laid.
 
 >>> from knotloom.knots.notation import read_knot
 >>> from knotloom.planning.pipeline import plan
@@ -51,6 +54,9 @@ class Phase:
     straight: bool = True
     note: str = ""
     span: tuple[int, int] = (0, 0)  # the stretch of the wrapped path it lays or pulls
+    polyline: bool = False  # a weft pass from corner to corner of a polyline line
+    # a polyline pass: how far the wrapped path is laid when the hand is at each waypoint
+    trail: tuple[int, ...] = ()
 
     def to_json(self, user: Callable[[int], int | str]) -> dict[str, object]:
         out: dict[str, object] = {
@@ -128,6 +134,7 @@ def motion(fix: Fixtures) -> MotionPlan:
             and line.complete
             and lay.weft_lines.index(line) in (fix.shape.straight_lines)
         )
+        polyline = line is not None and line.complete and line.kind == "polyline"
         if line is not None:
             start = fix.path_index[line.first]
             stop = fix.path_index[line.last]
@@ -136,7 +143,7 @@ def motion(fix: Fixtures) -> MotionPlan:
         grasp, after = _clear_point(fix, start, len(path) - 1)
         if after > stop:  # a line of one crossing: the pass draws the tip a pitch on
             stop = _along(path, start, len(path) - 1, lay.pitch)[1]
-            straight = False
+            straight = polyline = False
         phases.append(
             Phase(
                 "regrasp",
@@ -147,11 +154,27 @@ def motion(fix: Fixtures) -> MotionPlan:
                 span=(start, start),
             )
         )
-        waypoints = (
-            (tuple(grasp), tuple(path[stop]))
-            if straight
-            else (tuple(grasp), *(tuple(p) for p in path[after : stop + 1]))
-        )
+        trail: tuple[int, ...] = ()
+        if polyline:
+            assert line is not None
+            # the hand turns at the layout's corners, outside the rods; where the pieces
+            # between them are not straight in 3D it also passes each crossing at its height
+            if lay.weft_lines.index(line) in fix.shape.polyline_lines:
+                inner: tuple[int, ...] = lay.corners(line)[1:-1]
+            else:
+                inner = tuple(range(line.first + 1, line.last))
+            bends = [c for c in inner if fix.path_index[c] >= after]
+            shape = fix.shape.array
+            waypoints = (
+                tuple(grasp),
+                *(tuple(shape[c]) for c in bends),
+                tuple(path[stop]),
+            )
+            trail = (after - 1, *(fix.path_index[c] for c in bends), stop)
+        elif straight:
+            waypoints = (tuple(grasp), tuple(path[stop]))
+        else:
+            waypoints = (tuple(grasp), *(tuple(p) for p in path[after : stop + 1]))
         phases.append(
             Phase(
                 "weave",
@@ -160,6 +183,8 @@ def motion(fix: Fixtures) -> MotionPlan:
                 sequence=i + 1,
                 straight=straight,
                 span=(start, stop),
+                polyline=polyline,
+                trail=trail,
             )
         )
         cursor = stop
@@ -249,7 +274,11 @@ def _mark_kink(phases: list[Phase], fix: Fixtures, at: list[int]) -> list[Phase]
 
 
 def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
-    """Where a gripper path would pass through a rod, a support or a laid strand."""
+    """Where a gripper path would pass through a rod, a support or a laid strand.
+
+    A polyline pass goes round the rods of its own corners, so they are
+    checked too, and so is the trail it lays itself: each of its pieces
+    against the string laid up to where that piece begins."""
     lay = fix.shape.layout
     r = lay.diameter / 2
     found = []
@@ -260,7 +289,7 @@ def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
         dense = densify(pts, step=r)
         a, b = ph.span
         for f in fix.items:
-            if a <= fix.path_index[f.vertex] <= b:
+            if a <= fix.path_index[f.vertex] <= b and not ph.polyline:
                 continue  # this stretch wraps the rod or rests on the hook: the point of it
             near = np.linalg.norm(dense[:, :2] - [f.x, f.y], axis=1) < f.radius + r - 1e-6
             # a string resting on a flat hook, sloping, dips below its top toward the edge
@@ -272,6 +301,9 @@ def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
         if ph.kind == "regrasp":  # the hand lets go of the string where it starts
             dense = dense[np.linalg.norm(dense - pts[0], axis=1) > lay.diameter]
         gap = _gap_to_laid(fix, dense, a)
+        for k, laid in enumerate(ph.trail[:-1]):  # a polyline pass over its own trail
+            piece = densify(pts[k : k + 2], step=r)
+            gap = min(gap, _gap_to_laid(fix, piece, laid))
         if gap < lay.diameter - 1e-6:
             found.append(f"phase {n} ({ph.kind}) comes within {gap:.1f} mm of a laid strand")
     return found

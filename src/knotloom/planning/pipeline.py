@@ -32,7 +32,7 @@ from knotloom.knots.realisable import Realisable, candidates, realisable
 from knotloom.knots.weave import End, Weave
 from knotloom.layout.lead import lead_out
 from knotloom.layout.methods import lay_out
-from knotloom.layout.types import DIAMETER_MM, PITCH_MM, Layout, Method
+from knotloom.layout.types import DIAMETER_MM, PITCH_MM, Layout, Method, WeftLine
 from knotloom.planning.fixtures import Fixtures, fixtures
 from knotloom.planning.motion import MotionPlan, motion
 from knotloom.planning.shape import MAX_SLOPE, Shape, heights
@@ -121,7 +121,7 @@ class Plan:
     @property
     def one_layout(self) -> bool:
         """One configuration serves every weaving sequence's pass."""
-        return all(self.layout.straight)
+        return all(self.layout.passable)
 
     def to_json(self) -> dict[str, object]:
         lay, shp, fix = self.layout, self.shape, self.fixtures
@@ -148,6 +148,7 @@ class Plan:
                     **({"why_not": shp.why_not_straight(k)} if k not in shp.straight_lines else {}),
                     "start": _points(pts[[fix.path_index[line.first]]])[0],
                     "end": _points(pts[[fix.path_index[line.last]]])[0],
+                    "pass": self._pass(line),
                 }
                 for k, line in enumerate(lay.weft_lines)
             ],
@@ -181,6 +182,15 @@ class Plan:
             "verification": self.verification.to_json(),
             "layout_verification": self.layout_verification.to_json(),
         }
+
+    def _pass(self, line: WeftLine) -> dict[str, object]:
+        """The hand's path along the line: its kind and the weave phase's waypoints."""
+        phase = next(
+            ph
+            for ph in self.motion.phases
+            if ph.kind == "weave" and ph.sequence == line.sequence + 1
+        )
+        return {"kind": line.kind, "waypoints": _points(np.asarray(phase.waypoints))}
 
 
 def _points(pts: np.ndarray) -> list[list[float]]:
@@ -263,8 +273,8 @@ def plan(
         return verify_curve(curve, pd, code=layout.weave.code, exact=exact)
 
     configurations = []
-    for i, straight in enumerate(layout.straight):
-        if not straight and method == "orthogonal":
+    for i, made in enumerate(layout.passable):
+        if not made and method == "orthogonal":
             alt = lay_out(chosen, method, pitch, diameter, closed=not open_string, priority=i)
             alt = lead_out(alt, lead_out_share) if lead_out_share else alt
             if alt.straight[i]:
@@ -294,23 +304,26 @@ def choose_layout(
     diameter: float,
     found: Sequence[Weave] | None = None,
 ) -> tuple[Weave, Layout, str]:
-    """The first candidate with every weaving sequence straight in at most
-    3k - 2 segments (the paper's bound, for k >= 3), else the candidate that
-    keeps the bound with the most sequences straight (``found``: the
-    candidates, when already made)."""
+    """The first candidate with every weaving sequence made by one pass
+    (straight, or a polyline over its own trail) in at most 3k - 2 segments
+    (the paper's bound, for k >= 3), else the candidate that keeps the bound
+    with the most sequences made (``found``: the candidates, when already
+    made)."""
     best: tuple[tuple[bool, int, int, int], Weave, Layout] | None = None
     found = candidates(code, open_string, end) if found is None else found
     budget = LAYOUT_BUDGET  # read when called, so a test can lower it
     for tried, w in enumerate(islice(found, budget), start=1):  # woven as tried
         layout = lay_out(w, method, pitch, diameter, closed=not open_string)
         over = code.crossings >= 3 and layout.segments > layout.bound
-        if all(layout.straight) and not over:
-            return w, layout, f"candidate {tried}: every weaving sequence straight"
-        score = (over, -sum(layout.straight), w.regrasps, tried)
+        if all(layout.passable) and not over:
+            bent = sum(x.kind == "polyline" for x in layout.weft_lines)
+            how = f"one pass, {bent} of them a polyline" if bent else "straight"
+            return w, layout, f"candidate {tried}: every weaving sequence {how}"
+        score = (over, -sum(layout.passable), w.regrasps, tried)
         if best is None or score < best[0]:
             best = (score, w, layout)
     assert best is not None
-    why = f"most weaving sequences straight of {min(len(found), budget)} candidates"
+    why = f"most weaving sequences made by one pass of {min(len(found), budget)} candidates"
     if len(found) > budget:
         why += f", {len(found) - budget} more not laid out (the budget of {budget} layouts)"
     return best[1], best[2], why

@@ -6,7 +6,11 @@ rope ploughs through thinner gaps), measured in 3D, slopes included; each
 straight weaving sequence, the first (made last) first, lies at one height
 where it can, else on one sloping line, so its line is straight in 3D, and
 where neither can be, the shape says what slope it would need; no piece
-climbs steeper than ``max_slope``; the fixed end rests on the table. Subject
+climbs steeper than ``max_slope``; the fixed end rests on the table. A
+polyline weft line (one that crosses itself, the tip over its own trail) is
+kept straight in 3D piece by piece between its corners, so the hand moves in
+straight lines from rod to rod; its tip clears its own trail as any
+over-strand clears its under-strand. Subject
 to that, the string is as low as it can be: the highest point first, then
 the sum of heights.
 
@@ -20,7 +24,9 @@ the sum of heights.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
+from itertools import pairwise
 
 import numpy as np
 
@@ -46,9 +52,18 @@ class Shape:
     # the weft lines not straight in 3D, each with the least slope (to 0.05) at which
     # it would be, beside the lines kept (None: not even at 1 in 0.25)
     slope_needed: tuple[tuple[int, float | None], ...] = ()
+    # the polyline weft lines straight in 3D from corner to corner
+    polyline_lines: tuple[int, ...] = ()
 
     def why_not_straight(self, line: int) -> str:
         """Why weft line ``line`` is not straight in 3D ("" when it is)."""
+        if self.layout.weft_lines[line].kind == "polyline":
+            pieces = (
+                "each piece straight in 3D"
+                if line in self.polyline_lines
+                else "its pieces not straight in 3D at these slopes"
+            )
+            return f"a polyline pass: it bends at rods and crosses over itself, {pieces}"
         needed = dict(self.slope_needed)
         if line not in needed:
             return ""
@@ -112,11 +127,18 @@ def heights(
     gap = (layout.diameter + clearance) * float(np.sqrt(1 + 2 * max_slope**2))
     level: list[int] = []
     lines: list[int] = []
+    bent: list[int] = []
     z = None
-    for k in range(len(layout.weft_lines)):
+    for k, line in enumerate(layout.weft_lines):
+        if line.kind == "polyline":
+            tried = _solve(layout, gap, max_slope, level, lines, [*bent, k])
+            if tried is not None:
+                z = tried
+                bent.append(k)
+            continue
         for keep_level in (True, False):
             flat = [*level, k] if keep_level else level
-            tried = _solve(layout, gap, max_slope, flat, [*lines, k])
+            tried = _solve(layout, gap, max_slope, flat, [*lines, k], bent)
             if tried is not None:
                 z = tried
                 level += [k] if keep_level else []
@@ -131,12 +153,14 @@ def heights(
         )
     needed = tuple(
         (k, _slope_needed(layout, clearance, max_slope, lines, k))
-        for k in range(len(layout.weft_lines))
-        if k not in lines
+        for k, line in enumerate(layout.weft_lines)
+        if k not in lines and line.kind == "straight"
     )
     xy = layout.array
     points = tuple((float(x), float(y), float(h)) for (x, y), h in zip(xy, z, strict=True))
-    return Shape(layout, points, clearance, max_slope, tuple(level), tuple(lines), needed)
+    return Shape(
+        layout, points, clearance, max_slope, tuple(level), tuple(lines), needed, tuple(bent)
+    )
 
 
 def _slope_needed(
@@ -159,7 +183,12 @@ def _slope_needed(
 
 
 def _solve(
-    layout: Layout, separation: float, max_slope: float, level: list[int], lines: list[int]
+    layout: Layout,
+    separation: float,
+    max_slope: float,
+    level: list[int],
+    lines: list[int],
+    bent: Sequence[int] = (),
 ) -> np.ndarray | None:
     xy = layout.array
     m = len(xy)
@@ -179,8 +208,11 @@ def _solve(
     rows.extend(({i: 1.0, top: -1.0}, -INF, 0.0) for i in range(m))
     rows.append(({0: 1.0}, radius, radius))  # the fixed end lies on the table
     run = arc_lengths(xy)
-    for k in lines:
-        a, b = layout.weft_lines[k].first, layout.weft_lines[k].last
+    spans = [(k, layout.weft_lines[k].first, layout.weft_lines[k].last) for k in lines]
+    for k in bent:  # a polyline line: straight from each corner to the next
+        ends = layout.corners(layout.weft_lines[k])
+        spans += [(k, a, b) for a, b in pairwise(ends)]
+    for k, a, b in spans:
         for i in range(a + 1, b + 1):
             if k in level:
                 rows.append(({a: 1.0, i: -1.0}, 0.0, 0.0))
