@@ -44,8 +44,8 @@ def test_bad_closed_loop_options_exit_2_with_one_line(
 def test_each_pull_is_planned_from_the_string_as_the_last_pull_left_it(
     plan_dir: Callable[..., Path],
 ) -> None:
-    loop = untangle_closed_loop(_plan_json(plan_dir, "8_19"), seed=0)
-    assert len(loop.pulls) >= 2 and loop.pulls[0].planned_from.startswith("8_19")
+    loop = untangle_closed_loop(_plan_json(plan_dir, "9_49"), seed=0)
+    assert len(loop.pulls) >= 2 and loop.pulls[0].planned_from.startswith("9_49")
     for before, after in zip(loop.pulls, loop.pulls[1:], strict=False):
         # what the camera saw, through 0.5 mm of noise, is what the last pull left
         assert after.planned_from == before.run.final_knot

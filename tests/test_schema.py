@@ -26,7 +26,7 @@ from knotloom.output import read_json
 from knotloom.planning.pipeline import Configuration
 
 OPEN = "1+ 2- 3+ 1- 2+ 3-"
-PLANS = {"double-coin": [], "3_1": [], "8_19": [], "open": [OPEN, "--open"]}
+PLANS = {"double-coin": [], "3_1": [], "8_19": [], "9_49": [], "open": [OPEN, "--open"]}
 NAMES = {
     "plan.json": schema.PLAN,
     "untangle.json": schema.UNTANGLE,
@@ -118,11 +118,26 @@ def test_plan_writes_a_valid_plan_and_untangle(planned: dict[str, Path], name: s
     assert plan_json["schema"] == schema.PLAN and undo_json["schema"] == schema.UNTANGLE
 
 
-def test_8_19_plans_two_weft_passes(planned: dict[str, Path]) -> None:
-    plan_json = _read(planned["8_19"] / "plan.json")
+def test_9_49_plans_two_straight_weft_passes(planned: dict[str, Path]) -> None:
+    plan_json = _read(planned["9_49"] / "plan.json")
     kinds = [p["kind"] for p in plan_json["phases"]]
     assert kinds.count("weave") == 2 and kinds.count("regrasp") == 2
     assert len(plan_json["weave"]["weaving_sequences"]) == 2
+    passes = [x["pass"] for x in plan_json["weft_lines"]]
+    assert [x["kind"] for x in passes] == ["straight", "straight"]
+    assert all(len(x["waypoints"]) == 2 for x in passes)
+
+
+def test_8_19_plans_one_polyline_weft_pass(planned: dict[str, Path]) -> None:
+    plan_json = _read(planned["8_19"] / "plan.json")
+    kinds = [p["kind"] for p in plan_json["phases"]]
+    assert kinds.count("weave") == 1 and kinds.count("regrasp") == 1
+    (line,) = plan_json["weft_lines"]
+    assert line["pass"]["kind"] == "polyline" and len(line["pass"]["waypoints"]) > 2
+    assert plan_json["layout"]["passable"] == [True] and plan_json["layout"]["straight"] == [False]
+    bad = copy.deepcopy(plan_json)
+    bad["weft_lines"][0]["pass"]["kind"] = "curved"
+    assert "$.weft_lines[0].pass.kind" in _fails(bad)
 
 
 def test_open_string_plan_has_no_table_name(planned: dict[str, Path]) -> None:

@@ -107,7 +107,9 @@ def measure(codes: np.ndarray) -> dict[str, np.ndarray]:
     (N, n, 2), indexed by code, cut and end (0 right, 1 left): ``m``,
     ``first`` (length of the first weaving sequence), ``naive``, ``crossed``
     (some weaving sequence pulls a stretch that crosses itself, as
-    :func:`~knotloom.knots.weave.weave` finds) and ``under`` (the crossings
+    :func:`~knotloom.knots.weave.weave` finds), ``crossed_under`` (some such
+    self-crossing has the tip pass under its own trail, as
+    :attr:`~knotloom.knots.weave.Weave.weft_under_trail`) and ``under`` (the crossings
     whose laying passes the tip under a laid strand, as
     :func:`~knotloom.knots.realisable.passes_under` counts them).
     """
@@ -127,6 +129,7 @@ def measure(codes: np.ndarray) -> dict[str, np.ndarray]:
         "first": [],
         "naive": [],
         "crossed": [],
+        "crossed_under": [],
         "under": [],
     }
     for end in ENDS:
@@ -171,6 +174,8 @@ def _runs(
         "first": (weft & (run == 1)).sum(axis=-1),
         "naive": weft.sum(axis=-1) + warp_starts.sum(axis=-1),
         "crossed": (weft & beyond).any(axis=-1),
+        # the weft step's own passage, the later one (the tip's), goes under
+        "crossed_under": (weft & beyond & ~signs[..., :-1]).any(axis=-1),
         "under": (laid & ~signs & not_weft).sum(axis=-1),
     }
 
@@ -189,10 +194,13 @@ def census_rows(knots: Sequence[table.TableKnot]) -> list[CensusRow]:
         key = ((m * (n + 1) + (n - first)) * n + np.arange(n)[:, None]) * 2 + np.arange(2)
         best = key.reshape(len(members), -1).argmin(axis=1)
         best_cut, best_end = np.divmod(best, 2)
-        # the candidates' order (realisable.candidates): no self-crossing, m,
-        # passes under, -first, cut, end
+        # the candidates' order (realisable.candidates): no tip under its own
+        # trail, m, no self-crossing (straight before polyline), passes under,
+        # -first, cut, end
         under = result["under"]
-        first_key = ((result["crossed"] * (n + 1) + m) * (n + 1) + under) * (n + 1)
+        first_key = (
+            ((result["crossed_under"] * (n + 1) + m) * 2 + result["crossed"]) * (n + 1) + under
+        ) * (n + 1)
         plan_key = ((first_key + (n - first)) * n + np.arange(n)[:, None]) * 2 + np.arange(2)
         plan_cut, plan_end = np.divmod(plan_key.reshape(len(members), -1).argmin(axis=1), 2)
         for row, i in enumerate(members):

@@ -786,11 +786,19 @@ def _weave_text(w: Weave, r: Realisable) -> str:
         f"{'holds' if w.lemma2 else 'fails'}",
         f"Theorem 1 (no label twice in a weaving sequence): {'holds' if w.theorem1 else 'fails'}",
     ]
-    for i, crossings in enumerate(w.weft_self_crossings, 1):
+    pairs = zip(w.weft_self_crossings, w.weft_under_trail, strict=True)
+    for i, (crossings, under) in enumerate(pairs, 1):
         if crossings:
+            how = (
+                f"the tip passes under its own trail at {' '.join(u(x) for x in under)}, "
+                "so no pass with the hand above the tip makes it"
+                if under
+                else "the tip passes over its own trail there, so a polyline pass round rods "
+                "makes it"
+            )
             lines.append(
                 f"sequence {i} pulls a stretch that crosses itself at "
-                f"{' '.join(u(x) for x in crossings)}: one straight line cannot make it"
+                f"{' '.join(u(x) for x in crossings)}: one straight line cannot make it; {how}"
             )
     loops = ", ".join(f"{u(a)}-{u(b)}" for a, b in w.loops_through_loops) or "none"
     lines.append(f"loops through loops (paper §5): {loops}")

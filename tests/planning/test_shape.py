@@ -59,9 +59,14 @@ def test_each_line_is_kept_straight_as_it_can_be_and_says_why_not() -> None:
 
 
 def test_a_polyline_line_clears_its_own_trail_straight_from_corner_to_corner() -> None:
-    # 11n_15's plan: one polyline line; 8_19 cut 14 from the left: one whose pieces
+    # 11n_15's and 8_19's plans: one polyline line each; 10_137's: one whose pieces
     # cannot all be straight in 3D at slope 1 in 2
-    for name, cut, end, pieces in (("11n_15", 14, "left", True), ("8_19", 14, "left", False)):
+    cases = (
+        ("11n_15", 14, "left", True),
+        ("8_19", 14, "left", True),
+        ("10_137", 14, "right", False),
+    )
+    for name, cut, end, pieces in cases:
         w = weave(read_knot(name), end, cut)  # type: ignore[arg-type]
         lay = lay_out(w)
         (line,) = lay.weft_lines

@@ -88,8 +88,20 @@ def test_bad_plan_files_are_one_clear_error(trefoil: tuple[dict, dict]) -> None:
         scene(none)
 
 
+def test_a_polyline_pass_drives_the_tip_through_its_corners() -> None:
+    p = plan(read_knot("8_20"))
+    (line,) = p.layout.weft_lines
+    assert line.kind == "polyline"
+    s = scene(p.to_json())
+    (weave,) = (mv for mv in s.moves if mv.kind == "weave")
+    way = np.asarray(weave.paths[0][1])
+    planned = np.asarray(p.to_json()["weft_lines"][0]["pass"]["waypoints"])  # type: ignore[index]
+    assert len(way) == len(planned) - 1 > 2  # from the grasp on, corner to corner
+    assert np.allclose(way, planned[1:], atol=1e-3)
+
+
 def test_with_two_passes_the_tip_drives_the_plan_between_them() -> None:
-    p = plan(read_knot("8_19"))
+    p = plan(read_knot("9_49"))  # two straight passes (8_19's is now one polyline)
     assert p.motion.phases[-1].kind == "weave" and p.weave.regrasps == 2
     s = scene(p.to_json())
     kinds = [mv.kind for mv in s.moves]

@@ -33,7 +33,13 @@ import networkx as nx
 from knotloom.errors import StraightnessInfeasible
 from knotloom.knots.diagram import Diagram
 
-__all__ = ["STEP", "OrthogonalDrawing", "draw", "shape"]
+__all__ = ["COSTLY_BEND", "STEP", "OrthogonalDrawing", "draw", "shape"]
+
+#: What a bend on a polyline pass costs against one elsewhere: each corner of a
+#: pass is a rod the trailing string is drawn round, and the friction of every
+#: wrap multiplies the tension the hand needs (capstan), so a pass had better
+#: turn little; elsewhere a bend is a rod the warp is laid round once.
+COSTLY_BEND = 6
 
 E, N, W, S = 0, 1, 2, 3
 STEP = {E: (1, 0), N: (0, 1), W: (-1, 0), S: (0, -1)}
@@ -57,13 +63,17 @@ class OrthogonalDrawing:
         return sum(len(t) for t in self.turns)
 
 
-def shape(diagram: Diagram, straight: Iterable[int] = ()) -> tuple[tuple[int, ...], ...]:
-    """The bends of each piece in a minimum-bend orthogonal shape.
+def shape(
+    diagram: Diagram, straight: Iterable[int] = (), costly: Iterable[int] = ()
+) -> tuple[tuple[int, ...], ...]:
+    """The bends of each piece in a minimum-bend orthogonal shape; a bend on
+    a piece in ``costly`` counts :data:`COSTLY_BEND` bends.
 
     Raises :class:`StraightnessInfeasible` when the pieces in ``straight``
     cannot all stay straight.
     """
     keep = set(straight)
+    dear = set(costly)
     n = diagram.passages
     flow_net: nx.DiGraph[object] = nx.DiGraph()
     for i, cell in enumerate(diagram.cells):
@@ -81,7 +91,8 @@ def shape(diagram: Diagram, straight: Iterable[int] = ()) -> tuple[tuple[int, ..
         for a, b in ((right, left), (left, right)):
             key = (a, b, piece)
             mid = ("arc", *key)
-            flow_net.add_edge(a, mid, weight=1, capacity=capacity)
+            weight = COSTLY_BEND if piece in dear else 1
+            flow_net.add_edge(a, mid, weight=weight, capacity=capacity)
             flow_net.add_edge(mid, b, weight=0, capacity=capacity)
     try:
         flow = nx.min_cost_flow(flow_net)
@@ -98,9 +109,12 @@ def shape(diagram: Diagram, straight: Iterable[int] = ()) -> tuple[tuple[int, ..
     return tuple(turns)
 
 
-def draw(diagram: Diagram, straight: Iterable[int] = ()) -> OrthogonalDrawing:
-    """A minimum-bend orthogonal grid drawing keeping ``straight`` pieces straight."""
-    turns = shape(diagram, straight)
+def draw(
+    diagram: Diagram, straight: Iterable[int] = (), costly: Iterable[int] = ()
+) -> OrthogonalDrawing:
+    """A minimum-bend orthogonal grid drawing keeping ``straight`` pieces
+    straight, bending ``costly`` ones only where that saves bends elsewhere."""
+    turns = shape(diagram, straight, costly)
     graph, chain = _orthogonal_graph(diagram, turns)
     _refine(graph)
     xy = _compact(graph)

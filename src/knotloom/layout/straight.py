@@ -98,8 +98,8 @@ def _straightest(
     infeasible, so straightness never costs the bound.
     """
 
-    def within(pieces: set[int]) -> OrthogonalDrawing:
-        drawing = draw(diagram, pieces)
+    def within(pieces: set[int], costly: set[int] = frozenset()) -> OrthogonalDrawing:  # type: ignore[assignment]
+        drawing = draw(diagram, pieces, costly)
         if limit is not None and drawing.bends + 1 > limit:
             raise StraightnessInfeasible(f"more than {limit} segments")
         return drawing
@@ -110,8 +110,16 @@ def _straightest(
     bent = polyline_sequences(w)
     kept = [i for i in range(len(sequences)) if i not in bent]
     everything = set().union(*(straight_pieces(w, i) for i in kept))
+    # a polyline pass turns as little as it can (each corner a rod its trail is
+    # drawn round), unless that costs the bound
+    passes = set().union(*(straight_pieces(w, i) for i in bent)) - everything
     try:
-        drawing = within(everything)
+        try:
+            drawing = within(everything, passes)
+        except StraightnessInfeasible:
+            if not passes:
+                raise
+            drawing = within(everything)
         return (
             drawing,
             tuple(i not in bent for i in range(len(sequences))),

@@ -299,9 +299,11 @@ def _tying(
             moves.append(Move("regrasp", 0.3, grips=tip, note=phase.get("note", "hand-over")))
         elif len(pts) > 1:
             kind: MoveKind = "weave" if phase["kind"] == "weave" else "lay_warp"
-            note = (
-                "the straight weft pass" if kind == "weave" else "lay the warp, trailing the string"
-            )
+            note = "lay the warp, trailing the string"
+            if kind == "weave":  # a polyline pass goes corner to corner round its rods
+                note = (
+                    "the straight weft pass" if len(pts) == 2 else "the weft pass, point to point"
+                )
             moves.append(_drive(kind, list(pts[1:]), pts[0], note))
             here = pts[-1]
     moves.append(Move("settle", 1.0, grips=tip, note="hold the tip at its planned end"))
