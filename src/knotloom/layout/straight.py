@@ -26,6 +26,8 @@ string for that sequence's own pass.
 
 from __future__ import annotations
 
+from collections.abc import Iterable
+
 import numpy as np
 
 from knotloom.errors import StraightnessInfeasible
@@ -98,7 +100,7 @@ def _straightest(
     infeasible, so straightness never costs the bound.
     """
 
-    def within(pieces: set[int], costly: set[int] = frozenset()) -> OrthogonalDrawing:  # type: ignore[assignment]
+    def within(pieces: set[int], costly: Iterable[int] = ()) -> OrthogonalDrawing:
         drawing = draw(diagram, pieces, costly)
         if limit is not None and drawing.bends + 1 > limit:
             raise StraightnessInfeasible(f"more than {limit} segments")
