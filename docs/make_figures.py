@@ -2,9 +2,9 @@
 
     python docs/make_figures.py [--check]
 
-Plans the double coin and 7_1 with ``--pictures all`` into a temporary
+Plans the double coin, 7_1 and 8_19 with ``--pictures all`` into a temporary
 directory, as a user would, and copies the pictures the README shows into
-``docs/double-coin/``, ``docs/7_1/`` and ``docs/*-layout.svg``. With
+``docs/double-coin/``, ``docs/7_1/``, ``docs/8_19/`` and ``docs/*-layout.svg``. With
 ``--check`` it copies nothing and fails if an SVG there differs from what the
 plans draw now (the PNGs, matplotlib's, differ from one version to the next).
 """
@@ -23,6 +23,7 @@ SHOWN = {
     "double-coin": ["02-warp-1.svg", "03-weft-1.svg", "04-untangle-1-rod.svg",
                     "05-untangle-1-pull.svg", "view3d.png"],
     "7_1": ["03-weft-1.svg", "04-untangle-1-rod.svg", "view3d.png"],
+    "8_19": ["03-weft-1.svg"],
 }  # fmt: skip
 
 

@@ -11,7 +11,7 @@ import pytest
 from knotloom.knots import read_knot
 from knotloom.pictures.canvas import Canvas, to_png
 from knotloom.pictures.steps import step_panels, untangle_panels
-from knotloom.pictures.svg import STRING
+from knotloom.pictures.svg import STRING, WEFT
 from knotloom.planning import plan, untangle
 
 SVG = "{http://www.w3.org/2000/svg}"
@@ -98,6 +98,43 @@ def test_every_panel_draws_each_crossing_over_and_under_as_planned(name: str) ->
             through = [abs(float(np.dot(d, along))) for d in _segments_through(panel.svg, q)]
             drawn = any(c > 0.99 for c in through)
             assert drawn == over, f"{name} {panel.name}: crossing {code.user(label)}"
+
+
+@pytest.mark.parametrize("name", ["double-coin", "8_19"])  # a straight pass, a polyline one
+def test_the_weft_arrow_follows_the_pass_and_breaks_where_it_goes_under(name: str) -> None:
+    p = plan(read_knot(name))
+    fix, code = p.fixtures, p.layout.weave.code
+    pts, index = fix.array[:, :2], fix.passage_points()
+    ph = next(x for x in p.motion.phases if x.kind == "weave")
+    panel = next(x for x in step_panels(fix, p.motion) if x.name.startswith("03-weft"))
+    root = ET.fromstring(panel.svg)
+    title = root.findtext(SVG + "title") or ""
+    assert title.endswith("polyline weft pass" if name == "8_19" else "straight weft pass")
+    s1 = next(c for c in root.iter(SVG + "circle") if c.get("fill") == STRING)
+    shift = np.array([float(s1.get("cx", 0)) - pts[0, 0], float(s1.get("cy", 0)) + pts[0, 1]])
+    arrow = [
+        np.array([[float(e.get(f"{c}{k}", 0)) for c in "xy"] for k in "12"])
+        for e in root.iter(SVG + "line")
+        if e.get("stroke") == WEFT
+    ]
+    grasp = int(np.argmin(np.linalg.norm(fix.array - np.asarray(ph.waypoints[0]), axis=1)))
+    checked = 0
+    for pos, (label, over) in enumerate(code.entries()):
+        i = index[pos]
+        if not grasp < i <= ph.span[1]:
+            continue  # the pass draws the string from its grasp on
+        q = np.array([shift[0] + pts[i, 0], shift[1] - pts[i, 1]])
+        along = pts[i + 1] - pts[i - 1]
+        along = np.array([along[0], -along[1]]) / np.linalg.norm(along)
+        through = False
+        for a, b in arrow:
+            d = b - a
+            t = np.clip(np.dot(q - a, d) / max(np.dot(d, d), 1e-12), 0, 1)
+            if np.linalg.norm(a + t * d - q) < 0.02:
+                through |= abs(float(np.dot(d / np.linalg.norm(d), along))) > 0.99
+        assert through == over, f"{name}: the pass at crossing {code.user(label)}"
+        checked += 1
+    assert checked >= 4
 
 
 def _pdf_string_runs(page: Any, pt_per_mm: float) -> list[np.ndarray]:

@@ -13,6 +13,7 @@ ships (so a machine without system fonts still draws the labels).
 
 from __future__ import annotations
 
+import itertools
 import os
 import xml.etree.ElementTree as ET
 from collections.abc import Iterable, Mapping, Sequence
@@ -104,18 +105,15 @@ class Canvas:
     ) -> None:
         """An arrow from ``start`` to ``end``, broken on either side of each
         point of ``under`` (where what it shows passes under a strand)."""
-        a = np.asarray(start, dtype=float)[:2]
-        b = np.asarray(end, dtype=float)[:2]
-        length = max(float(np.linalg.norm(b - a)), 1e-9)
-        half = width * 2.5 / length
-        shares = sorted(float(np.dot(np.asarray(q, dtype=float)[:2] - a, b - a)) / length**2
-                        for q in under)  # fmt: skip
-        pieces, low = [], 0.0
-        for t in shares:
-            if t - half > low:
-                pieces.append((low, t - half))
-            low = max(low, t + half)
-        pieces.append((low, 1.0))
+        self.arrow_along([start, end], color, width, under)
+
+    def arrow_along(
+        self, points: Sequence[Point], color: str, width: float, under: Sequence[Point] = ()
+    ) -> None:
+        """An arrow along the path ``points``, its head at the last, broken on
+        either side of each point of ``under`` (in order along the path: a
+        path that crosses itself passes under at one visit, not both)."""
+        path = [np.asarray(p, dtype=float)[:2] for p in points]
         head = "head" + color.lstrip("#")
         if head not in self._heads:  # one arrowhead per colour: resvg has no context-stroke
             self._heads.add(head)
@@ -131,19 +129,38 @@ class Canvas:
                 orient="auto",
             )
             self._add("path", marker, d="M0,0 L10,5 L0,10 z", fill=color)
-        for n, (t0, t1) in enumerate(pieces):
-            (x0, y0), (x1, y1) = self.xy(a + t0 * (b - a)), self.xy(a + t1 * (b - a))
-            line = self._add(
-                "line",
-                x1=f"{x0:.2f}",
-                y1=f"{y0:.2f}",
-                x2=f"{x1:.2f}",
-                y2=f"{y1:.2f}",
-                stroke=color,
-                **{"stroke-width": f"{width:.2f}", "stroke-linecap": "round"},
-            )
-            if n == len(pieces) - 1:
-                line.set("marker-end", f"url(#{head})")
+        legs = list(itertools.pairwise(path))
+        shares: list[list[float]] = [[] for _ in legs]
+        leg = 0
+        for q in (np.asarray(q, dtype=float)[:2] for q in under):
+            for k in range(leg, len(legs)):  # the first piece on from the last break
+                a, b = legs[k]
+                t = float(np.dot(q - a, b - a)) / max(float(np.dot(b - a, b - a)), 1e-18)
+                if 0.0 <= t <= 1.0 and float(np.linalg.norm(q - a - t * (b - a))) <= width:
+                    shares[k].append(t)
+                    leg = k
+                    break
+        for k, (a, b) in enumerate(legs):
+            half = width * 2.5 / max(float(np.linalg.norm(b - a)), 1e-9)
+            pieces, low = [], 0.0
+            for t in sorted(shares[k]):
+                if t - half > low:
+                    pieces.append((low, t - half))
+                low = max(low, t + half)
+            pieces.append((low, 1.0))
+            for n, (t0, t1) in enumerate(pieces):
+                (x0, y0), (x1, y1) = self.xy(a + t0 * (b - a)), self.xy(a + t1 * (b - a))
+                line = self._add(
+                    "line",
+                    x1=f"{x0:.2f}",
+                    y1=f"{y0:.2f}",
+                    x2=f"{x1:.2f}",
+                    y2=f"{y1:.2f}",
+                    stroke=color,
+                    **{"stroke-width": f"{width:.2f}", "stroke-linecap": "round"},
+                )
+                if k == len(legs) - 1 and n == len(pieces) - 1:
+                    line.set("marker-end", f"url(#{head})")
 
     def text(
         self,

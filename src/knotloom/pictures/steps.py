@@ -2,11 +2,12 @@
 plan) follows, after the paper's figures 4, 6 and 12.
 
 For a plan: the layout with its fixtures, then per weaving sequence the warp
-laid up to it (the rest of the string dashed, not laid yet) and the straight
-weft pass; for an untangling, two panels per pull: the rod aligning the cells
-(their largest inscribed circles and the rod's vectors), then the grasp and
-the pull. The string breaks wherever it passes under, so over and under read
-as on a knot diagram.
+laid up to it (the rest of the string dashed, not laid yet) and the weft
+pass, straight or a polyline round its corner rods; for an untangling, two
+panels per pull: the rod aligning the cells (their largest inscribed
+circles and the rod's vectors), then the grasp and the pull. The string
+breaks wherever it passes under, so over and under read as on a knot
+diagram.
 
 >>> from knotloom.planning import plan, untangle
 >>> from knotloom.knots import read_knot
@@ -84,9 +85,9 @@ def step_panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) 
     width = max(lay.diameter, lay.pitch / 10)
     rods, supports = plural(fix.rods, "rod"), plural(fix.supports, "support")
     canvas = _board(fix, f"1. Layout and fixtures: {rods}, {supports}")
-    for line in lay.weft_lines:
-        a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]
-        canvas.polyline([a, b], WEFT, width * 3, opacity=0.3)
+    for line in lay.weft_lines:  # a polyline line bends round its corner rods
+        span = pts[fix.path_index[line.first] : fix.path_index[line.last] + 1]
+        canvas.polyline(span, WEFT, width * 3, opacity=0.3)
     out = [StepPanel("01-layout", canvas.svg())]
     weaves = [p for p in moves.phases if p.kind == "weave"]
     for n, ph in enumerate(weaves, 1):
@@ -94,13 +95,14 @@ def step_panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) 
         out.append(
             StepPanel(f"{2 * n:02d}-warp-{ph.sequence}", _board(fix, title, ph.span[0]).svg())
         )
-        canvas = _board(fix, f"{2 * n + 1}. Re-grasp, then one straight weft pass")
+        how = "straight" if len(ph.waypoints) == 2 else "polyline"
+        canvas = _board(fix, f"{2 * n + 1}. Re-grasp, then one {how} weft pass")
         passes_under = [  # the pass's own passages that go under: the arrow breaks there
             pts[i]
             for i, over in zip(fix.passage_points(), lay.weave.code.over, strict=True)
             if not over and ph.span[0] <= i <= ph.span[1]
         ]
-        canvas.arrow(ph.waypoints[0], ph.waypoints[-1], WEFT, width * 1.2, passes_under)
+        canvas.arrow_along(ph.waypoints, WEFT, width * 1.2, passes_under)
         out.append(StepPanel(f"{2 * n + 1:02d}-weft-{ph.sequence}", canvas.svg()))
     if undo is not None:
         out += untangle_panels(undo, first=len(out) + 1, pitch=lay.pitch)
