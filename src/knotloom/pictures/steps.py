@@ -95,7 +95,7 @@ def step_panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) 
         out.append(
             StepPanel(f"{2 * n:02d}-warp-{ph.sequence}", _board(fix, title, ph.span[0]).svg())
         )
-        how = "straight" if len(ph.waypoints) == 2 else "polyline"
+        how = "polyline" if ph.polyline else "straight"
         canvas = _board(fix, f"{2 * n + 1}. Re-grasp, then one {how} weft pass")
         passes_under = [  # the pass's own passages that go under: the arrow breaks there
             pts[i]
