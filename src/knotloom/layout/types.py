@@ -86,10 +86,7 @@ class Layout:
         >>> lay.corners(line) == (line.first, line.last)
         True
         """
-        d = np.diff(self.array[line.first : line.last + 1], axis=0)
-        turn = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
-        scale = np.linalg.norm(d[:-1], axis=1) * np.linalg.norm(d[1:], axis=1)
-        bends = line.first + 1 + np.flatnonzero(np.abs(turn) > 1e-9 * scale)
+        bends = line.first + 1 + np.flatnonzero(_turns(self.array[line.first : line.last + 1]))
         return (line.first, *bends.tolist(), line.last)
 
     @property
@@ -99,10 +96,7 @@ class Layout:
 
     @property
     def bends(self) -> int:
-        d = np.diff(self.array, axis=0)
-        cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
-        scale = np.linalg.norm(d[:-1], axis=1) * np.linalg.norm(d[1:], axis=1)
-        return int(np.sum(np.abs(cross) > 1e-9 * scale))
+        return int(np.sum(_turns(self.array)))
 
     @property
     def grid(self) -> tuple[int, int]:
@@ -145,3 +139,11 @@ class Layout:
             "straight": list(self.straight),
             "passable": list(self.passable),
         }
+
+
+def _turns(points: np.ndarray) -> np.ndarray:
+    """For each inner vertex of a 2D polyline, whether the string turns there."""
+    d = np.diff(points, axis=0)
+    cross = d[:-1, 0] * d[1:, 1] - d[:-1, 1] * d[1:, 0]
+    scale = np.linalg.norm(d[:-1], axis=1) * np.linalg.norm(d[1:], axis=1)
+    return np.abs(cross) > 1e-9 * scale
