@@ -80,7 +80,8 @@ def figures() -> str:
         + (f" ({_names(crooked)})" if crooked else "")
         + ": `plan.json` says why in the line's `why_not`.",
         f"- The plan's re-grasps equal WEAVE's best m for {at_best:,} of {len(ok):,} "
-        f"({100 * at_best / max(len(ok), 1):.1f}%). The plan's m exceeds the best m for "
+        f"({100 * at_best / max(len(ok), 1):.1f}%; issue 11 aims at 99%). The plan's m "
+        "exceeds the best m for "
         f"{sum(m_over.values()):,}{over}, and {warp:,} plans add re-grasps for the warp "
         "(Lemma 2 failing).",
         f"- `knotloom census --plan` took {wall}.",
