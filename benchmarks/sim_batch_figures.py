@@ -6,7 +6,10 @@ through ``knotloom census --simulate --robot R``, and keeps each batch's rows
 in ``benchmarks/results/sim-R.csv``. Without ``--run`` it only reads those
 files. Either way it prints the tables and rewrites the README between
 ``<!-- figures: sim-batch -->`` and ``<!-- /figures -->`` (with
-:mod:`readme`), so the figures there are the rows' and cannot go stale.
+:mod:`readme`), so the figures there are the rows' and cannot go stale; the
+same for ``sim-at-pass``: over the mocap batch's weft crossings, the
+simulated separation when the tip went through each (``tie_at_pass``) as a
+share of the planned one.
 
     PYTHONPATH=src python benchmarks/sim_batch_figures.py [--run] [--jobs 2]
 """
@@ -110,6 +113,56 @@ def four(batches: dict[str, list[dict[str, str]]]) -> str:
     return "\n".join(lines) + "\n"
 
 
+def at_pass(got: list[dict[str, str]]) -> str:
+    """The shed as the tip went through it: over every weft crossing of the
+    batch, the simulated separation at the pass over the planned one, its
+    distribution where the weft goes under a held strand and where it goes
+    over a laid one, each crossing below 50 % of it and how many more are
+    below 80 %."""
+    shares: dict[str, list[tuple[float, str, str]]] = {"under": [], "over": []}
+    missed: list[str] = []
+    for r in got:
+        for cell in r.get("tie_at_pass", "").split():
+            label, value = cell.split("=")
+            at, planned, side = value.split("/")
+            if at == "-":
+                missed.append(f"{r['name']} crossing {label}")
+            else:
+                shares[side].append((float(at) / float(planned), r["name"], label))
+    if not any(shares.values()):
+        return "no `tie_at_pass` in the rows: run the batch with `--run`\n"
+
+    def quantile(values: list[float], q: float) -> float:  # as numpy's default
+        pos = q * (len(values) - 1)
+        lo = int(pos)
+        hi = min(lo + 1, len(values) - 1)
+        return values[lo] + (pos - lo) * (values[hi] - values[lo])
+
+    lines = [
+        "| the weft goes | crossings passed | knots | min | lower quartile | median "
+        "| upper quartile | max | at least 80 % |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    for side, what in (("under", "under a held strand"), ("over", "over a laid strand")):
+        values = sorted(v for v, _, _ in shares[side])
+        if not values:
+            continue
+        knots = len({name for _, name, _ in shares[side]})
+        lines.append(
+            f"| {what} | {len(values)} | {knots} | "
+            + " | ".join(f"{100 * quantile(values, q):.0f} %" for q in (0, 0.25, 0.5, 0.75, 1))
+            + f" | {sum(v >= 0.8 for v in values)} of {len(values)} |"
+        )
+    low = sorted((v, name, label, side) for side in shares for v, name, label in shares[side])
+    below = [f"{name} {label} ({side}): {100 * v:.0f} %" for v, name, label, side in low if v < 0.5]
+    between = sum(0.5 <= v < 0.8 for v, *_ in low)
+    if below:
+        lines += ["", "Below 50 %: " + "; ".join(below) + f"; and {between} more below 80 %."]
+    if missed:
+        lines += ["", "Never passed (the tie stopped first): " + "; ".join(missed) + "."]
+    return "\n".join(lines) + "\n"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--run", action="store_true", help="run the batches first (hours)")
@@ -131,7 +184,10 @@ def main() -> None:
     batches = {robot: rows(robot) for robot in HOLDERS if (RESULTS / f"sim-{robot}.csv").exists()}
     if not batches:
         sys.exit("no batch rows in benchmarks/results: run with --run first")
-    for name, text in (("sim-four", four(batches)), ("sim-batch", tables(batches))):
+    texts = [("sim-four", four(batches)), ("sim-batch", tables(batches))]
+    if "none" in batches:
+        texts.append(("sim-at-pass", at_pass(batches["none"])))
+    for name, text in texts:
         print(text)
         rewrite(name, text, "sim_batch_figures.py")
 

@@ -121,6 +121,13 @@ def test_the_simulation_batch_runs_with_arms_and_counts_their_grasps(
     assert "simulation with robot scara: tied 1 of 1 (100.0 %), untangled 1 of 1" in out
     (row,) = census.sim_rows([table.knots()[0]], robot="none")
     assert row.robot == "none" and row.tie_grasps == "1/1" and row.untangle_grasps == "1/1"
+    # the trefoil's one pass goes over crossing 1 and under the held strand of 2
+    cells = dict(cell.split("=") for cell in row.tie_at_pass.split())
+    assert {label: value.split("/")[2] for label, value in cells.items()} == {
+        "1": "over",
+        "2": "under",
+    }
+    assert all(float(value.split("/")[0]) > 0 for value in cells.values())
 
 
 def test_robot_without_simulate_is_one_line_and_exit_2(capsys: pytest.CaptureFixture[str]) -> None:

@@ -19,7 +19,7 @@ import hashlib
 import json
 import random
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, TypedDict, TypeVar, overload
@@ -485,7 +485,11 @@ def summary(rows: Sequence[CensusRow]) -> list[Summary]:
 class SimRow:
     """One knot of a simulation batch: who held the string (``none``: the
     mocap hands), both runs' verdicts, failures, figures and grasps
-    (executed of planned)."""
+    (executed of planned), and ``tie_at_pass``: at each crossing a weft pass
+    makes, the simulated separation when the tip passed it, the planned one
+    and which way the weft goes, ``label=at/planned/under`` (or ``/over``) in
+    mm, space-separated (``label=-/planned/...`` where the tip never passed
+    it; empty when the tie did not run)."""
 
     name: str
     robot: str
@@ -499,6 +503,7 @@ class SimRow:
     untangle_grasps: str
     sim_seconds: float
     wall_seconds: float
+    tie_at_pass: str = ""
 
 
 SIM_COLUMNS = tuple(f.name for f in dataclasses.fields(SimRow))
@@ -512,6 +517,24 @@ def _run_figures(run: Any) -> tuple[bool, str, float, str, float, float]:
     grasps = f"{run.regrasps_executed}/{run.regrasps_planned}"
     overlap = round(run.max_overlap_mm, 3)
     return run.success, run.failure or "", overlap, grasps, run.sim_time_s, run.wall_time_s
+
+
+def _at_pass(run: Any, plan_json: Mapping[str, Any]) -> str:
+    """The :attr:`SimRow.tie_at_pass` text of a tying run: the weft crossings of
+    the plan's passes, in the order the passes make them."""
+    woven = [c for p in plan_json["phases"] if p["kind"] == "weave" for c in p["crossings"]]
+    # each crossing is removed at the tip's passage: its sign is the weft's
+    side = {str(label): "over" if sign == "+" else "under" for label, sign in
+            plan_json["weave"]["removal_order"]}  # fmt: skip
+    gaps = {str(c.label): c for c in run.crossings}
+    cells = []
+    for label in woven:
+        c = gaps.get(str(label))
+        if c is None:
+            continue
+        at = "-" if c.at_pass_mm is None else f"{c.at_pass_mm:.2f}"
+        cells.append(f"{label}={at}/{c.planned_mm:.2f}/{side[str(label)]}")
+    return " ".join(cells)
 
 
 def sim_rows(knots: Sequence[Any], robot: str = "none") -> list[SimRow]:
@@ -546,7 +569,8 @@ def sim_rows(knots: Sequence[Any], robot: str = "none") -> list[SimRow]:
                 runs.append(f"{type(error).__name__}: {error}")
         tie, undo = (_run_figures(r) for r in runs)
         seconds = (round(tie[4] + undo[4], 3), round(tie[5] + undo[5], 3))
-        rows.append(SimRow(knot.name, robot, *tie[:4], *undo[:4], *seconds))
+        at_pass = "" if isinstance(runs[0], str) else _at_pass(runs[0], plan_json)
+        rows.append(SimRow(knot.name, robot, *tie[:4], *undo[:4], *seconds, at_pass))
     return rows
 
 
