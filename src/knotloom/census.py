@@ -521,11 +521,11 @@ def _run_figures(run: Any) -> tuple[bool, str, float, str, float, float]:
 
 def _at_pass(run: Any, plan_json: Mapping[str, Any]) -> str:
     """The :attr:`SimRow.tie_at_pass` text of a tying run: the weft crossings of
-    the plan's passes, in the order the passes make them."""
+    the plan's passes, pass by pass, each pass's in removal order."""
     woven = [c for p in plan_json["phases"] if p["kind"] == "weave" for c in p["crossings"]]
     # each crossing is removed at the tip's passage: its sign is the weft's
-    side = {str(label): "over" if sign == "+" else "under" for label, sign in
-            plan_json["weave"]["removal_order"]}  # fmt: skip
+    removed = plan_json["weave"]["removal_order"]
+    side = {str(label): "over" if sign == "+" else "under" for label, sign in removed}
     gaps = {str(c.label): c for c in run.crossings}
     cells = []
     for label in woven:
