@@ -117,8 +117,8 @@ def at_pass(got: list[dict[str, str]]) -> str:
     """The shed as the tip went through it: over every weft crossing of the
     batch, the simulated separation at the pass over the planned one, its
     distribution where the weft goes under a held strand and where it goes
-    over a laid one, each crossing below 50 % of it and how many more are
-    below 80 %."""
+    over a laid one, the ten lowest below 50 % of it and how many more are
+    below 50 % and 80 %."""
     shares: dict[str, list[tuple[float, str, str]]] = {"under": [], "over": []}
     missed: list[str] = []
     for r in got:
@@ -154,10 +154,11 @@ def at_pass(got: list[dict[str, str]]) -> str:
             + f" | {sum(v >= 0.8 for v in values)} of {len(values)} |"
         )
     low = sorted((v, name, label, side) for side in shares for v, name, label in shares[side])
-    below = [f"{name} {label} ({side}): {100 * v:.0f} %" for v, name, label, side in low if v < 0.5]
+    half = [f"{name} {label} ({side}): {100 * v:.0f} %" for v, name, label, side in low if v < 0.5]
     between = sum(0.5 <= v < 0.8 for v, *_ in low)
-    if below:
-        lines += ["", "Below 50 %: " + "; ".join(below) + f"; and {between} more below 80 %."]
+    if half:
+        more = f"; {len(half) - 10} more below 50 %" if len(half) > 10 else ""
+        lines += ["", "Lowest: " + "; ".join(half[:10]) + f"{more}; {between} more below 80 %."]
     if missed:
         lines += ["", "Never passed (the tie stopped first): " + "; ".join(missed) + "."]
     return "\n".join(lines) + "\n"
