@@ -119,7 +119,7 @@ def motion(fix: Fixtures) -> MotionPlan:
     at = fix.passage_points()  # path index of each passage
     last = {label: p for p, label in enumerate(w.code.labels)}
     top = max([float(path[:, 2].max())] + [f.height for f in fix.items]) + SAFE_MM
-    lines = {line.sequence: line for line in lay.weft_lines}
+    lines = {line.sequence: (k, line) for k, line in enumerate(lay.weft_lines)}
     phases: list[Phase] = []
     cursor = 0
     for i in reversed(range(len(w.weaving_sequences))):
@@ -127,13 +127,9 @@ def motion(fix: Fixtures) -> MotionPlan:
         start = at[last[seq[-1]]]
         stop = len(path) - 1 if i == 0 else at[last[seq[0]]]
         phases += _lay(fix, cursor, start, at)
-        line = lines.get(i)
+        k, line = lines.get(i, (-1, None))
         # straight in 3D: one segment for the hand; otherwise it follows the string
-        straight = (
-            line is not None
-            and line.complete
-            and lay.weft_lines.index(line) in (fix.shape.straight_lines)
-        )
+        straight = line is not None and line.complete and k in fix.shape.straight_lines
         polyline = line is not None and line.complete and line.kind == "polyline"
         if line is not None:
             start = fix.path_index[line.first]
@@ -159,7 +155,7 @@ def motion(fix: Fixtures) -> MotionPlan:
             assert line is not None
             # the hand turns at the layout's corners, outside the rods; where the pieces
             # between them are not straight in 3D it also passes each crossing at its height
-            if lay.weft_lines.index(line) in fix.shape.polyline_lines:
+            if k in fix.shape.polyline_lines:
                 inner: tuple[int, ...] = lay.corners(line)[1:-1]
             else:
                 inner = tuple(range(line.first + 1, line.last))
