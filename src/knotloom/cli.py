@@ -791,7 +791,8 @@ def _weave_text(w: Weave, r: Realisable) -> str:
         if crossings:
             how = (
                 f"the tip passes under its own trail at {' '.join(u(x) for x in under)}, "
-                "so no pass with the hand above the tip makes it"
+                "and knotloom plans no such pass (the hand holding the tip would have to "
+                "go under the trail it lays)"
                 if under
                 else "the tip passes over its own trail there, so a polyline pass round rods "
                 "makes it"

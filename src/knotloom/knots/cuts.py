@@ -59,7 +59,7 @@ class CutRank:
     sequence pulls a stretch that crosses itself, the number of crossings a
     plan passes the tip under (:func:`~knotloom.knots.realisable.passes_under`),
     and whether some such self-crossing has the tip pass under its own trail
-    (no pass with the hand above the tip makes that one)."""
+    (knotloom plans no such pass: the hand would go under the trail it lays)."""
 
     cut: int
     end: End
