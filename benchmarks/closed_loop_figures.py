@@ -79,11 +79,13 @@ def table(rows: list[dict[str, str]]) -> str:
     lines = ["| " + " | ".join(head) + " | what failed |", "| --- " * 5 + "|"]
     for r in rows:
         ok = "yes" if r["success"] == "True" else "no"
-        cells = (r["name"], r["planned_pulls"], ok, r["pulls"], r["failure"])
+        cells = (r["name"], r["planned_pulls"], ok, r["pulls"], r["failure"].replace("|", "/"))
         lines.append("| " + " | ".join(cells) + " |")
+    from knotloom.loop import NOISE_MM
+
     done = sum(r["success"] == "True" for r in rows)
     lines.append("")
-    lines.append(f"{done} of {len(rows)} untangled, each run once (seed 0, 0.5 mm noise).")
+    lines.append(f"{done} of {len(rows)} untangled, each run once (seed 0, {NOISE_MM:g} mm noise).")
     return "\n".join(lines)
 
 
@@ -97,8 +99,9 @@ def main() -> None:
     if args.run:
         names = args.knots.split(",") if args.knots else several_pulls(args.max_crossings)
         run(names, args.work)
+    runs = args.work.iterdir() if args.work.is_dir() else iter(())
     dirs = sorted(
-        (d for d in args.work.iterdir() if (d / "sim-untangle.json").exists()),
+        (d for d in runs if (d / "sim-untangle.json").exists()),
         key=lambda d: [int(x) if x.isdigit() else x for x in re.split(r"(\d+)", d.name)],
     )
     if not dirs:
