@@ -62,12 +62,11 @@ def row(d: Path) -> dict[str, str]:
     """One run's row, from its ``untangle.json`` and ``sim-untangle.json``."""
     undo = json.loads((d / "untangle.json").read_text())
     sim = json.loads((d / "sim-untangle.json").read_text())
-    made = {int(m[1]) for e in sim["events"] if (m := re.match(r"pull (\d+): planned", e))}
     return {
         "name": d.name,
         "planned_pulls": str(len(undo["pulls"])),
         "success": str(sim["success"]),
-        "pulls": str(max(made, default=0)),
+        "pulls": str(sim["regrasps_planned"]),  # knotloom.loop: one grasp per pull it planned
         "failure": sim["failure"] or "",
         "sim_seconds": f"{sim['sim_time_s']:.1f}",
         "wall_seconds": f"{sim['wall_time_s']:.1f}",

@@ -23,6 +23,8 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
+
 from readme import rewrite
 
 RESULTS = Path(__file__).resolve().parent / "results"
@@ -132,12 +134,6 @@ def at_pass(got: list[dict[str, str]]) -> str:
     if not any(shares.values()):
         return "no `tie_at_pass` in the rows: run the batch with `--run`\n"
 
-    def quantile(values: list[float], q: float) -> float:  # as numpy's default
-        pos = q * (len(values) - 1)
-        lo = int(pos)
-        hi = min(lo + 1, len(values) - 1)
-        return values[lo] + (pos - lo) * (values[hi] - values[lo])
-
     lines = [
         "| the weft goes | crossings passed | knots | min | lower quartile | median "
         "| upper quartile | max | at least 80 % |",
@@ -150,7 +146,7 @@ def at_pass(got: list[dict[str, str]]) -> str:
         knots = len({name for _, name, _ in shares[side]})
         lines.append(
             f"| {what} | {len(values)} | {knots} | "
-            + " | ".join(f"{100 * quantile(values, q):.0f} %" for q in (0, 0.25, 0.5, 0.75, 1))
+            + " | ".join(f"{100 * q:.0f} %" for q in np.quantile(values, (0, 0.25, 0.5, 0.75, 1)))
             + f" | {sum(v >= 0.8 for v in values)} of {len(values)} |"
         )
     low = sorted((v, name, label, side) for side in shares for v, name, label in shares[side])
