@@ -28,7 +28,7 @@ def _expected(knot: table.TableKnot) -> census.CensusRow:
         best_end=best.end,
         naive_regrasps=best.naive_regrasps,
         realisable_m=can.plan.regrasps,
-        realisable_regrasps=can.plan_regrasps,
+        raised_warp=len(can.raised),
     )
 
 
@@ -71,19 +71,20 @@ def test_summary_counts_every_knot() -> None:
 
 
 def test_plan_summary_sets_the_plans_re_grasps_against_best_m() -> None:
-    names = ("3_1", "8_19", "8_20", "9_46", "10_57")
+    names = ("3_1", "8_19", "8_20", "9_40", "10_57", "11n_21")
     knots = [table.lookup(name) for name in names]
     weaves = census.census_rows(knots)
     plans = census.plan_rows(knots)
-    (_, eight, nine, ten) = census.plan_summary(plans, weaves)
+    (_, eight, nine, ten, eleven) = census.plan_summary(plans, weaves)
     # 8_19 and 8_20: best m 1 by a polyline pass over its own trail
     assert (eight["knots"], eight["mean_m_best"], eight["mean_m_plan"]) == (2, 1.0, 1.0)
     assert eight["at_best_m"] == 2 and eight["mean_regrasps"] == 1.0
-    # 9_46: m 1, but two more re-grasps for the warp (Lemma 2 fails)
-    assert (nine["mean_m_best"], nine["mean_m_plan"], nine["mean_regrasps"]) == (1.0, 1.0, 3.0)
-    assert nine["at_best_m"] == 0
-    # 10_57: m_plan 2 against best m 1 (its best pulls pass under their own trail)
-    assert (ten["mean_m_best"], ten["mean_m_plan"], ten["at_best_m"]) == (1.0, 2.0, 0)
+    # 9_40: m 2; Lemma 2 fails at 3, whose strand the warp raises instead of a re-grasp
+    assert (nine["mean_m_best"], nine["mean_m_plan"], nine["mean_regrasps"]) == (2.0, 2.0, 2.0)
+    assert nine["at_best_m"] == 1
+    # 10_57 and 11n_21: best m 1 by a polyline pass under a stretch of its own trail
+    for s in (ten, eleven):
+        assert (s["mean_m_best"], s["mean_m_plan"], s["at_best_m"]) == (1.0, 1.0, 1)
     (three,) = census.plan_summary(plans[:1], weaves[:1])
     assert three["at_best_m"] == 1
 

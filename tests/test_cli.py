@@ -117,7 +117,7 @@ def test_census_writes_csv_atomically(capsys: pytest.CaptureFixture[str], tmp_pa
         "best_end",
         "naive_regrasps",
         "realisable_m",
-        "realisable_regrasps",
+        "raised_warp",
     ]
     assert [p.name for p in tmp_path.iterdir()] == ["census.csv"]
 

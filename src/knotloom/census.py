@@ -62,7 +62,7 @@ COLUMNS = (
     "best_end",
     "naive_regrasps",
     "realisable_m",
-    "realisable_regrasps",
+    "raised_warp",
 )
 
 
@@ -74,10 +74,11 @@ class CensusRow:
     ``m_best`` is the fewest over all cuts and ends (ties broken as in
     :func:`knotloom.knots.weave.best_weave`), found at ``best_cut`` from ``best_end``;
     ``naive_regrasps`` is paper §3.3's count for that same cut and end.
-    ``realisable_m`` and ``realisable_regrasps`` are what a plan can realise
-    (:func:`~knotloom.knots.realisable.realisable`'s m_plan and plan
-    re-grasps): m of the first candidate, and that with the re-grasps its warp
-    adds (``census --plan``'s ``m_plan`` and ``regrasps`` are the plan's own).
+    ``realisable_m`` is what a plan can realise
+    (:func:`~knotloom.knots.realisable.realisable`'s m_plan): m of the first
+    candidate, and ``raised_warp`` the strands its warp raises to pass the tip
+    under, laid over first (``census --plan``'s ``m_plan`` and ``regrasps`` are
+    the plan's own).
     """
 
     name: str
@@ -89,7 +90,7 @@ class CensusRow:
     best_end: str
     naive_regrasps: int
     realisable_m: int
-    realisable_regrasps: int
+    raised_warp: int
 
     def as_tuple(self) -> tuple[object, ...]:
         return tuple(getattr(self, c) for c in COLUMNS)
@@ -194,12 +195,13 @@ def census_rows(knots: Sequence[table.TableKnot]) -> list[CensusRow]:
         key = ((m * (n + 1) + (n - first)) * n + np.arange(n)[:, None]) * 2 + np.arange(2)
         best = key.reshape(len(members), -1).argmin(axis=1)
         best_cut, best_end = np.divmod(best, 2)
-        # the candidates' order (realisable.candidates): no tip under its own
-        # trail, m, no self-crossing (straight before polyline), passes under,
-        # -first, cut, end
+        # the candidates' order (realisable.candidates): m, no self-crossing
+        # (straight before polyline), the tip over its trail before under it,
+        # fewer raised warp strands, -first, cut, end
         under = result["under"]
         first_key = (
-            ((result["crossed_under"] * (n + 1) + m) * 2 + result["crossed"]) * (n + 1) + under
+            ((m.astype(np.int64) * 2 + result["crossed"]) * 2 + result["crossed_under"]) * (n + 1)
+            + under
         ) * (n + 1)
         plan_key = ((first_key + (n - first)) * n + np.arange(n)[:, None]) * 2 + np.arange(2)
         plan_cut, plan_end = np.divmod(plan_key.reshape(len(members), -1).argmin(axis=1), 2)
@@ -216,7 +218,7 @@ def census_rows(knots: Sequence[table.TableKnot]) -> list[CensusRow]:
                 best_end=ENDS[e],
                 naive_regrasps=int(result["naive"][row, c, e]),
                 realisable_m=int(m[row, pc, pe]),
-                realisable_regrasps=int(m[row, pc, pe] + under[row, pc, pe]),
+                raised_warp=int(under[row, pc, pe]),
             )
     return [r for r in rows if r is not None]
 
@@ -440,25 +442,25 @@ def plan_summary(rows: Sequence[PlanRow], weaves: Sequence[CensusRow]) -> list[d
 
 class Summary(TypedDict):
     """One crossing number of the census: its knots, mean m from the right end
-    and at the best cut, what a plan can realise (m_plan, re-grasps, and the
-    knots whose re-grasps are best m), the mean naive count, and knots by
-    their best m."""
+    and at the best cut, what a plan can realise (m_plan, the warp strands it
+    raises, and the knots whose m_plan is best m), the mean naive count, and
+    knots by their best m."""
 
     crossings: int
     knots: int
     mean_m_right: float
     mean_m_best: float
     mean_m_plan: float
-    mean_plan_regrasps: float
+    mean_raised_warp: float
     at_best_m: int
     mean_naive: float
     m_best_counts: dict[int, int]
 
 
 def summary(rows: Sequence[CensusRow]) -> list[Summary]:
-    """Per crossing number: knots, mean m (right end, best, a plan's) and
-    re-grasps (a plan's, the naive count), the knots a plan re-grasps for
-    only best m times, and how many knots need each best m."""
+    """Per crossing number: knots, mean m (right end, best, a plan's), raised
+    warp strands and the naive count, the knots a plan re-grasps for only best
+    m times, and how many knots need each best m."""
     out: list[Summary] = []
     for k in sorted({r.crossings for r in rows}):
         group = [r for r in rows if r.crossings == k]
@@ -472,8 +474,8 @@ def summary(rows: Sequence[CensusRow]) -> list[Summary]:
                 "mean_m_right": float(np.mean([r.m_right for r in group])),
                 "mean_m_best": float(np.mean([r.m_best for r in group])),
                 "mean_m_plan": float(np.mean([r.realisable_m for r in group])),
-                "mean_plan_regrasps": float(np.mean([r.realisable_regrasps for r in group])),
-                "at_best_m": sum(1 for r in group if r.realisable_regrasps == r.m_best),
+                "mean_raised_warp": float(np.mean([r.raised_warp for r in group])),
+                "at_best_m": sum(1 for r in group if r.realisable_m == r.m_best),
                 "mean_naive": float(np.mean([r.naive_regrasps for r in group])),
                 "m_best_counts": dict(sorted(counts.items())),
             }

@@ -789,14 +789,12 @@ def _weave_text(w: Weave, r: Realisable) -> str:
     pairs = zip(w.weft_self_crossings, w.weft_under_trail, strict=True)
     for i, (crossings, under) in enumerate(pairs, 1):
         if crossings:
-            how = (
-                f"the tip passes under its own trail at {' '.join(u(x) for x in under)}, "
-                "and knotloom plans no such pass (the hand holding the tip would have to "
-                "go under the trail it lays)"
-                if under
-                else "the tip passes over its own trail there, so a polyline pass round rods "
-                "makes it"
-            )
+            over = [x for x in crossings if x not in under]
+            ways = [f"over its own trail at {' '.join(u(x) for x in over)}"] if over else []
+            if under:
+                held = " ".join(u(x) for x in under)
+                ways.append(f"under a stretch of it laid high on a support at {held}")
+            how = f"a polyline pass round rods makes it, the tip {' and '.join(ways)}"
             lines.append(
                 f"sequence {i} pulls a stretch that crosses itself at "
                 f"{' '.join(u(x) for x in crossings)}: one straight line cannot make it; {how}"
@@ -804,10 +802,18 @@ def _weave_text(w: Weave, r: Realisable) -> str:
     loops = ", ".join(f"{u(a)}-{u(b)}" for a, b in w.loops_through_loops) or "none"
     lines.append(f"loops through loops (paper §5): {loops}")
     lines.append(
-        f"a plan: m_plan = {r.plan.regrasps} (cut {r.plan.cut}, {r.plan.end} end), "
-        f"{r.plan_regrasps} re-grasp{'s' if r.plan_regrasps != 1 else ''}, "
-        f"against WEAVE's best m = {r.best.regrasps}"
+        f"a plan: m_plan = {r.plan.regrasps} re-grasp{'s' if r.plan.regrasps != 1 else ''} "
+        f"(cut {r.plan.cut}, {r.plan.end} end), against WEAVE's best m = {r.best.regrasps}"
     )
+    if r.raised:
+        pu = r.plan.code.user
+        many = "s" if len(r.raised) > 1 else ""
+        lines.append(
+            f"its warp passes the tip under the strand{many} laid over first at crossing{many} "
+            f"{' '.join(str(pu(c)) for c in r.raised)}, raised on "
+            f"{'supports' if many else 'a support'} (Lemma 2 fails there): no re-grasp of "
+            "its own, the next pass's frees the arm"
+        )
     if r.why():
         lines.append(r.why())
     return "\n".join(lines)
@@ -1127,19 +1133,20 @@ def _summary_text(summary: Sequence[census.Summary]) -> str:
     ms = sorted({m for s in summary for m in s["m_best_counts"]})
     head = (
         f"{'crossings':>9} {'knots':>6} {'m right':>8} {'m best':>7} {'m_plan':>7} "
-        f"{'plan':>6} {'naive':>6} {'at best':>8}"
+        f"{'raised':>6} {'naive':>6} {'at best':>8}"
     )
     head += "".join(f" {'m=' + str(m):>6}" for m in ms)
     lines = [
-        "re-grasps by crossing number: means of m (right end, best, a plan's), of a plan's\n"
-        "re-grasps and the naive count; knots whose plan re-grasps best m times; knots by best m",
+        "re-grasps by crossing number: means of m (right end, best, a plan's), of the warp\n"
+        "strands a plan raises and the naive count; knots whose plan re-grasps best m times;\n"
+        "knots by best m",
         head,
     ]
     for s in summary:
         counts = s["m_best_counts"]
         line = (
             f"{s['crossings']:>9} {s['knots']:>6} {s['mean_m_right']:>8.2f} "
-            f"{s['mean_m_best']:>7.2f} {s['mean_m_plan']:>7.2f} {s['mean_plan_regrasps']:>6.2f} "
+            f"{s['mean_m_best']:>7.2f} {s['mean_m_plan']:>7.2f} {s['mean_raised_warp']:>6.2f} "
             f"{s['mean_naive']:>6.2f} {s['at_best_m']:>8}"
         )
         line += "".join(f" {counts.get(m, 0):>6}" for m in ms)

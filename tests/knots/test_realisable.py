@@ -15,29 +15,26 @@ SMALL = [k.name for k in table.knots() if k.crossings <= 9]
 
 
 @pytest.mark.parametrize("name", SMALL)
-def test_the_counts_are_ordered_and_the_reason_is_given_exactly_when_they_differ(
-    name: str,
-) -> None:
+def test_the_plan_starts_from_best_m_straight_first_and_raises_the_fewest(name: str) -> None:
     r = realisable(read_knot(name))
-    assert r.best.regrasps == best_weave(read_knot(name)).regrasps
-    assert r.best.regrasps <= r.plan.regrasps <= r.plan_regrasps
-    assert (r.why() == "") == (r.plan_regrasps == r.best.regrasps)
+    assert r.best.regrasps == r.plan.regrasps == best_weave(read_knot(name)).regrasps
+    assert r.why() == ""
     every = candidates(read_knot(name))
-    # the tip under its own trail only when every cut and end has it so
-    assert not any(r.plan.weft_under_trail) or all(any(w.weft_under_trail) for w in every)
-    # a polyline pass only where no straight one makes as few weaving sequences
-    assert not any(r.plan.weft_self_crossings) or all(
-        any(w.weft_self_crossings)
-        for w in every
-        if w.regrasps == r.plan.regrasps and not any(w.weft_under_trail)
-    )
+    # at best m: straight passes, then the tip over its own trail, then fewer raised strands
+    tied = [w for w in every if w.regrasps == r.plan.regrasps]
+    assert not any(r.plan.weft_self_crossings) or all(any(w.weft_self_crossings) for w in tied)
+    tied = [w for w in tied if any(w.weft_self_crossings) == any(r.plan.weft_self_crossings)]
+    assert not any(r.plan.weft_under_trail) or all(any(w.weft_under_trail) for w in tied)
+    tied = [w for w in tied if any(w.weft_under_trail) == any(r.plan.weft_under_trail)]
+    assert len(r.raised) == min(len(passes_under(w)) for w in tied)
 
 
-def test_a_plan_below_best_m_is_one_whose_best_pull_passes_under_its_trail() -> None:
+def test_a_pull_under_its_own_trail_reaches_best_m() -> None:
+    # 10_57: every cut with m = 1 pulls a stretch whose tip passes under its trail
     r = realisable(read_knot("10_57"))
-    assert (r.best.regrasps, r.plan.regrasps) == (1, 2)
-    assert any(r.best.weft_under_trail) and not any(r.plan.weft_under_trail)
-    assert r.why().startswith("m_plan = 2, not WEAVE's best m = 1: ")
+    assert (r.best.regrasps, r.plan.regrasps) == (1, 1)
+    assert any(r.plan.weft_under_trail)
+    assert all(any(w.weft_under_trail) for w in candidates(read_knot("10_57")) if w.regrasps == 1)
 
 
 def test_a_pull_over_its_own_trail_reaches_best_m() -> None:
@@ -50,27 +47,34 @@ def test_a_pull_over_its_own_trail_reaches_best_m() -> None:
     assert r.why() == ""
 
 
-# knots whose plan lays its warp with re-grasps (9_46), or none, or has two sequences
-@pytest.mark.parametrize("name", ["3_1", "5_2", "7_4", "8_19", "9_26", "9_46"])
+# knots whose plan raises warp strands (9_40), or none, or has two sequences
+@pytest.mark.parametrize("name", ["3_1", "5_2", "7_4", "8_19", "9_26", "9_40", "9_46"])
 def test_the_plan_makes_the_re_grasps_counted_from_the_code_alone(name: str) -> None:
     p = plan(read_knot(name))
     assert p.chosen_by.startswith("candidate 1:")  # the first candidate's layout was straight
     r = realisable(read_knot(name))
     assert (p.weave.cut, p.weave.end) == (r.plan.cut, r.plan.end)
-    assert p.motion.regrasps == r.plan_regrasps
+    assert p.motion.regrasps == r.plan.regrasps
     assert p.realisable.to_json() == r.to_json()  # from the plan's own candidates
-    under = [ph.crossings[0] for ph in p.motion.phases if ph.kind == "regrasp" and ph.crossings]
-    assert sorted(under) == sorted(passes_under(p.layout.weave))
+    # each raised strand rests on a support, and the warp passes under it unregrasped
+    code, at = p.layout.weave.code, p.layout.passage_index
+    held = {f.vertex for f in p.fixtures.items if f.kind == "support"}
+    over = {label: at[q] for q, (label, o) in enumerate(code.entries()) if o}
+    assert all(over[c] in held for c in r.raised)
+    noted = " ".join(ph.note for ph in p.motion.phases if ph.kind in ("lay_warp", "kink"))
+    assert all(f" {code.user(c)}" in noted for c in r.raised)
+    assert all(not ph.crossings for ph in p.motion.phases if ph.kind == "regrasp")
 
 
 def test_weave_says_what_a_plan_reaches(capsys: pytest.CaptureFixture[str]) -> None:
     from knotloom.cli import main
 
-    main(["weave", "9_46"])
+    main(["weave", "9_40"])
     out = capsys.readouterr().out.splitlines()
-    plan_line = "a plan: m_plan = 1 (cut 3, left end), 3 re-grasps, against WEAVE's best m = 1"
-    assert out[-2] == plan_line
-    assert out[-1].startswith("2 more re-grasps to pass the tip under the strand laid at crossings")
+    assert out[-2] == "a plan: m_plan = 2 re-grasps (cut 0, right end), against WEAVE's best m = 2"
+    assert out[-1].startswith(
+        "its warp passes the tip under the strand laid over first at crossing 3"
+    )
 
 
 def _passes_under_by_definition(w: Weave) -> tuple[int, ...]:

@@ -109,9 +109,10 @@ def test_priority_cannot_straighten_a_pull_that_crosses_itself() -> None:
     w = weave(read_knot("10_24"), "right")
     assert lay_out(w, priority=0).points == lay_out(w).points
     # 12n_844 cut 1 from the left: the second sequence's pull crosses itself, its
-    # tip under its own trail at 7, so not even a polyline makes it
+    # tip under its own trail at 7, so only a polyline makes it, whatever the priority
     w = weave(read_knot("12n_844"), "left", 1)
     assert w.weft_self_crossings[1] and w.weft_under_trail[1] == (7,)
     alone = lay_out(w, priority=1)
-    assert not alone.straight[1] and all(x.sequence != 1 for x in alone.weft_lines)
-    assert not alone.passable[1]
+    assert alone.points == lay_out(w).points
+    assert not alone.straight[1] and alone.passable[1]
+    assert [x.kind for x in alone.weft_lines if x.sequence == 1] == ["polyline"]

@@ -1,5 +1,7 @@
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 
@@ -45,6 +47,31 @@ def test_supports_hold_the_strands_the_weft_passes_under(double_coin) -> None:  
             i = np.argmin(np.linalg.norm(near[:, :2] - [f.x, f.y], axis=1))
             assert np.linalg.norm(near[i, :2] - [f.x, f.y]) < 1e-6
             assert near[i, 2] - f.height == pytest.approx(double_coin.layout.diameter / 2)
+
+
+def test_a_polyline_pass_corner_rod_stands_above_the_trail_drawn_past_it() -> None:
+    # 6_1 as written: the trail runs straight from one corner to the hand, so a
+    # corner's rod must top the line's highest point from the corner before on
+    p = plan(read_knot("6_1"), end="right")
+    lay, fix = p.layout, p.fixtures
+    (line,) = lay.weft_lines
+    corners = lay.corners(line)
+    z = p.shape.array[:, 2]
+    rods = {f.vertex: f for f in fix.items if f.kind == "rod"}
+    for before, corner in itertools.pairwise(corners[:-1]):
+        drawn = z[before : line.last + 1].max()
+        assert rods[corner].height >= drawn + 3 * lay.diameter - 1e-9
+
+
+def test_supports_hold_the_strands_the_warp_passes_under() -> None:
+    # 9_46: laid over first at 3 (the kink) and 9; each strand laid first is raised
+    p = plan(read_knot("9_46"))
+    raised = p.realisable.raised
+    code, at = p.layout.weave.code, p.layout.passage_index
+    over = {label: at[q] for q, (label, o) in enumerate(code.entries()) if o}
+    held = [f for f in p.fixtures.items if f.kind == "support" and f.vertex in
+            {over[c] for c in raised}]  # fmt: skip
+    assert len(held) == len(raised) == 2 and all(f.walls for f in held)
 
 
 def test_the_wrapped_string_is_verified_again(sample: list[table.TableKnot]) -> None:

@@ -28,11 +28,18 @@ def test_double_coin_phases() -> None:
     assert laid[-1].span[1] == p.fixtures.path_index[line.first]
 
 
-def test_a_laid_strand_passed_under_costs_a_regrasp() -> None:
+def test_a_laid_strand_passed_under_is_raised_and_costs_no_regrasp() -> None:
     p = plan(read_knot("13n_5110"))
-    extra = [ph for ph in p.motion.phases if ph.kind == "regrasp" and ph.crossings]
-    assert not p.weave.lemma2 and extra
-    assert p.motion.regrasps == p.weave.regrasps + len(extra)
+    raised = p.realisable.raised
+    assert not p.weave.lemma2 and raised
+    assert p.motion.regrasps == p.weave.regrasps and p.motion.clear
+    code, at = p.layout.weave.code, p.layout.passage_index
+    over = {label: at[q] for q, (label, o) in enumerate(code.entries()) if o}
+    held = {f.vertex: f for f in p.fixtures.items if f.kind == "support"}
+    # each strand laid first rests on a hook with walls, at its planned height
+    for c in raised:
+        hook = held[over[c]]
+        assert hook.walls and 0 < hook.height < p.shape.array[over[c], 2]
 
 
 def test_up_to_ten_crossings_fixtures_and_motion_verify(sample: list[table.TableKnot]) -> None:

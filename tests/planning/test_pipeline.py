@@ -140,12 +140,21 @@ def test_a_pass_the_main_layout_cannot_straighten_gets_its_own_configuration() -
         assert cj["weft_line"]["start"] != cj["weft_line"]["end"]
 
 
-def test_no_configuration_for_a_pull_that_passes_under_its_own_trail() -> None:
+def test_a_pull_under_its_own_trail_is_one_polyline_pass_under_a_held_stretch() -> None:
     # 8_17 as written, from the right: its one sequence's tip passes under its trail at 7
     p = plan(read_knot("8_17"), end="right")
     assert p.weave.weft_under_trail == ((7,),)
-    assert p.layout.passable == (False,) and p.layout.weft_lines[0].kind == "straight"
-    assert p.configurations == () and p.verified
+    assert p.layout.passable == (True,) and p.layout.weft_lines[0].kind == "polyline"
+    assert p.verified and p.motion.clear and p.motion.regrasps == 1
+    # the trail's stretch over 7 rests on a support, walls off: the pass draws it along
+    code, at = p.layout.weave.code, p.layout.passage_index
+    over = next(at[q] for q, (label, o) in enumerate(code.entries()) if label == 7 and o)
+    held = [f for f in p.fixtures.items if f.kind == "support" and f.vertex == over]
+    assert len(held) == 1 and not held[0].walls
+    (line,) = p.layout.weft_lines
+    hooks = [f for f in p.fixtures.items if f.kind == "support"]
+    walls = {(f.walls, line.first <= f.vertex <= line.last) for f in hooks}
+    assert walls == {(True, False), (False, True)}  # walls where the warp rests, none on the pass
 
 
 def test_a_pull_over_its_own_trail_is_one_polyline_pass() -> None:
@@ -193,13 +202,13 @@ def test_plan_of_a_big_diagram_lays_out_at_most_the_budget_and_says_what_it_skip
     from knotloom.planning import pipeline
 
     assert pipeline.LAYOUT_BUDGET >= 4 * 15  # every candidate of a 15-crossing knot
-    # 12a_1202: no candidate makes every weaving sequence by one pass
-    full = plan(read_knot("12a_1202"))
-    assert full.chosen_by == "most weaving sequences made by one pass of 48 candidates"
-    monkeypatch.setattr(pipeline, "LAYOUT_BUDGET", 5)
-    cut = plan(read_knot("12a_1202"))
+    # 9_48: the first two candidates' layouts do not make every sequence by one pass
+    full = plan(read_knot("9_48"))
+    assert full.chosen_by == "candidate 3: every weaving sequence one pass, 1 of them a polyline"
+    monkeypatch.setattr(pipeline, "LAYOUT_BUDGET", 2)
+    cut = plan(read_knot("9_48"))
     assert cut.chosen_by == (
-        "most weaving sequences made by one pass of 5 candidates, "
-        "43 more not laid out (the budget of 5 layouts)"
+        "most weaving sequences made by one pass of 2 candidates, "
+        "34 more not laid out (the budget of 2 layouts)"
     )
     assert cut.verified

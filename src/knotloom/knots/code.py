@@ -199,6 +199,12 @@ class Code:
         """The user's label for normalised crossing ``label``."""
         return self.user_labels[label - 1]
 
+    def user_json(self, label: int) -> int | str:
+        """The user's label as the JSON files write it: a number where it is
+        all digits."""
+        text = self.user(label)
+        return int(text) if text.isdigit() else text
+
     def describe(self) -> str:
         """The code as typed: O/U with the crossing signs when they are known.
 

@@ -18,10 +18,11 @@ crosses itself exactly when some passage in that span has its partner above b,
 a range maximum over a fixed table (passages outside the removal order have
 their partner before the window). The later of the two passages is the one
 nearer the tip, so the tip meets its own trail there: it passes *over* the
-trail when that passage is an over-passage (a polyline pass can make it with
-the hand above the tip), *under* it otherwise; a second table, of the
-under-passages alone, finds the latter. Each cut costs a few bitset scans, so the
-sweep is quadratic only in machine words: :data:`ALL_CUTS_BUDGET` bounds it.
+trail when that passage is an over-passage, *under* it otherwise (a polyline
+pass makes both, the latter under a stretch of its trail laid high on a
+support); a second table, of the under-passages alone, finds the latter. Each
+cut costs a few bitset scans, so the sweep is quadratic only in machine words:
+:data:`ALL_CUTS_BUDGET` bounds it.
 
 >>> from knotloom.knots.notation import read_knot
 >>> best = min(cut_ranks(read_knot("8_19")), key=lambda c: c.fewest_key)
@@ -59,7 +60,7 @@ class CutRank:
     sequence pulls a stretch that crosses itself, the number of crossings a
     plan passes the tip under (:func:`~knotloom.knots.realisable.passes_under`),
     and whether some such self-crossing has the tip pass under its own trail
-    (knotloom plans no such pass: the hand would go under the trail it lays)."""
+    (the polyline pass then needs a support under that stretch of its trail)."""
 
     cut: int
     end: End
@@ -75,14 +76,15 @@ class CutRank:
         return (self.regrasps, -self.first, self.cut, self._end)
 
     @property
-    def plan_key(self) -> tuple[bool, int, bool, int, int, int, int]:
-        """The order :func:`~knotloom.knots.realisable.candidates` sorts by: a
-        cut whose tip passes under its own trail last, then fewer weaving
-        sequences, a straight pass before a polyline one at equal m."""
+    def plan_key(self) -> tuple[int, bool, bool, int, int, int, int]:
+        """The order :func:`~knotloom.knots.realisable.candidates` sorts by:
+        fewer weaving sequences, then straight passes before polyline ones, a
+        polyline pass over its own trail before one under it, fewer strands
+        the warp raises to pass under."""
         return (
-            self.under_trail,
             self.regrasps,
             self.self_crossing,
+            self.under_trail,
             self.passes_under,
             -self.first,
             self.cut,

@@ -1,31 +1,24 @@
-"""What a plan can realise of WEAVE's m, and why it may fall short.
+"""What a plan can realise of WEAVE's m: every weave, by one pass a sequence.
 
-Three counts of re-grasps, each over every cut and both ends of a code:
-
-- *best m*: the fewest weaving sequences WEAVE finds (as :func:`best_weave`);
-- *m_plan*: the fewest weaving sequences among the cuts and ends whose
-  sequences can each be one pull of the tip: a straight line where none pulls
-  a stretch that crosses itself, else a polyline round rods whose tip passes
-  over its own trail where it crosses it (the weave a plan starts from,
-  :func:`candidates`); a tip that must pass *under* its own trail cannot be
-  held from above, so such cuts come last;
-- *plan re-grasps*: m_plan, and one more for each crossing laid over first
-  whose under-passage is laid with the warp: laying the string from the
-  fixed end must pass the tip under a strand already laid there (Lemma 2
-  fails).
-
-A plan takes the first candidate whose layout makes every weaving sequence
-by one pass, so its m is m_plan unless no layout of that candidate does.
+Each weaving sequence is one pull of the tip: a straight line where its
+stretch does not cross itself, else a polyline round rods whose tip passes
+over its own trail, or under a stretch of it laid high on a support. Each
+crossing laid over first whose under-passage is laid with the warp (Lemma 2
+fails there) has its strand laid first raised on a support, and the warp
+passes the tip under it (:func:`passes_under`); the re-grasp every stretch
+of warp ends with frees the arm, so it costs none. So *m_plan*, the m of the
+weave a plan starts from (:func:`candidates`), is WEAVE's *best m*; where
+cuts tie on m, the plan takes straight passes before polyline ones, and
+fewer raised warp strands. A plan takes the first candidate whose layout
+makes every weaving sequence by one pass, so its m is m_plan unless no
+layout of that candidate does.
 
 >>> from knotloom.knots.notation import read_knot
->>> import textwrap
->>> r = realisable(read_knot("10_57"))
->>> r.best.regrasps, r.plan.regrasps, r.plan_regrasps
-(1, 2, 2)
->>> print(textwrap.fill(r.why(), 76))
-m_plan = 2, not WEAVE's best m = 1: every cut and end with m = 1 pulls a
-stretch whose tip passes under its own trail (cut 2 from the right end, at
-2)
+>>> r = realisable(read_knot("10_57"))  # its one sequence: the tip under its trail
+>>> r.best.regrasps, r.plan.regrasps, r.plan.weft_under_trail
+(1, 1, ((2,),))
+>>> realisable(read_knot("9_40")).to_json()["raised_warp"]
+[3]
 """
 
 from __future__ import annotations
@@ -46,9 +39,10 @@ __all__ = ["Candidates", "Realisable", "candidates", "passes_under", "realisable
 
 
 def passes_under(w: Weave) -> tuple[int, ...]:
-    """The crossings a plan must pass the tip under a laid strand to make, each
-    a re-grasp: laid over first, their under-passage laid with the warp, not
-    drawn by a weft pass (as :func:`knotloom.planning.motion.motion` lays them).
+    """The crossings the warp makes by passing the tip under a laid strand, which
+    a plan raises on a support (the raised warp): laid over first, their
+    under-passage laid with the warp, not drawn by a weft pass (as
+    :func:`knotloom.planning.motion.motion` lays them).
 
     Each pass draws the string from its line's first crossing on, and the last
     pass (of the first sequence removed) on to the tip: in removal order, the
@@ -115,15 +109,14 @@ def candidates(
 ) -> Candidates:
     """Cuts and ends in the order a plan tries them.
 
-    A weaving sequence whose tip would pass under its own trail cannot be made
-    by one pass with the hand above the tip, so such weaves come last; then
-    fewer weaving sequences; then a weave whose sequences are all straight
-    before one with a polyline pass (a pull that crosses itself, over its
-    trail); then fewer warp crossings (or kink) whose laying passes the tip under
-    a laid strand (each costs a re-grasp), the longest first sequence, the
-    smallest cut, the right end. With ``by_diagram`` the cut is ranked by the
-    cut code's :func:`~knotloom.knots.canonical.diagram_key` instead, so the
-    order does not depend on where the code started or how it is numbered.
+    Fewer weaving sequences first; then a weave whose sequences are all
+    straight before one with a polyline pass (a pull that crosses itself), and
+    one whose tip passes over its own trail before one that passes under it;
+    then fewer warp crossings (or kink) whose laying passes the tip under a
+    raised strand, the longest first sequence, the smallest cut, the right end.
+    With ``by_diagram`` the cut is ranked by the cut code's
+    :func:`~knotloom.knots.canonical.diagram_key` instead, so the order does
+    not depend on where the code started or how it is numbered.
     Every cut is ranked in one sweep (:func:`~knotloom.knots.cuts.cut_ranks`)
     and woven when read (:class:`Candidates`); a code of more than
     :data:`~knotloom.knots.cuts.ALL_CUTS_BUDGET` crossings keeps its cut, as an
@@ -159,9 +152,9 @@ def _weave_rank(w: Weave, by_diagram: bool = False) -> tuple[object, ...]:
     under = len(passes_under(w))
     cut = diagram_key(w.code) if by_diagram else w.cut
     return (
-        any(w.weft_under_trail),
         w.regrasps,
         any(w.weft_self_crossings),
+        any(w.weft_under_trail),
         under,
         -first,
         cut,
@@ -171,46 +164,27 @@ def _weave_rank(w: Weave, by_diagram: bool = False) -> tuple[object, ...]:
 
 @dataclass(frozen=True)
 class Realisable:
-    """WEAVE's best weave and the weave a plan starts from, with the plan's re-grasps."""
+    """WEAVE's best weave and the weave a plan starts from."""
 
     best: Weave
     plan: Weave
     searched: str = ""  # what was left unsearched, when the code is over a budget
 
-    @property
-    def plan_regrasps(self) -> int:
-        return self.plan.regrasps + len(self._under)
-
     @cached_property
-    def _under(self) -> tuple[int, ...]:
+    def raised(self) -> tuple[int, ...]:
+        """The warp crossings laid over first whose strand the plan raises."""
         return passes_under(self.plan)
 
     def why(self) -> str:
-        """One line on why the plan's re-grasps exceed WEAVE's best m ("" when not)."""
-        u = self.plan.code.user
-        parts = [self.searched] if self.searched else []
-        if self.plan.regrasps > self.best.regrasps:
-            crossed = next(s for s in self.best.weft_under_trail if s)
-            parts.append(
-                f"m_plan = {self.plan.regrasps}, not WEAVE's best m = {self.best.regrasps}: "
-                f"every cut and end with m = {self.best.regrasps} pulls a stretch whose tip "
-                f"passes under its own trail (cut {self.best.cut} from the {self.best.end} "
-                f"end, at {' '.join(str(self.best.code.user(c)) for c in crossed)})"
-            )
-        under = self._under
-        if under:
-            parts.append(
-                f"{len(under)} more re-grasp{'s' if len(under) > 1 else ''} to pass the tip "
-                f"under the strand laid at crossing{'s' if len(under) > 1 else ''} "
-                f"{' '.join(str(u(c)) for c in under)}, laid over first (Lemma 2 fails)"
-            )
-        return "; ".join(parts)
+        """One line on what may keep m_plan from WEAVE's best m: cuts left
+        unsearched over the budget ("" when every cut was searched)."""
+        return self.searched
 
     def to_json(self) -> dict[str, object]:
         return {
             "m_best": self.best.regrasps,
             "m_plan": self.plan.regrasps,
-            "plan_regrasps": self.plan_regrasps,
+            "raised_warp": [self.plan.code.user_json(c) for c in self.raised],
             "plan_cut": self.plan.cut,
             "plan_end": self.plan.end,
             "why": self.why(),
@@ -233,7 +207,7 @@ def realisable(
         at = min(ranks, key=lambda c: c.plan_key)
         fewer = min(ranks, key=lambda c: c.fewest_key)
         plan = weave(code, at.end, at.cut)
-        # a tie on m keeps the weave the plan makes, so the reason names a real gap
+        # a tie on m keeps the weave the plan makes
         same = at.regrasps == fewer.regrasps
         return Realisable(plan if same else weave(code, fewer.end, fewer.cut), plan)
     ranked = candidates(code, open_string) if ranked is None else ranked

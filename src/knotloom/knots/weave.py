@@ -87,8 +87,9 @@ class Weave:
     def weft_under_trail(self) -> tuple[tuple[int, ...], ...]:
         """Of each sequence's :attr:`weft_self_crossings`, those where the tip
         passes *under* its own trail: the crossing's later passage (removed
-        there, so nearer the tip) goes under. Where it goes over, a polyline
-        pass with the hand above the tip makes the crossing; not here.
+        there, so nearer the tip) goes under. A polyline pass makes either:
+        over the trail where it goes over; here under a stretch of the trail
+        that it laid high on a support placed in advance.
 
         >>> from knotloom.knots.notation import read_knot
         >>> w = weave(read_knot("8_19"), "right", 3)

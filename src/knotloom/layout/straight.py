@@ -7,9 +7,10 @@ runs on to the tip. When the constraints cannot all hold, the first weaving
 sequence (made last in tying, first in untying) is kept straight and the
 others are said not to be; if even that is impossible (its pull would cross
 itself), the longest straight run from the tip is kept. A sequence whose
-pulled stretch crosses itself with the tip passing over its own trail cannot
-be straight, and needs not be: its pieces may bend, each bend a rod the
-trailing string wraps, and its weft line is a polyline. ``priority=i`` keeps
+pulled stretch crosses itself cannot be straight, and needs not be: its
+pieces may bend, each bend a rod the trailing string wraps, and its weft line
+is a polyline; where its tip passes under its own trail, the fixtures hold
+that stretch of the trail high. ``priority=i`` keeps
 sequence i straight instead, whole, when it can be: the configuration of the
 string for that sequence's own pass.
 
@@ -42,14 +43,8 @@ __all__ = ["polyline_sequences", "straight_layout"]
 
 def polyline_sequences(w: Weave) -> frozenset[int]:
     """The weaving sequences (0 the first) made by a polyline pass: their pulled
-    stretch crosses itself, each time with the tip over its own trail."""
-    return frozenset(
-        i
-        for i, (crossed, under) in enumerate(
-            zip(w.weft_self_crossings, w.weft_under_trail, strict=True)
-        )
-        if crossed and not under
-    )
+    stretch crosses itself."""
+    return frozenset(i for i, crossed in enumerate(w.weft_self_crossings) if crossed)
 
 
 def straight_layout(

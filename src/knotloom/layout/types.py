@@ -28,7 +28,7 @@ Method = Literal["orthogonal", "align"]
 PassKind = Literal["straight", "polyline"]
 """How the tip is pulled along a weft line: one straight segment, or a polyline
 whose corners are rods the trailing string wraps (where the pulled stretch
-crosses itself, the tip passing over its own trail)."""
+crosses itself, the tip passing over its own trail or under it)."""
 
 
 @dataclass(frozen=True)

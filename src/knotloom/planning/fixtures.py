@@ -5,8 +5,9 @@ vertical rod on the inside of every turn, that path is made of straight
 tangent lines and arcs around the rods: the centreline wraps each rod at one
 rod radius plus one string radius from its axis. A *support* (the paper's
 upside-down L: a hook on a rod) holds a strand up wherever a weft line must
-pass under it, at the height the shape gives, set back along the strand so
-that the weft passes clear of it.
+pass under it, and wherever the warp must (a crossing laid over first: the
+raised warp), at the height the shape gives, set back along the strand so
+that the tip passes clear of it.
 
 >>> from knotloom.knots.notation import read_knot
 >>> from knotloom.planning.pipeline import plan
@@ -25,6 +26,7 @@ import numpy as np
 
 from knotloom.errors import KnotInputError
 from knotloom.geometry import min_clearance
+from knotloom.knots.realisable import passes_under
 from knotloom.layout.types import ROD_DIAMETER_MM
 from knotloom.planning.shape import Shape
 
@@ -43,7 +45,10 @@ class Fixture:
     height of its top (a rod) or of its hook (a support). ``collar``: the
     height of the ledge a rod carries for a string wrapped above the table to
     rest on (0 when it wraps on the table): a smooth rod alone lets a raised
-    wrap slide down it."""
+    wrap slide down it. ``walls``: a support's hook has a wall either side of
+    its notch, so the strand laid on it cannot slide off sideways; a support
+    under a polyline pass's own stretch has none, since the hand draws that
+    stretch along it, in line under its tension, and walls would catch it."""
 
     kind: FixtureKind
     x: float
@@ -52,6 +57,7 @@ class Fixture:
     height: float
     vertex: int  # the layout vertex it serves
     collar: float = 0.0
+    walls: bool = True
 
     def to_json(self) -> dict[str, object]:
         out: dict[str, object] = {
@@ -63,6 +69,8 @@ class Fixture:
         }
         if self.kind == "rod":
             out["collar"] = round(self.collar, 3)
+        elif not self.walls:
+            out["walls"] = False
         return out
 
 
@@ -142,6 +150,7 @@ def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
     rod_r = rod_diameter / 2
     wrap = rod_r + lay.diameter / 2
     crossing_vertices = set(lay.passage_index)
+    drawn_over = _drawn_corner_heights(shape)
     items: list[Fixture] = []
     path: list[np.ndarray] = [pts[0]]
     index = [0]
@@ -156,7 +165,8 @@ def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
         path.extend(points)
         # tall enough that a string pulled taut and sloping cannot ride over the top
         # (one diameter let the simulated warp slip off its rods)
-        top = float(max(p[2] for p in points)) + ROD_HEADROOM * lay.diameter
+        top = max(float(max(p[2] for p in points)), drawn_over.get(i, 0.0))
+        top += ROD_HEADROOM * lay.diameter
         collar = float(min(p[2] for p in points)) - lay.diameter / 2
         items.append(
             Fixture("rod", float(centre[0]), float(centre[1]), rod_r, top, i, max(collar, 0.0))
@@ -170,6 +180,24 @@ def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
         tuple((float(p[0]), float(p[1]), float(p[2])) for p in path),
         tuple(index),
     )
+
+
+def _drawn_corner_heights(shape: Shape) -> dict[int, float]:
+    """For each corner of a polyline weft line, the highest its trail can ride
+    there: while the hand draws it on, the trail runs straight from the corner
+    before to the hand, anywhere later on the line, so it may cross the rod as
+    high as the highest point of the line from that corner on (a rod only as
+    tall as its own wrap let the simulated trail of 6_1 slip over its top)."""
+    lay = shape.layout
+    z = shape.array[:, 2]
+    out: dict[int, float] = {}
+    for line in lay.weft_lines:
+        if line.kind != "polyline":
+            continue
+        corners = lay.corners(line)
+        for before, corner in itertools.pairwise(corners[:-1]):
+            out[corner] = float(z[before : line.last + 1].max())
+    return out
 
 
 def _collinear(span: np.ndarray) -> bool:
@@ -210,17 +238,22 @@ def _arc(
 
 
 def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
-    """A hook under the over-strand wherever a weft line passes under it."""
+    """A hook under the over-strand wherever a weft line, or the warp, passes
+    under it."""
     lay = shape.layout
     pts = shape.array
     code, index = lay.weave.code, lay.passage_index
-    on_line = set()
+    raised = set(passes_under(lay.weave))
+    on_line: set[int] = set()
+    drawn: set[int] = set()  # stretches a polyline pass draws over its own supports
     for line in lay.weft_lines:
         on_line |= set(range(line.first, line.last + 1))
+        if line.kind == "polyline":
+            drawn |= set(range(line.first, line.last + 1))
     over_vertex = {label: index[p] for p, (label, over) in enumerate(code.entries()) if over}
     out = []
     for p, (label, over) in enumerate(code.entries()):
-        if over or index[p] not in on_line:
+        if over or (index[p] not in on_line and label not in raised):
             continue
         v = over_vertex[label]
         # set back along the raised strand by half a pitch, toward its lower side
@@ -231,5 +264,6 @@ def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
         x, y = pts[v][:2] + step
         t = np.linalg.norm(step) / np.linalg.norm((low - pts[v])[:2])
         z = pts[v][2] + t * (low[2] - pts[v][2])
-        out.append(Fixture("support", float(x), float(y), rod_r, float(z - lay.diameter / 2), v))
+        hook = float(z - lay.diameter / 2)
+        out.append(Fixture("support", float(x), float(y), rod_r, hook, v, walls=v not in drawn))
     return out

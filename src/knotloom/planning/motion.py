@@ -6,11 +6,15 @@ weaving sequence removed last is made first. Each weaving sequence is made by
 one pass of the tip along its weft line, after one re-grasp (Lemma 3 says one
 is needed): straight, or, where the line is a polyline, from corner to corner
 round the rods there (the trailing string wraps them under the hand's
-tension), the tip passing over its own trail where the line crosses itself.
+tension), the tip passing over its own trail where the line crosses itself,
+or under a stretch of it that the pass laid high on a support.
 Laying the warp needs no re-grasp when every warp crossing is laid under
-first (Lemma 2); where a laid strand would have to be passed under, the plan
-adds a re-grasp there and says so. Every gripper path is checked against the
-rods, the supports and the strands already laid.
+first (Lemma 2). Where it is laid over first, the strand laid first rests on a
+support at its planned height, and the warp passes the tip under it as a weft
+pass goes under the shed: the arm, linked with the string from then on, is
+freed by the re-grasp every stretch of warp ends with (before the next pass),
+so Lemma 3's argument holds and no re-grasp is added. Every gripper path is
+checked against the rods, the supports and the strands already laid.
 
 >>> from knotloom.knots.notation import read_knot
 >>> from knotloom.planning.pipeline import plan
@@ -23,7 +27,6 @@ rods, the supports and the strands already laid.
 from __future__ import annotations
 
 import dataclasses
-import itertools
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
@@ -31,6 +34,7 @@ from typing import Literal
 import numpy as np
 
 from knotloom.geometry import arc_lengths, densify, point_along, point_segment_distances
+from knotloom.knots.realisable import passes_under
 from knotloom.knots.weave import laid_over_first
 from knotloom.planning.fixtures import Fixtures
 
@@ -195,38 +199,13 @@ def motion(fix: Fixtures) -> MotionPlan:
 
 
 def _lay(fix: Fixtures, begin: int, end: int, at: list[int]) -> list[Phase]:
-    """Lay the string from path index ``begin`` to ``end``; a re-grasp wherever the
-    tip would have to pass under a strand already laid."""
-    if end <= begin:
-        return []
-    code = fix.shape.layout.weave.code
-    path = fix.array
-    over_first = set(laid_over_first(code))
-    under_after = sorted(
-        at[p]
-        for p, (label, over) in enumerate(code.entries())
-        if not over and label in over_first and begin < at[p] < end
-    )
-    phases = []
-    cuts = [begin, *under_after, end]
-    for a, b in itertools.pairwise(cuts):
-        if b > a:
-            phases.append(_lay_phase(fix, a, b, at))
-        if b in under_after:
-            label = code.labels[at.index(b)]
-            phases.append(
-                Phase(
-                    "regrasp",
-                    (tuple(path[b]),),
-                    crossings=(label,),
-                    note=f"pass the tip under the laid strand at crossing {label}",
-                    span=(b, b),
-                )
-            )
-    return phases
+    """Lay the string from path index ``begin`` to ``end``."""
+    return [_lay_phase(fix, begin, end, at)] if end > begin else []
 
 
 def _lay_phase(fix: Fixtures, a: int, b: int, at: list[int]) -> Phase:
+    """The warp from path index ``a`` to ``b``, the tip passed under each strand
+    laid over first there, raised on its support."""
     code = fix.shape.layout.weave.code
     rods = tuple(
         k for k, f in enumerate(fix.items) if f.kind == "rod" and a <= fix.path_index[f.vertex] <= b
@@ -236,12 +215,26 @@ def _lay_phase(fix: Fixtures, a: int, b: int, at: list[int]) -> Phase:
         for p in range(len(code.labels))
         if a < at[p] < b and code.labels.index(code.labels[p]) != p
     )
+    raised = set(passes_under(fix.shape.layout.weave))
+    under = [
+        code.user(label)
+        for p, (label, over) in sorted(enumerate(code.entries()), key=lambda e: at[e[0]])
+        if not over and label in raised and a < at[p] <= b
+    ]
+    many = "s" if len(under) > 1 else ""
+    note = (
+        f"pass the tip under the raised strand{many} at crossing{many} "
+        f"{' '.join(map(str, under))}, laid over first"
+        if under
+        else ""
+    )
     return Phase(
         "lay_warp",
         tuple(tuple(p) for p in fix.array[a : b + 1]),
         crossings=made,
         rods=rods,
         span=(a, b),
+        note=note,
     )
 
 
@@ -297,7 +290,7 @@ def _collisions(fix: Fixtures, phases: list[Phase]) -> list[str]:
         if ph.kind == "regrasp":  # the hand lets go of the string where it starts
             dense = dense[np.linalg.norm(dense - pts[0], axis=1) > lay.diameter]
         gap = _gap_to_laid(fix, dense, a)
-        for k, laid in enumerate(ph.trail[:-1]):  # a polyline pass over its own trail
+        for k, laid in enumerate(ph.trail[:-1]):  # a polyline pass past its own trail
             piece = densify(pts[k : k + 2], step=r)
             gap = min(gap, _gap_to_laid(fix, piece, laid))
         if gap < lay.diameter - 1e-6:

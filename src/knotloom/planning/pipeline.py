@@ -17,7 +17,6 @@ import ast
 import dataclasses
 from collections.abc import Sequence
 from dataclasses import dataclass
-from functools import partial
 from itertools import islice
 
 import numpy as np
@@ -127,7 +126,7 @@ class Plan:
         lay, shp, fix = self.layout, self.shape, self.fixtures
         pts = fix.array
         string_code = lay.weave.code
-        user = partial(_user, string_code)
+        user = string_code.user_json
         return {
             "schema": schema.PLAN,
             "knot": self.knot.name or str(self.knot),
@@ -195,11 +194,6 @@ class Plan:
 
 def _points(pts: np.ndarray) -> list[list[float]]:
     return [[round(float(v), 4) for v in p] for p in pts]
-
-
-def _user(code: Code, label: int) -> int | str:
-    text = code.user(label)
-    return int(text) if text.isdigit() else text
 
 
 def expected_pd(code: Code, closed: bool = True) -> tuple[list[tuple[int, int, int, int]], bool]:
@@ -305,7 +299,7 @@ def choose_layout(
     found: Sequence[Weave] | None = None,
 ) -> tuple[Weave, Layout, str]:
     """The first candidate with every weaving sequence made by one pass
-    (straight, or a polyline over its own trail) in at most 3k - 2 segments
+    (straight, or a polyline past its own trail) in at most 3k - 2 segments
     (the paper's bound, for k >= 3), else the candidate that keeps the bound
     with the most sequences made (``found``: the candidates, when already
     made)."""

@@ -7,10 +7,10 @@ straight weaving sequence, the first (made last) first, lies at one height
 where it can, else on one sloping line, so its line is straight in 3D, and
 where neither can be, the shape says what slope it would need; no piece
 climbs steeper than ``max_slope``; the fixed end rests on the table. A
-polyline weft line (one that crosses itself, the tip over its own trail) is
-kept straight in 3D piece by piece between its corners, so the hand moves in
-straight lines from rod to rod; its tip clears its own trail as any
-over-strand clears its under-strand. Subject
+polyline weft line (one that crosses itself) is kept straight in 3D piece by
+piece between its corners, so the hand moves in straight lines from rod to
+rod; its tip clears its own trail, over or under it, as any over-strand
+clears its under-strand. Subject
 to that, the string is as low as it can be: the highest point first, then
 the sum of heights.
 
@@ -63,7 +63,7 @@ class Shape:
                 if line in self.polyline_lines
                 else "its pieces not straight in 3D at these slopes"
             )
-            return f"a polyline pass: it bends at rods and crosses over itself, {pieces}"
+            return f"a polyline pass: it bends at rods and crosses itself, {pieces}"
         needed = dict(self.slope_needed)
         if line not in needed:
             return ""

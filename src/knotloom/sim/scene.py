@@ -546,7 +546,8 @@ def mjcf(
 def _hook(world: ET.Element, k: int, f: Mapping[str, Any], diameter_mm: float) -> None:
     """A support as the paper's hook: a post whose top, at the planned height,
     is a notch along the strand (``f["along"]``, radians) with a wall one
-    diameter high on either side, so the strand cannot slide off sideways."""
+    diameter high on either side, so the strand cannot slide off sideways
+    (none where the plan says ``walls: false``)."""
     x, y, rad, h = (f[key] * MM for key in ("x", "y", "radius", "height"))
     d = diameter_mm * MM
     along = float(f.get("along", 0.0))
@@ -554,7 +555,7 @@ def _hook(world: ET.Element, k: int, f: Mapping[str, Any], diameter_mm: float) -
     wall = 0.15 * d
     _sub(world, "geom", name=f"support{k}", type="box", size=_nums((rad, rad, h / 2)),
          pos=_nums((x, y, h / 2)), euler=turn, rgba=".16 .62 .56 1")  # fmt: skip
-    for side in (-1, 1):
+    for side in (-1, 1) if f.get("walls", True) else ():
         off = side * (0.5 * d + 0.2 * d + wall)
         c, s = math.cos(along), math.sin(along)
         _sub(world, "geom", name=f"support{k}_wall{(side + 1) // 2}", type="box",
