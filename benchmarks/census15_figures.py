@@ -4,7 +4,7 @@ distribution of best m per crossing number as the README's table and plot.
     python benchmarks/census15_figures.py [--jobs 2]
 
 Runs ``knotloom census --max-crossings 15`` as a user would, keeps its rows in
-``benchmarks/results/census-15.parquet`` (not committed), draws
+``benchmarks/results/census-15.parquet``, draws
 ``docs/census-15-m.svg`` and rewrites the README's census-15 block.
 """
 

@@ -63,7 +63,8 @@ def figures() -> str:
     regrasps = [(int(r["m_best"]), int(r["m_plan"]), int(r["regrasps"])) for r in ok]
     at_best = sum(g == b for b, _, g in regrasps)
     m_over = Counter((b, m) for b, m, _ in regrasps if m > b)
-    warp = sum(g > m for _, m, g in regrasps)
+    extra = sum(g > m for _, m, g in regrasps)
+    raised = sum(int(r["raised_warp"]) > 0 for r in ok)
     over = ", ".join(f"{count:,} from {b} to {m}" for (b, m), count in m_over.most_common(3))
     over = f" ({over})" if over else ""
     lines = [
@@ -81,9 +82,10 @@ def figures() -> str:
         + ": `plan.json` says why in the line's `why_not`.",
         f"- The plan's re-grasps equal WEAVE's best m for {at_best:,} of {len(ok):,} "
         f"({100 * at_best / max(len(ok), 1):.1f}%; issue 11 aims at 99%). The plan's m "
-        "exceeds the best m for "
-        f"{sum(m_over.values()):,}{over}, and {warp:,} plans add re-grasps for the warp "
-        "(Lemma 2 failing).",
+        f"exceeds the best m for {sum(m_over.values()):,}{over} (a later candidate's "
+        f"layout made every sequence by one pass), and {extra:,} plans re-grasp more "
+        f"than their m. {raised:,} raise warp strands laid over first (Lemma 2 "
+        "failing), which costs no re-grasp.",
         f"- `knotloom census --plan` took {wall}.",
     ]
     return "\n".join(lines)

@@ -2,7 +2,7 @@
 
 Issue 11 asks for the re-grasp counts by crossing number over every input
 beyond the table that is tested. For each input this prints WEAVE's best m,
-m_plan and the plan's re-grasps as the code allows them
+m_plan and the warp strands it raises, as the code allows them
 (:func:`knotloom.knots.realisable.realisable`, of the code as the plan
 orients it), the plan's own re-grasps
 (:func:`knotloom.planning.plan`, its motion plan; verified or not), and the
@@ -73,7 +73,7 @@ def main() -> None:
             code.crossings,
             r.best.regrasps,
             r.plan.regrasps,
-            r.plan_regrasps,
+            len(r.raised),
             p.motion.regrasps,
             r.best.naive_regrasps,
             p.verification.knot_match and p.verification.gauss_match,
@@ -86,8 +86,8 @@ def main() -> None:
         return f"{statistics.mean(r[i] for r in rows):.2f}"
 
     lines = [
-        "| inputs | n | crossings | best m | m_plan | plan re-grasps, by the code "
-        "| plan re-grasps, planned | naive | planned at best m | verified |",
+        "| inputs | n | crossings | best m | m_plan | raised warp strands "
+        "| plan re-grasps | naive | planned at best m | verified |",
         "|---|---|---|---|---|---|---|---|---|---|",
     ]
     for group, rows in groups.items():

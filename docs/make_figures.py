@@ -2,9 +2,10 @@
 
     python docs/make_figures.py [--check]
 
-Plans the double coin, 7_1 and 8_19 with ``--pictures all`` into a temporary
-directory, as a user would, and copies the pictures the README shows into
-``docs/double-coin/``, ``docs/7_1/``, ``docs/8_19/`` and ``docs/*-layout.svg``. With
+Plans the double coin, 7_1, 8_19 and 6_1 as KnotInfo writes it (``--end
+right``) with ``--pictures all`` into a temporary directory, as a user would,
+and copies the pictures the README shows into ``docs/double-coin/``,
+``docs/7_1/``, ``docs/8_19/``, ``docs/6_1-right/`` and ``docs/*-layout.svg``. With
 ``--check`` it copies nothing and fails if an SVG there differs from what the
 plans draw now (the PNGs, matplotlib's, differ from one version to the next).
 """
@@ -24,7 +25,9 @@ SHOWN = {
                     "05-untangle-1-pull.svg", "view3d.png"],
     "7_1": ["03-weft-1.svg", "04-untangle-1-rod.svg", "view3d.png"],
     "8_19": ["03-weft-1.svg"],
+    "6_1-right": ["03-weft-1.svg"],
 }  # fmt: skip
+PLAN = {"6_1-right": ["6_1", "--end", "right"]}  # what to plan, where not the name alone
 
 
 def main() -> None:
@@ -36,8 +39,8 @@ def main() -> None:
         for knot, files in SHOWN.items():
             out = Path(tmp) / knot
             subprocess.run(
-                [sys.executable, "-m", "knotloom", "plan", knot, "--out", str(out),
-                 "--pictures", "all"],
+                [sys.executable, "-m", "knotloom", "plan", *PLAN.get(knot, [knot]),
+                 "--out", str(out), "--pictures", "all"],
                 check=True, capture_output=True,
             )  # fmt: skip
             target = DOCS / knot
