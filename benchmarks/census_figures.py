@@ -82,9 +82,9 @@ def figures() -> str:
         + ": `plan.json` says why in the line's `why_not`.",
         f"- The plan's re-grasps equal WEAVE's best m for {at_best:,} of {len(ok):,} "
         f"({100 * at_best / max(len(ok), 1):.1f}%; issue 11 aims at 99%). The plan's m "
-        f"exceeds the best m for {sum(m_over.values()):,}{over} (a later candidate's "
-        f"layout made every sequence by one pass), and {extra:,} plans re-grasp more "
-        f"than their m. {raised:,} raise warp strands laid over first (Lemma 2 "
+        f"exceeds the best m for {sum(m_over.values()):,}{over}: no layout of their "
+        f"best-m candidates made every sequence by one pass. {extra:,} plans re-grasp "
+        f"more than their m; {raised:,} raise warp strands laid over first (Lemma 2 "
         "failing), which costs no re-grasp.",
         f"- `knotloom census --plan` took {wall}.",
     ]
