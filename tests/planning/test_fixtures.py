@@ -74,6 +74,23 @@ def test_supports_hold_the_strands_the_warp_passes_under() -> None:
     assert len(held) == len(raised) == 2 and all(f.walls for f in held)
 
 
+@pytest.mark.parametrize("name", ["9_42", "9_44", "9_46", "10_133"])
+def test_a_raised_warp_hook_stands_away_from_where_its_strand_passes_under(name: str) -> None:
+    # 9_44: the strand over 3 passes under 4 one pitch away; a hook set back toward
+    # 4 held the strand up there and the tip went under 4 instead of over it
+    p = plan(read_knot(name))
+    lay, pts = p.layout, p.shape.array
+    code, at = lay.weave.code, lay.passage_index
+    over = {label: at[q] for q, (label, o) in enumerate(code.entries()) if o}
+    unders = {at[q] for q, (_, o) in enumerate(code.entries()) if not o}
+    for f in p.fixtures.items:
+        if f.kind != "support" or f.vertex not in {over[c] for c in p.realisable.raised}:
+            continue
+        v = f.vertex
+        near = min((v - 1, v + 1), key=lambda u: np.hypot(*(pts[u, :2] - (f.x, f.y))))
+        assert near not in unders or all(u in unders for u in (v - 1, v + 1))
+
+
 def test_the_wrapped_string_is_verified_again(sample: list[table.TableKnot]) -> None:
     for knot in sample[::20]:
         p = plan(read_knot(knot.name))

@@ -251,13 +251,20 @@ def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
         if line.kind == "polyline":
             drawn |= set(range(line.first, line.last + 1))
     over_vertex = {label: index[p] for p, (label, over) in enumerate(code.entries()) if over}
+    under_vertices = {index[p] for p, (_, over) in enumerate(code.entries()) if not over}
     out = []
     for p, (label, over) in enumerate(code.entries()):
-        if over or (index[p] not in on_line and label not in raised):
+        on_weft = index[p] in on_line
+        if over or (not on_weft and label not in raised):
             continue
         v = over_vertex[label]
-        # set back along the raised strand by half a pitch, toward its lower side
-        ends = [pts[v - 1], pts[v + 1]]
+        # set back along the raised strand by half a pitch, toward its lower side; a
+        # raised warp strand's hook never toward a neighbour where the strand passes
+        # under, which it would hold up (9_44's tip then went under its crossing 4)
+        sides = [v - 1, v + 1]
+        if not on_weft and sum(u in under_vertices for u in sides) == 1:
+            sides = [u for u in sides if u not in under_vertices]
+        ends = [pts[u] for u in sides]
         low = min(ends, key=lambda e: e[2])
         step = (low - pts[v])[:2]
         step *= min(lay.pitch / 2, float(np.linalg.norm(step)) / 2) / np.linalg.norm(step)
