@@ -8,10 +8,10 @@ fails there) has its strand laid first raised on a support, and the warp
 passes the tip under it (:func:`passes_under`); the re-grasp every stretch
 of warp ends with frees the arm, so it costs none. So *m_plan*, the m of the
 weave a plan starts from (:func:`candidates`), is WEAVE's *best m*; where
-cuts tie on m, the plan takes straight passes before polyline ones, and
-fewer raised warp strands. A plan takes the first candidate whose layout
-makes every weaving sequence by one pass, so its m is m_plan unless no
-layout of that candidate does.
+cuts tie on m, the plan takes straight passes before polyline ones, the tip
+over its trail before under it, and fewer raised warp strands. A plan takes
+the first candidate whose layout makes every weaving sequence by one pass,
+so its m is m_plan unless no layout of that candidate does.
 
 >>> from knotloom.knots.notation import read_knot
 >>> r = realisable(read_knot("10_57"))  # its one sequence: the tip under its trail
