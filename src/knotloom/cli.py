@@ -806,16 +806,15 @@ def _weave_text(w: Weave, r: Realisable) -> str:
         f"(cut {r.plan.cut}, {r.plan.end} end), against WEAVE's best m = {r.best.regrasps}"
     )
     if r.raised:
-        pu = r.plan.code.user
         many = "s" if len(r.raised) > 1 else ""
         lines.append(
             f"its warp passes the tip under the strand{many} laid over first at crossing{many} "
-            f"{' '.join(str(pu(c)) for c in r.raised)}, raised on "
+            f"{' '.join(map(r.plan.code.user, r.raised))}, raised on "
             f"{'supports' if many else 'a support'} (Lemma 2 fails there): no re-grasp of "
             "its own, the next pass's frees the arm"
         )
-    if r.why():
-        lines.append(r.why())
+    if r.searched:
+        lines.append(r.searched)
     return "\n".join(lines)
 
 

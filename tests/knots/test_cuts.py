@@ -110,7 +110,7 @@ def test_a_code_over_the_all_cuts_budget_keeps_its_cut_and_says_so(
     assert best_weave(code).cut == 0
     r = realisable(code)
     assert r.plan.cut == 0 and r.best.cut == 0
-    assert "only the code's own cut searched" in r.why()
+    assert "only the code's own cut searched" in r.searched
     assert "over the budget of 3" in json.dumps(r.to_json())
     assert ALL_CUTS_BUDGET >= 10_000  # weave --end best of 10^4 crossings is in it
 

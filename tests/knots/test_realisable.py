@@ -18,7 +18,7 @@ SMALL = [k.name for k in table.knots() if k.crossings <= 9]
 def test_the_plan_starts_from_best_m_straight_first_and_raises_the_fewest(name: str) -> None:
     r = realisable(read_knot(name))
     assert r.best.regrasps == r.plan.regrasps == best_weave(read_knot(name)).regrasps
-    assert r.why() == ""
+    assert r.searched == ""
     every = candidates(read_knot(name))
     # at best m: straight passes, then the tip over its own trail, then fewer raised strands
     tied = [w for w in every if w.regrasps == r.plan.regrasps]
@@ -44,7 +44,7 @@ def test_a_pull_over_its_own_trail_reaches_best_m() -> None:
     assert any(r.plan.weft_self_crossings) and not any(r.plan.weft_under_trail)
     over = dict(zip(r.plan.removed, r.plan.removed_over, strict=True))
     assert all(over[c] for s in r.plan.weft_self_crossings for c in s)
-    assert r.why() == ""
+    assert r.searched == ""
 
 
 # knots whose plan raises warp strands (9_40), or none, or has two sequences

@@ -148,18 +148,19 @@ def _own_cut_only(code: Code, open_string: bool) -> bool:
 
 
 def _weave_rank(w: Weave, by_diagram: bool = False) -> tuple[object, ...]:
+    """A woven candidate's :attr:`~knotloom.knots.cuts.CutRank.plan_key`, so
+    the order is written once for the sweep and for the woven ends."""
     first = len(w.weaving_sequences[0]) if w.weaving_sequences else 0
-    under = len(passes_under(w))
-    cut = diagram_key(w.code) if by_diagram else w.cut
-    return (
+    key = cuts.CutRank(
+        w.cut,
+        w.end,
         w.regrasps,
+        first,
         any(w.weft_self_crossings),
+        len(passes_under(w)),
         any(w.weft_under_trail),
-        under,
-        -first,
-        cut,
-        ENDS.index(w.end),
-    )
+    ).plan_key
+    return (*key[:5], diagram_key(w.code), key[6]) if by_diagram else key
 
 
 @dataclass(frozen=True)
@@ -168,17 +169,13 @@ class Realisable:
 
     best: Weave
     plan: Weave
-    searched: str = ""  # what was left unsearched, when the code is over a budget
+    # what may keep m_plan from best m: the cuts left unsearched over the budget
+    searched: str = ""
 
     @cached_property
     def raised(self) -> tuple[int, ...]:
         """The warp crossings laid over first whose strand the plan raises."""
         return passes_under(self.plan)
-
-    def why(self) -> str:
-        """One line on what may keep m_plan from WEAVE's best m: cuts left
-        unsearched over the budget ("" when every cut was searched)."""
-        return self.searched
 
     def to_json(self) -> dict[str, object]:
         return {
@@ -187,7 +184,7 @@ class Realisable:
             "raised_warp": [self.plan.code.user_json(c) for c in self.raised],
             "plan_cut": self.plan.cut,
             "plan_end": self.plan.end,
-            "why": self.why(),
+            "why": self.searched,
         }
 
 

@@ -224,7 +224,7 @@ def _lay_phase(fix: Fixtures, a: int, b: int, at: list[int]) -> Phase:
     many = "s" if len(under) > 1 else ""
     note = (
         f"pass the tip under the raised strand{many} at crossing{many} "
-        f"{' '.join(map(str, under))}, laid over first"
+        f"{' '.join(under)}, laid over first"
         if under
         else ""
     )
