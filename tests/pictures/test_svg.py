@@ -24,6 +24,17 @@ def test_layout_svg_shows_crossings_cells_and_the_weft() -> None:
     assert len(lines) == 1 + 1 + lay.weave.code.crossings
 
 
+def test_a_polyline_weft_line_is_highlighted_along_its_bends() -> None:
+    # 8_19: its one line bends round corner rods; a chord from end to end would
+    # cut across the board
+    lay = lay_out(weave(read_knot("8_19"), "left", 14))
+    (line,) = lay.weft_lines
+    assert line.kind == "polyline"
+    root = ET.fromstring(layout_svg(lay))
+    drawn = next(iter(root.iter(SVG + "polyline"))).get("points", "").split()
+    assert len(drawn) == line.last - line.first + 1 > 2
+
+
 def test_cell_polygons_tile_the_bounded_region() -> None:
     lay = lay_out(weave(read_knot("7_1")))
     polygons = [shapely.Polygon(ring) for ring in cell_polygons(lay).values()]

@@ -53,9 +53,9 @@ def view3d(fix: Fixtures, title: str = "") -> Figure:
     fig = plt.figure(figsize=(7, 6))
     ax = fig.add_subplot(projection="3d")
     ax.plot(pts[:, 0], pts[:, 1], pts[:, 2], color=STRING, lw=2.5)
-    for line in fix.shape.layout.weft_lines:
-        a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]
-        ax.plot([a[0], b[0]], [a[1], b[1]], [a[2], b[2]], color=WEFT, lw=5, alpha=0.6)
+    for line in fix.shape.layout.weft_lines:  # a polyline line bends round its corner rods
+        span = fix.between(line.first, line.last)
+        ax.plot(span[:, 0], span[:, 1], span[:, 2], color=WEFT, lw=5, alpha=0.6)
     for f in fix.items:
         color = ROD if f.kind == "rod" else SUPPORT
         ax.plot([f.x, f.x], [f.y, f.y], [0, f.height], color=color, lw=4 if f.kind == "rod" else 3)

@@ -82,9 +82,12 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
             for f in fix.items:
                 if f.kind == "support":
                     ax.annotate(f"{f.height:.0f} mm", (f.x + f.radius + 1, f.y + 2), fontsize=7)
-            for line in fix.shape.layout.weft_lines:
-                a, b = pts[fix.path_index[line.first]], pts[fix.path_index[line.last]]
-                ax.plot([a[0], b[0]], [a[1], b[1]], color=WEFT, lw=6, alpha=0.35)
+            for line in fix.shape.layout.weft_lines:  # a polyline bends round its corners
+                span = fix.between(line.first, line.last)
+                # a halo beneath the string, so a strand the pass goes under still
+                # reads as over it
+                halo = lay.diameter * 72 / 25.4 + 6
+                ax.plot(span[:, 0], span[:, 1], color=WEFT, lw=halo, alpha=0.35, zorder=1)
             for n, (x, y) in numbered:
                 ax.annotate(
                     str(n),

@@ -86,8 +86,7 @@ def step_panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) 
     rods, supports = plural(fix.rods, "rod"), plural(fix.supports, "support")
     canvas = _board(fix, f"1. Layout and fixtures: {rods}, {supports}")
     for line in lay.weft_lines:  # a polyline line bends round its corner rods
-        span = pts[fix.path_index[line.first] : fix.path_index[line.last] + 1]
-        canvas.polyline(span, WEFT, width * 3, opacity=0.3)
+        canvas.polyline(fix.between(line.first, line.last), WEFT, width * 3, opacity=0.3)
     out = [StepPanel("01-layout", canvas.svg())]
     weaves = [p for p in moves.phases if p.kind == "weave"]
     for n, ph in enumerate(weaves, 1):

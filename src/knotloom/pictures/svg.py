@@ -78,8 +78,8 @@ def layout_svg(layout: Layout, title: str = "") -> str:
         CELL,
         style={"font-style": "italic"},
     )
-    for line in layout.weft_lines:
-        canvas.polyline([pts[line.first], pts[line.last]], WEFT, stroke * 3, opacity=0.35)
+    for line in layout.weft_lines:  # a polyline line bends at its corners
+        canvas.polyline(pts[line.first : line.last + 1], WEFT, stroke * 3, opacity=0.35)
     canvas.string(pts, under_points(layout), STRING, stroke)
     for name, p in (("S1", pts[0]), ("tip", pts[-1])):
         canvas.circle(p, stroke * 0.9, fill=WEFT if name == "tip" else STRING)

@@ -109,21 +109,24 @@ class Fixtures:
             hi = np.maximum(hi, (f.x + f.radius, f.y + f.radius))
         return float(hi[0] - lo[0]), float(hi[1] - lo[1])
 
+    def between(self, a: int, b: int) -> np.ndarray:
+        """The wrapped path from layout vertex ``a`` to ``b``, both included: a
+        weft line's own, arcs round its corner rods and all."""
+        return self.array[self.path_index[a] : self.path_index[b] + 1]
+
     @property
     def weft_straight(self) -> bool:
         """Every weft line straight in 3D is still one straight segment of the
         wrapped path, and every polyline line kept straight piece by piece is
         straight from the arc round one corner's rod to the next's."""
-        pts = self.array
         lay = self.shape.layout
         lines = lay.weft_lines
         for line in (lines[k] for k in self.shape.straight_lines):
-            span = pts[self.path_index[line.first] : self.path_index[line.last] + 1]
-            if not _collinear(span):
+            if not _collinear(self.between(line.first, line.last)):
                 return False
         for line in (lines[k] for k in self.shape.polyline_lines):
             for a, b in itertools.pairwise(lay.corners(line)):
-                span = pts[self.path_index[a] : self.path_index[b] + 1]
+                span = self.between(a, b)
                 # leave out the arcs round the rods: the points off the piece in plan
                 ends = lay.array[[a, b]]
                 d, rel = ends[1] - ends[0], span[:, :2] - ends[0]
