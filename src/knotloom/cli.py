@@ -1092,6 +1092,12 @@ def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:
     )
     if result.robot != "none":
         on_string = max((c.max_force_n for c in result.arm_contacts), default=0.0)
+        deep = max(result.arm_contacts, key=lambda c: c.depth_mm, default=None)
+        into = (
+            f"{deep.depth_mm:.1f} mm ({deep.geom}, {deep.depth_move})"
+            if deep is not None and deep.depth_mm > 0
+            else "0 mm"
+        )
         fixture = max(result.fixture_contacts, key=lambda c: c.max_force_n, default=None)
         hit = (
             f"{fixture.max_force_n:.1f} N ({fixture.geom} on {fixture.other}, {fixture.move})"
@@ -1101,7 +1107,8 @@ def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:
         lines.append(
             f"robot {result.robot}: {result.regrasps_executed} of {result.regrasps_planned} "
             f"{'re-grasps' if result.mode == 'tie' else 'grasps'}; arm on string at most "
-            f"{on_string:.2f} N; arm on fixtures at most {hit}"
+            f"{on_string:.2f} N, and into it, away from the grasp, {into}; "
+            f"arm on fixtures at most {hit}"
         )
     lines.append(f"wrote {', '.join(files)} in {directory}")
     return "\n".join(lines)

@@ -16,6 +16,7 @@ with the string and with the fixtures are recorded with their peak force.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import os
 import sys
@@ -59,6 +60,7 @@ GRASP_TRIES = 3  # yaws tried before a grasp gives up
 OPEN_MARGIN_MM = 8.0  # each finger opens this far beyond closed on the cord (16 mm more gap)
 ROOM_MM = 2.0  # how far open fingers keep from the fixtures where a grasp has room
 FINGERS_SHUT_MM = 1.5  # each finger closes to this near its closed position on the cord
+HELD_VERTICES = 3  # the string this near the tool (27 mm at 9 mm spacing) is the grasp's
 GRASP_TOLERANCE_MM = 4.0  # between the fingers: the vertex this near the tool across them
 
 Array = np.ndarray
@@ -242,6 +244,7 @@ class Driver:
         self.failure: str | None = None
         self.track = 0.0
         self.executed = 0
+        self.started = False  # past the opening settle
         self.on_step: list[Callable[[], None]] = []  # run after every step (a carried tool)
         self.renderer: Any = None
         self.camera: Any = None
@@ -323,6 +326,7 @@ class Driver:
         pulls up to a force limit, as the mocap hands do)."""
         m, d, rope = self.m, self.d, self.rope
         r = self.s.diameter_mm / 2
+        self.started = self.started or label != "settle"
         stalled = False
         aims: dict[int, Array] = {}
         for k in range(1, steps + 1):
@@ -398,8 +402,29 @@ class Driver:
             mujoco.mj_contactForce(m, d, i, self._force)
             f = float(abs(self._force[0]))
             key = (m.geom(g).name, other)
-            if key not in self.peaks or f > self.peaks[key].max_force_n:
-                self.peaks[key] = Contact(key[0], other, f, float(d.time), label)
+            was = self.peaks.get(key) or Contact(key[0], other, 0.0, 0.0, label)
+            if f > was.max_force_n:
+                was = dataclasses.replace(was, max_force_n=f, time_s=float(d.time), move=label)
+            depth = -float(c.dist) / MM
+            if depth > was.depth_mm and (other != "string" or self._astray(g, c.pos, label)):
+                was = dataclasses.replace(
+                    was, depth_mm=depth, depth_time_s=float(d.time), depth_move=label
+                )
+            self.peaks[key] = was
+
+    def _astray(self, geom: int, at: Array, label: str) -> bool:
+        """Whether an arm's contact with the string at ``at`` (m) is not with
+        the cord its fingers hold or close on: a vertex more than
+        :data:`HELD_VERTICES` along the string from the one at its tool. The
+        opening settle is left out: the start shape stands the tail's bight up
+        where the holding hand is."""
+        if label == "settle" and not self.started:
+            return False
+        arm = next(a for a in self.arms if geom in a.geoms)
+        x = self.rope.points(self.d)
+        near = int(np.argmin(np.linalg.norm(x - at, axis=1)))
+        tool = int(np.argmin(np.linalg.norm(x - self.d.site_xpos[arm.site], axis=1)))
+        return abs(near - tool) > HELD_VERTICES
 
     # -- what an arm does ----------------------------------------------------
 

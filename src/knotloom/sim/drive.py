@@ -42,7 +42,7 @@ from knotloom.mjlog import mujoco_warnings
 from knotloom.sim import run as _run
 from knotloom.sim.arms import LIFT_MM, ROD_LENGTH_MM, ROD_REACH_MM, ArmScene, rod_push
 from knotloom.sim.control import Arm, Driver, min_jerk, posts, travel_yaw
-from knotloom.sim.run import FrameSink, Simulation
+from knotloom.sim.run import Contact, FrameSink, Simulation
 from knotloom.sim.scene import MM, Move
 
 __all__ = ["BEST_YAW", "TIP_SPARE", "Yaw", "simulate_arms"]
@@ -132,11 +132,12 @@ def _simulate_arms(
     if calls:
         seconds = sum(arm.ik_seconds for arm in drv.arms)
         events.append(f"IK: {calls} solves, {1e3 * seconds / calls:.2f} ms each")
-    result = _run._judge(
-        s, drv.points(), drv.worst, drv.stretch, float(drv.d.time), wall, drv.failure,
-        interrupted, drv.planned, events, at_pass=drv.watch.at_pass,
-    )  # fmt: skip
     contacts = sorted(drv.peaks.values(), key=lambda c: -c.max_force_n)
+    result = _run._judge(
+        s, drv.points(), drv.worst, drv.stretch, float(drv.d.time), wall,
+        drv.failure or _through(contacts, s.diameter_mm / 2), interrupted, drv.planned,
+        events, at_pass=drv.watch.at_pass,
+    )  # fmt: skip
     return dataclasses.replace(
         result,
         robot=a.robot.name,
@@ -144,6 +145,20 @@ def _simulate_arms(
         regrasps_executed=drv.executed,
         arm_contacts=tuple(c for c in contacts if c.other == "string"),
         fixture_contacts=tuple(c for c in contacts if c.other != "string"),
+    )
+
+
+def _through(contacts: list[Contact], radius_mm: float) -> str | None:
+    """The failure when an arm's geom went deeper into the string than its
+    radius anywhere but the cord it holds: the string's centreline passed into
+    the arm, which a real cord cannot, as the rope passing through itself."""
+    on_string = [c for c in contacts if c.other == "string"]
+    deepest = max(on_string, key=lambda c: c.depth_mm, default=None)
+    if deepest is None or deepest.depth_mm <= radius_mm:
+        return None
+    return (
+        f"the string passed into the arm's {deepest.geom}: {deepest.depth_mm:.1f} mm deep "
+        f"at t = {deepest.depth_time_s:.2f} s during {deepest.depth_move}"
     )
 
 

@@ -71,13 +71,18 @@ class CrossingGap:
 @dataclass(frozen=True)
 class Contact:
     """The hardest an arm's geom ``geom`` pressed on ``other`` (``string`` or a
-    fixture's geom) during a run: the peak normal force, when, in which move."""
+    fixture's geom) during a run: the peak normal force, when, in which move;
+    and how deep the two ever overlapped (for the string, leaving out the cord
+    held between the fingers, which the grasp squeezes), when and in which move."""
 
     geom: str
     other: str
     max_force_n: float
     time_s: float
     move: str
+    depth_mm: float = 0.0
+    depth_time_s: float = 0.0
+    depth_move: str = ""
 
     def to_json(self) -> dict[str, object]:
         return {
@@ -86,6 +91,9 @@ class Contact:
             "max_force_n": round(self.max_force_n, 3),
             "time_s": round(self.time_s, 3),
             "move": self.move,
+            "depth_mm": round(self.depth_mm, 3),
+            "depth_time_s": round(self.depth_time_s, 3),
+            "depth_move": self.depth_move,
         }
 
 
