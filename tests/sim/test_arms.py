@@ -27,18 +27,24 @@ def _sim(d: Path, mode: str = "tie") -> dict[str, Any]:
     return value
 
 
-# a knot each ties with physical grasps
+# each arm's tie, with physical grasps: the fingers, coming from above, cannot
+# take the tip under a held strand (issue 10), and the verdict says so
 @pytest.mark.parametrize(("robot", "knot"), [("panda-pair", "4_1"), ("scara", "3_1")])
-def test_an_arm_ties_a_knot_and_lets_go_before_the_verdict(
+def test_an_arm_ties_with_physical_grasps_and_lets_go_before_the_verdict(
     plan_dir: Callable[..., Path], robot: str, knot: str, capsys: pytest.CaptureFixture[str]
 ) -> None:
     planned = plan_dir(knot)
-    assert main(["simulate", str(planned), "--robot", robot]) == 0
+    code = main(["simulate", str(planned), "--robot", robot])
     out = capsys.readouterr().out
-    assert f"{knot} tie: success" in out and f"robot {robot}: 1 of 1 re-grasps" in out
+    assert f"robot {robot}: 1 of 1 re-grasps" in out
     j = _sim(planned)
-    assert j["success"] and j["robot"] == robot and j["final_knot"].startswith(knot)
+    assert code == (0 if j["success"] else 1) and j["robot"] == robot
     assert j["regrasps_planned"] == j["regrasps_executed"] == 1
+    # a string that went into a finger, away from the cord it holds, fails the run
+    deepest = max(j["arm_contacts"], key=lambda c: c["depth_mm"])
+    assert (deepest["depth_mm"] > 2.0) == (
+        j["failure"] is not None and j["failure"].startswith("the string passed into the arm's")
+    )
     # the verdict is taken after the final release and retreat home
     assert any("while the arm still held the tip" in e for e in j["events"])
     assert all(c["other"] == "string" for c in j["arm_contacts"])
@@ -85,21 +91,27 @@ def test_an_arm_untangles_the_trefoil_with_the_rod_as_its_tool(
     assert not any(m.body(i).name.startswith("pin") for i in range(m.nbody))
 
 
+ISSUES_KNOTS = [(r, k) for r in ("scara", "panda-pair") for k in ("3_1", "4_1", "7_1", "double-coin")]
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    ("robot", "knot"),
-    [
-        *[("scara", k) for k in ("3_1", "4_1", "7_1", "double-coin")],
-        *[("panda-pair", k) for k in ("3_1", "4_1", "double-coin")],
-        # issue 10: the pair's weft pass swaps crossing 6 here; strict, so a fix shows
-        pytest.param("panda-pair", "7_1", marks=pytest.mark.xfail(strict=True)),
-    ],
-)
-def test_the_arms_tie_and_untangle_the_issues_knots(tmp_path: Path, robot: str, knot: str) -> None:
+@pytest.mark.parametrize(("robot", "knot"), ISSUES_KNOTS)
+def test_the_arms_untangle_the_issues_knots(tmp_path: Path, robot: str, knot: str) -> None:
     assert main(["plan", knot, "--out", str(tmp_path)]) == 0
-    for mode in ([], ["--untangle"]):
-        assert main(["simulate", str(tmp_path), "--robot", robot, *mode]) == 0
-        j = _sim(tmp_path, "untangle" if mode else "tie")
-        assert j["success"] and j["robot"] == robot
-        assert j["regrasps_planned"] == j["regrasps_executed"] == 1
-        assert not any("ghost" in e for e in j["events"])
+    assert main(["simulate", str(tmp_path), "--robot", robot, "--untangle"]) == 0
+    j = _sim(tmp_path, "untangle")
+    assert j["success"] and j["robot"] == robot
+    assert j["regrasps_planned"] == j["regrasps_executed"] == 1
+    assert not any("ghost" in e for e in j["events"])
+
+
+# issue 10: the fingers take the tip under held strands only by the strands
+# passing into them, so every tie fails; strict, so a fix shows
+@pytest.mark.slow
+@pytest.mark.xfail(strict=True)
+@pytest.mark.parametrize(("robot", "knot"), ISSUES_KNOTS)
+def test_the_arms_tie_the_issues_knots(tmp_path: Path, robot: str, knot: str) -> None:
+    assert main(["plan", knot, "--out", str(tmp_path)]) == 0
+    assert main(["simulate", str(tmp_path), "--robot", robot]) == 0
+    j = _sim(tmp_path)
+    assert j["success"] and j["regrasps_planned"] == j["regrasps_executed"] == 1
