@@ -91,7 +91,9 @@ def test_an_arm_untangles_the_trefoil_with_the_rod_as_its_tool(
     assert not any(m.body(i).name.startswith("pin") for i in range(m.nbody))
 
 
-ISSUES_KNOTS = [(r, k) for r in ("scara", "panda-pair") for k in ("3_1", "4_1", "7_1", "double-coin")]
+ISSUES_KNOTS = [
+    (r, k) for r in ("scara", "panda-pair") for k in ("3_1", "4_1", "7_1", "double-coin")
+]
 
 
 @pytest.mark.slow
