@@ -35,7 +35,7 @@ def test_supports_hold_the_strands_the_weft_passes_under(double_coin) -> None:  
     fix = double_coin.fixtures
     w = double_coin.layout.weave
     unders = sum(1 for lab, over in w.removal_order if lab in w.weaving_sequences[0] and not over)
-    assert fix.supports == unders == 3
+    assert fix.supports == 2 * unders == 6  # one hook on either side of each
     pts = fix.array
     for f in fix.items:
         if f.kind == "support":
@@ -89,6 +89,34 @@ def test_a_raised_warp_hook_stands_away_from_where_its_strand_passes_under(name:
         v = f.vertex
         near = min((v - 1, v + 1), key=lambda u: np.hypot(*(pts[u, :2] - (f.x, f.y))))
         assert near not in unders or all(u in unders for u in (v - 1, v + 1))
+
+
+def test_a_held_strand_rests_at_its_planned_height_across_the_crossing() -> None:
+    """A strand off the weft lines that a weft line passes under rests on two
+    hooks, both at the crossing's height where the shape keeps it level, so the
+    string between them, where the weft passes under it, is where the shape
+    puts it, and beyond them it climbs no steeper than its bound; one on a weft
+    line of its own keeps one hook on its line's slope."""
+    seen = {"level": 0, "on a line": 0}
+    for name in ("double-coin", "7_1", "9_44"):
+        p = plan(read_knot(name))
+        fix, pts = p.fixtures, p.shape.array
+        for v, on_line in p.layout.held.items():
+            hooks = [f for f in fix.items if f.kind == "support" and f.vertex == v]
+            assert len(hooks) == (1 if on_line else 2)
+            seen["on a line"] += on_line
+            seen["level"] += v in p.shape.level_holds
+            if v in p.shape.level_holds:
+                assert not on_line
+                for f in hooks:
+                    assert f.height + p.layout.diameter / 2 == pytest.approx(pts[v][2])
+                # beyond each hook the wrapped string climbs no steeper than the bound
+                path, at = fix.array, fix.path_index[v]
+                for hook, beyond in ((at - 1, at - 2), (at + 1, at + 2)):
+                    rise = abs(path[beyond, 2] - path[hook, 2])
+                    run = np.linalg.norm(path[beyond, :2] - path[hook, :2])
+                    assert rise <= p.shape.max_slope * run + 1e-6
+    assert seen["level"] and seen["on a line"]
 
 
 def test_the_wrapped_string_is_verified_again(sample: list[table.TableKnot]) -> None:

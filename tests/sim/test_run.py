@@ -43,6 +43,13 @@ def test_trefoil_ties_in_simulation(trefoil: tuple[dict, dict]) -> None:
     weft = {c for line in trefoil[0]["weft_lines"] for c in line["crossings"]}
     passed = {c.label for c in r.crossings if c.at_pass_mm is not None}
     assert passed == weft and all(c.at_pass_mm > 0 for c in r.crossings if c.label in weft)
+    # where the weft goes under, the strand is held up on its two hooks (one hook
+    # set back on its lower side let it sag to 80 % of the planned gap here)
+    under = {lab for lab, sign in trefoil[0]["weave"]["removal_order"] if sign == "-"} & weft
+    assert under
+    for c in r.crossings:
+        if c.label in under:
+            assert c.at_pass_mm >= 0.9 * c.planned_mm, (c.label, c.at_pass_mm, c.planned_mm)
     assert r.sim_time_s == pytest.approx(s.duration_s, abs=0.01)
     j = r.to_json()
     assert j["schema"] == "knotloom.sim/1" and j["mode"] == "tie"

@@ -90,6 +90,45 @@ class Layout:
         return (line.first, *bends.tolist(), line.last)
 
     @property
+    def held(self) -> dict[int, bool]:
+        """The over-strands a weft line passes under, by layout vertex, each
+        with whether it lies on a weft line itself.
+
+        >>> from knotloom.knots import read_knot, weave
+        >>> from knotloom.layout.methods import lay_out
+        >>> sorted(lay_out(weave(read_knot("double-coin"))).held.items())
+        [(1, False), (5, False), (9, False)]
+        """
+        on_line = self._on_weft_lines()
+        return {v: v in on_line for v in self._other_passages(over=False)}
+
+    @property
+    def passed_over(self) -> tuple[int, ...]:
+        """The strands a weft line passes over, by layout vertex (the crossing's
+        under-passage)."""
+        return tuple(self._other_passages(over=True))
+
+    def _on_weft_lines(self) -> set[int]:
+        return {i for x in self.weft_lines for i in range(x.first, x.last + 1)}
+
+    def _other_passages(self, over: bool) -> list[int]:
+        """Where a weft line makes a crossing's passage that is ``over``, the
+        vertex of the crossing's other passage."""
+        on_line = self._on_weft_lines()
+        code, index = self.weave.code, self.passage_index
+        entries = list(code.entries())
+        other = {label: index[p] for p, (label, o) in enumerate(entries) if o != over}
+        return [
+            other[label] for p, (label, o) in enumerate(entries) if o == over and index[p] in on_line
+        ]
+
+    def hook_setback(self, length: float) -> float:
+        """How far back from its crossing a hook stands on a segment of this
+        length: half a pitch, clear of the weft, or half the segment when that
+        is shorter."""
+        return min(self.pitch / 2, length / 2)
+
+    @property
     def segments(self) -> int:
         """Maximal straight pieces of the whole string."""
         return self.bends + 1

@@ -7,13 +7,18 @@ rod radius plus one string radius from its axis. A *support* (the paper's
 upside-down L: a hook on a rod) holds a strand up wherever a weft line must
 pass under it, and wherever the warp must (a crossing laid over first: the
 raised warp), at the height the shape gives, set back along the strand so
-that the tip passes clear of it.
+that the tip passes clear of it. A strand off the weft lines that a weft
+line passes under rests on two, one on either side of the crossing, both at
+the crossing's height where the shape keeps it level between them
+(``Shape.level_holds``), so it is held where the weft passes under it: one
+hook on its lower side let it sag on a chord to the next rod, to one
+diameter above the weft in simulation (4 of 12 mm planned).
 
 >>> from knotloom.knots.notation import read_knot
 >>> from knotloom.planning.pipeline import plan
 >>> f = fixtures(plan(read_knot("double-coin")).shape)
 >>> f.rods, f.supports
-(11, 3)
+(11, 6)
 """
 
 from __future__ import annotations
@@ -157,8 +162,22 @@ def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
     items: list[Fixture] = []
     path: list[np.ndarray] = [pts[0]]
     index = [0]
+    held = _two_hooks(shape)
+    level = set(shape.level_holds)
     for i in range(1, len(pts) - 1):
-        arc = None if i in crossing_vertices else _arc(pts[i - 1], pts[i], pts[i + 1], wrap)
+        if i in held:  # the strand rests on its two hooks either side of the crossing
+            a, b = held[i]
+            index.append(len(path) + 1)
+            path += [a, pts[i], b]
+            continue
+        # next to a strand level on its hooks, the string climbs from the hook
+        before = held[i - 1][1] if i - 1 in level else None
+        after = held[i + 1][0] if i + 1 in level else None
+        arc = (
+            None
+            if i in crossing_vertices
+            else _arc(pts[i - 1], pts[i], pts[i + 1], wrap, before, after)
+        )
         if arc is None:
             index.append(len(path))
             path.append(pts[i])
@@ -176,7 +195,12 @@ def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
         )
     index.append(len(path))
     path.append(pts[-1])
-    items += _supports(shape, rod_r)
+    items += [
+        Fixture("support", float(x), float(y), rod_r, float(z - lay.diameter / 2), v)
+        for v, hooks in held.items()
+        for x, y, z in hooks
+    ]
+    items += _supports(shape, rod_r, skip=set(held))
     return Fixtures(
         shape,
         tuple(items),
@@ -214,9 +238,16 @@ def _collinear(span: np.ndarray) -> bool:
 
 
 def _arc(
-    a: np.ndarray, b: np.ndarray, c: np.ndarray, radius: float
+    a: np.ndarray,
+    b: np.ndarray,
+    c: np.ndarray,
+    radius: float,
+    before: np.ndarray | None = None,
+    after: np.ndarray | None = None,
 ) -> tuple[np.ndarray, list[np.ndarray]] | None:
-    """The rod centre and the arc of the string round it at the turn a-b-c."""
+    """The rod centre and the arc of the string round it at the turn a-b-c;
+    its ends' heights are on the straight pieces from ``before`` and to
+    ``after`` (a and c unless a hook holds the strand level nearer b)."""
     d1 = (b - a)[:2] / np.linalg.norm((b - a)[:2])
     d2 = (c - b)[:2] / np.linalg.norm((c - b)[:2])
     turn = float(np.arctan2(d1[0] * d2[1] - d1[1] * d2[0], d1 @ d2))
@@ -229,6 +260,8 @@ def _arc(
     start = b[:2] - reach * d1
     centre = start + radius * inward
     steps = max(2, int(np.ceil(ARC_STEPS * abs(turn) / (np.pi / 2))))
+    a = a if before is None else before
+    c = c if after is None else after
     z0 = b[2] + (a[2] - b[2]) * reach / np.linalg.norm((b - a)[:2])
     z1 = b[2] + (c[2] - b[2]) * reach / np.linalg.norm((c - b)[:2])
     phi0 = np.arctan2(*(start - centre)[::-1])
@@ -240,9 +273,32 @@ def _arc(
     return centre, points
 
 
-def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
+def _two_hooks(shape: Shape) -> dict[int, tuple[np.ndarray, np.ndarray]]:
+    """Where the two hooks of each strand off the weft lines that a weft line
+    passes under stand (by layout vertex): a point (x, y, z) on either side of
+    the crossing along the strand, at the crossing's height where the shape
+    keeps it level between them, else on the shape's own slopes."""
+    lay = shape.layout
+    pts = shape.array
+    out = {}
+    for v, on_line in lay.held.items():
+        if on_line:
+            continue
+        hooks = []
+        for end in (pts[v - 1], pts[v + 1]):
+            step = end - pts[v]
+            length = float(np.linalg.norm(step[:2]))
+            hook = pts[v] + lay.hook_setback(length) / length * step
+            if v in shape.level_holds:
+                hook[2] = pts[v][2]
+            hooks.append(hook)
+        out[v] = (hooks[0], hooks[1])
+    return out
+
+
+def _supports(shape: Shape, rod_r: float, skip: set[int]) -> list[Fixture]:
     """A hook under the over-strand wherever a weft line, or the warp, passes
-    under it."""
+    under it, but for the strands in ``skip`` (on two hooks)."""
     lay = shape.layout
     pts = shape.array
     code, index = lay.weave.code, lay.passage_index
@@ -261,6 +317,8 @@ def _supports(shape: Shape, rod_r: float) -> list[Fixture]:
         if over or (not on_weft and label not in raised):
             continue
         v = over_vertex[label]
+        if v in skip:
+            continue
         # set back along the raised strand by half a pitch, toward its lower side; a
         # raised warp strand's hook never toward a neighbour where the strand passes
         # under, which it would hold up (9_44's tip then went under its crossing 4)

@@ -10,9 +10,13 @@ climbs steeper than ``max_slope``; the fixed end rests on the table. A
 polyline weft line (one that crosses itself) is kept straight in 3D piece by
 piece between its corners, so the hand moves in straight lines from rod to
 rod; its tip clears its own trail, over or under it, as any over-strand
-clears its under-strand. Subject
-to that, the string is as low as it can be: the highest point first, then
-the sum of heights.
+clears its under-strand. Then each over-strand a weft line passes under is
+kept level on its two hooks, half a pitch either side of the crossing,
+climbing only beyond them, where the lines kept allow it and where that
+lifts no strand the weft passes over above the chord it had (raised
+neighbours draw such a strand up, and in simulation it rode over the weft).
+Subject to that, the string is as low as it can be: the highest point
+first, then the sum of heights.
 
 >>> from knotloom.knots.notation import read_knot
 >>> from knotloom.knots.weave import weave
@@ -24,7 +28,7 @@ the sum of heights.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from itertools import pairwise
 
@@ -54,6 +58,8 @@ class Shape:
     slope_needed: tuple[tuple[int, float | None], ...] = ()
     # the polyline weft lines straight in 3D from corner to corner
     polyline_lines: tuple[int, ...] = ()
+    # the held over-strands (layout vertices, Layout.held) level between their hooks
+    level_holds: tuple[int, ...] = ()
 
     def why_not_straight(self, line: int) -> str:
         """Why weft line ``line`` is not straight in 3D ("" when it is)."""
@@ -146,6 +152,16 @@ def heights(
                 break
     if z is None:  # no line can be straight: heights for the crossings alone
         z = _solve(layout, gap, max_slope, [], [])
+    holds: list[int] = []
+    # raising a strand's neighbours lifts it where the weft passes over it, as
+    # its chord: in simulation those strands rode up over the weft
+    low = {} if z is None else _chords(layout, z)
+    for v, on_line in layout.held.items():
+        if z is not None and not on_line:
+            tried = _solve(layout, gap, max_slope, level, lines, bent, [*holds, v], low)
+            if tried is not None:
+                z = tried
+                holds.append(v)
     if z is None:
         raise ShapeInfeasible(
             f"no heights keep {clearance:g} mm of clearance with slopes up to {max_slope:g}: "
@@ -159,8 +175,29 @@ def heights(
     xy = layout.array
     points = tuple((float(x), float(y), float(h)) for (x, y), h in zip(xy, z, strict=True))
     return Shape(
-        layout, points, clearance, max_slope, tuple(level), tuple(lines), needed, tuple(bent)
+        layout,
+        points,
+        clearance,
+        max_slope,
+        tuple(level),
+        tuple(lines),
+        needed,
+        tuple(bent),
+        tuple(holds),
     )
+
+
+def _chords(layout: Layout, z: np.ndarray) -> dict[int, tuple[float, float]]:
+    """For each strand a weft line passes over (its layout vertex u), the
+    weight w of its neighbour u - 1 in the chord between them, and the chord's
+    height there at heights ``z``."""
+    lengths = np.linalg.norm(np.diff(layout.array, axis=0), axis=1)
+    out = {}
+    for u in layout.passed_over:
+        if 0 < u < len(z) - 1:
+            w = float(lengths[u] / (lengths[u - 1] + lengths[u]))
+            out[u] = (w, float(w * z[u - 1] + (1 - w) * z[u + 1]))
+    return out
 
 
 def _slope_needed(
@@ -189,6 +226,8 @@ def _solve(
     level: list[int],
     lines: list[int],
     bent: Sequence[int] = (),
+    holds: Sequence[int] = (),
+    low: Mapping[int, tuple[float, float]] | None = None,
 ) -> np.ndarray | None:
     xy = layout.array
     m = len(xy)
@@ -203,8 +242,14 @@ def _solve(
     for label, a in over_at.items():
         rows.append(({under_at[label]: 1.0, a: -1.0}, -INF, -separation))
     lengths = np.linalg.norm(np.diff(xy, axis=0), axis=1)
-    for i, length in enumerate(lengths):
-        rows.append(({i + 1: 1.0, i: -1.0}, -max_slope * length, max_slope * length))
+    runs = lengths.copy()
+    for v in holds:  # level on its hooks: it climbs only beyond them
+        for i in (v - 1, v):
+            runs[i] -= layout.hook_setback(float(lengths[i]))
+    for i, run_ in enumerate(runs):
+        rows.append(({i + 1: 1.0, i: -1.0}, -max_slope * run_, max_slope * run_))
+    for u, (w, chord) in (low or {}).items():  # its chord no higher than this
+        rows.append(({u - 1: w, u + 1: 1.0 - w}, -INF, chord + 1e-6))
     rows.extend(({i: 1.0, top: -1.0}, -INF, 0.0) for i in range(m))
     rows.append(({0: 1.0}, radius, radius))  # the fixed end lies on the table
     run = arc_lengths(xy)
