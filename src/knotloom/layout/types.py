@@ -118,9 +118,8 @@ class Layout:
         code, index = self.weave.code, self.passage_index
         entries = list(code.entries())
         other = {label: index[p] for p, (label, o) in enumerate(entries) if o != over}
-        return [
-            other[label] for p, (label, o) in enumerate(entries) if o == over and index[p] in on_line
-        ]
+        woven = [(label, index[p]) for p, (label, o) in enumerate(entries) if o == over]
+        return [other[label] for label, at in woven if at in on_line]
 
     def hook_setback(self, length: float) -> float:
         """How far back from its crossing a hook stands on a segment of this
