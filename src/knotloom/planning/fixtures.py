@@ -328,7 +328,7 @@ def _supports(shape: Shape, rod_r: float, skip: set[int]) -> list[Fixture]:
         ends = [pts[u] for u in sides]
         low = min(ends, key=lambda e: e[2])
         step = (low - pts[v])[:2]
-        step *= min(lay.pitch / 2, float(np.linalg.norm(step)) / 2) / np.linalg.norm(step)
+        step *= lay.hook_setback(float(np.linalg.norm(step))) / np.linalg.norm(step)
         x, y = pts[v][:2] + step
         t = np.linalg.norm(step) / np.linalg.norm((low - pts[v])[:2])
         z = pts[v][2] + t * (low[2] - pts[v][2])

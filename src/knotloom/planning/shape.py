@@ -10,8 +10,8 @@ climbs steeper than ``max_slope``; the fixed end rests on the table. A
 polyline weft line (one that crosses itself) is kept straight in 3D piece by
 piece between its corners, so the hand moves in straight lines from rod to
 rod; its tip clears its own trail, over or under it, as any over-strand
-clears its under-strand. Then each over-strand a weft line passes under is
-kept level on its two hooks, half a pitch either side of the crossing,
+clears its under-strand. Then each over-strand off the weft lines that a
+weft line passes under is kept level on its two hooks, half a pitch either side of the crossing,
 climbing only beyond them, where the lines kept allow it and where that
 lifts no strand the weft passes over above the chord it had (raised
 neighbours draw such a strand up, and in simulation it rode over the weft).
