@@ -184,11 +184,15 @@ class Solver:
         max_iterations: int = MAX_ITERATIONS,
         rotations: Array | None = None,
         give_up_mm: float | None = None,
+        settle: bool = False,
     ) -> PathSolution:
         """Reach each point of ``points_mm`` in turn, starting from ``qpos``;
         ``rotations`` (one 3x3 per point) replaces the tool-down orientation.
         With ``give_up_mm``, stop at the first point missed by more: the
-        solution then ends there."""
+        solution then ends there. ``settle`` runs every iteration, not only
+        until the tool is there: the arm's redundant joints come to the
+        posture's optimum too (else the first later iteration swings them
+        there at full speed, the tool held but the arm's links sweeping)."""
         conf = mink.Configuration(self.cell.model, qpos.copy())
         rows, errors = [], []
         tol = TOLERANCE_MM * MM
@@ -198,7 +202,8 @@ class Solver:
             self.task.set_target(mink.SE3.from_rotation_and_translation(rot, p * MM))
             for _ in range(max_iterations):
                 err = self.task.compute_error(conf)
-                if np.linalg.norm(err[:3]) < tol and np.linalg.norm(err[3:]) < _ROT_TOL:
+                there = np.linalg.norm(err[:3]) < tol and np.linalg.norm(err[3:]) < _ROT_TOL
+                if there and not settle:
                     break
                 v = mink.solve_ik(
                     conf,

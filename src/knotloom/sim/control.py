@@ -178,20 +178,25 @@ class Arm:
         self.yaw = yaw_deg
         self.solver.rotation = mink.SO3.from_matrix(tool_rotation(yaw_deg))
 
-    def solve(self, p_mm: Array, iterations: int = IK_ITERATIONS) -> float:
-        sol = self.solver.solve(np.asarray(p_mm, dtype=float)[None], self.cell_q, iterations)
+    def solve(self, p_mm: Array, iterations: int = IK_ITERATIONS, settle: bool = False) -> float:
+        sol = self.solver.solve(
+            np.asarray(p_mm, dtype=float)[None], self.cell_q, iterations, settle=settle
+        )
         self.ik_calls += 1
         self.ik_seconds += sol.seconds
         self.cell_q[self.cell_idx] = sol.qpos[-1][self.cell_idx]
         return float(sol.error_mm[-1])
 
     def reach(self, p_mm: Array, rounds: int = 5) -> float:
-        """Solve for ``p_mm`` to convergence (the arm does not move): the error."""
+        """Solve for ``p_mm`` to convergence, the redundant joints settled
+        too (the arm does not move): the error."""
         err = math.inf
         for _ in range(rounds):
             err = self.solve(p_mm, 200)
             if err < 0.05:
                 break
+        if self.robot.arm == "panda":  # 7 joints for a 6-DOF pose: a null space to settle
+            err = self.solve(p_mm, 200, settle=True)
         return err
 
     def tool_mm(self) -> Array:
