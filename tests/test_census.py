@@ -119,10 +119,7 @@ def test_the_simulation_batch_runs_with_arms_and_counts_their_grasps(
 
     assert main(["census", "--max-crossings", "3", "--simulate", "--robot", "scara"]) == 0
     out = capsys.readouterr().out
-    # issue 10: an arm's tie passes held strands through its fingers, which fails
-    # the run, and the batch says why
-    assert "simulation with robot scara: tied 0 of 1 (0.0 %), untangled 1 of 1" in out
-    assert "3_1 tie: the string passed into the arm's" in out
+    assert "simulation with robot scara: tied 1 of 1 (100.0 %), untangled 1 of 1" in out
     (row,) = census.sim_rows([table.knots()[0]], robot="none")
     assert row.robot == "none" and row.tie_grasps == "1/1" and row.untangle_grasps == "1/1"
     # the trefoil's one pass goes over crossing 1 and under the held strand of 2

@@ -27,8 +27,9 @@ def _sim(d: Path, mode: str = "tie") -> dict[str, Any]:
     return value
 
 
-# each arm's tie, with physical grasps: the fingers, coming from above, cannot
-# take the tip under a held strand (issue 10), and the verdict says so
+# each arm's tie, with physical grasps: the first pass pushed through the shed
+# on a bodkin from behind (fingers from above cannot take the tip under a held
+# strand, issue 10), the cord's end taken beyond it, the verdict after release
 @pytest.mark.parametrize(("robot", "knot"), [("panda-pair", "4_1"), ("scara", "3_1")])
 def test_an_arm_ties_with_physical_grasps_and_lets_go_before_the_verdict(
     plan_dir: Callable[..., Path], robot: str, knot: str, capsys: pytest.CaptureFixture[str]
@@ -38,19 +39,27 @@ def test_an_arm_ties_with_physical_grasps_and_lets_go_before_the_verdict(
     out = capsys.readouterr().out
     assert f"robot {robot}: 1 of 1 re-grasps" in out
     j = _sim(planned)
-    assert code == (0 if j["success"] else 1) and j["robot"] == robot
+    assert code == 0 and j["success"] and j["robot"] == robot
     assert j["regrasps_planned"] == j["regrasps_executed"] == 1
-    # a string that went into a finger, away from the cord it holds, fails the run
-    deepest = max(j["arm_contacts"], key=lambda c: c["depth_mm"])
-    assert (deepest["depth_mm"] > 2.0) == (
-        j["failure"] is not None and j["failure"].startswith("the string passed into the arm's")
-    )
+    # no arm and no bodkin went into the string, away from the cord they hold
+    assert max(c["depth_mm"] for c in j["arm_contacts"]) <= 2.0
+    assert any(c["geom"] == "bodkin" for c in j["arm_contacts"])
+    # in order: the bodkin threaded, the cord's end taken, then let go by the eye
+    said = [
+        next(n for n, e in enumerate(j["events"]) if words in e)
+        for words in ("bodkin, the cord's end threaded", "fingers closed on", "the eye let")
+    ]
+    assert said == sorted(said)
+    # the held crossings kept their shed as the bodkin drew the cord under them
+    passed = [c["at_pass_mm"] for c in j["crossings"] if c["at_pass_mm"] is not None]
+    assert passed and min(passed) > 2.0
     # the verdict is taken after the final release and retreat home
     assert any("while the arm still held the tip" in e for e in j["events"])
     assert all(c["other"] == "string" for c in j["arm_contacts"])
     assert all(c["other"] != "string" for c in j["fixture_contacts"])
     # the arms really moved along: the scene written has their joints and grasps
     m = mujoco.MjModel.from_xml_path(str(planned / "scene-tie.xml"))
+    assert m.body("bodkin").mocapid[0] >= 0 and m.equality("bodkin_eye").id >= 0
     for prefix in ("left/", "right/") if robot == "panda-pair" else ("arm/",):
         assert m.equality(prefix + "grasp").id >= 0
         assert any(m.joint(i).name.startswith(prefix) for i in range(m.njnt))
@@ -107,13 +116,11 @@ def test_the_arms_untangle_the_issues_knots(tmp_path: Path, robot: str, knot: st
     assert not any("ghost" in e for e in j["events"])
 
 
-# issue 10: the fingers take the tip under held strands only by the strands
-# passing into them, so every tie fails; strict, so a fix shows
 @pytest.mark.slow
-@pytest.mark.xfail(strict=True)
 @pytest.mark.parametrize(("robot", "knot"), ISSUES_KNOTS)
 def test_the_arms_tie_the_issues_knots(tmp_path: Path, robot: str, knot: str) -> None:
     assert main(["plan", knot, "--out", str(tmp_path)]) == 0
     assert main(["simulate", str(tmp_path), "--robot", robot]) == 0
     j = _sim(tmp_path)
     assert j["success"] and j["regrasps_planned"] == j["regrasps_executed"] == 1
+    assert max(c["depth_mm"] for c in j["arm_contacts"]) <= 2.0

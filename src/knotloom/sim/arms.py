@@ -37,6 +37,8 @@ from knotloom.robots.arms import ROBOTS, arm_spec, robot
 from knotloom.robots.model import Robot
 from knotloom.robots.placement import place
 from knotloom.robots.workcell import Base, Workcell, attach_arm, prefixes, workcell
+from knotloom.sim.bodkin import RADIUS_MM as BODKIN_RADIUS_MM
+from knotloom.sim.bodkin import STUB_MM, Push
 from knotloom.sim.scene import DAMPING, MM, PIN_LENGTH_MM, PIN_RADIUS_MM, TIMESTEP_S, Scene, scene
 
 __all__ = [
@@ -51,6 +53,7 @@ __all__ = [
     "ArmScene",
     "Servo",
     "arm_scene",
+    "bodkin_push",
     "closed_fingers",
     "joint_addresses",
     "open_fingers",
@@ -180,8 +183,15 @@ def arm_scene(
         raise KnotInputError(f"unknown robot {name!r}: known are {', '.join(SIM_ROBOTS)}")
     r = robot(name)
     if undo is None:
-        base = scene(plan, "tie", hands=False)
+        base = scene(plan, "tie", hands=False, bodkin=True)
         board: Mapping[str, Any] = plan
+        if base.bodkin is not None:  # the first arm pushes the bodkin along its run-up
+            push = bodkin_push(base)
+            way = [list(push.grip_start), list(push.grip_end)]
+            board = {
+                **plan,
+                "phases": [*plan["phases"], {"kind": "thread", "waypoints": way, "arm": 0}],
+            }
     else:
         base = scene(plan, "untangle", undo, hands=False)
         board = {**plan, "fixtures": [], "phases": untangle_phases(base, r.arms)}
@@ -204,6 +214,8 @@ def arm_scene(
         e.active = False
     if undo is not None:
         _with_rod(spec, names)
+    elif base.bodkin is not None:
+        _with_bodkin(spec, names, base, bodkin_push(base))
     model = spec.compile()
     xml = spec.to_xml()
     rope_bodies = set(model.flex_vertbodyid.tolist())
@@ -230,6 +242,49 @@ def _with_rod(spec: mujoco.MjSpec, names: Sequence[str]) -> None:
     for b in spec.bodies:
         if b.name.startswith(tuple(names)):
             spec.add_exclude(bodyname1="untangling_rod", bodyname2=b.name)
+
+
+def bodkin_push(s: Scene) -> Push:
+    """The push of ``s``'s bodkin from where the start shape has its eye."""
+    assert s.bodkin is not None
+    return s.bodkin.push(s.start[s.bodkin.eye], s.spacing_mm)
+
+
+def _with_bodkin(spec: mujoco.MjSpec, names: Sequence[str], s: Scene, push: Push) -> None:
+    """The bodkin (a mocap body the hand holding it carries, its frame at the
+    grip, its z axis along the line) at the start of its push, touching the
+    string and the fixtures but not the arms, and its eye: two ``<connect>``
+    equalities, the threaded vertex at the point and the string's end in
+    line beyond it (the cord's end stiffened, as a lace's aglet is, so that
+    it does not droop onto the strands it passes over), set by
+    :class:`knotloom.sim.push.Carrier`."""
+    assert s.bodkin is not None
+    u = np.asarray(s.bodkin.axis, dtype=float)
+    quat = np.zeros(4)
+    mujoco.mju_quatZ2Vec(quat, u)
+    body = spec.worldbody.add_body(
+        name="bodkin", mocap=True, pos=(np.asarray(push.grip_start) * MM).tolist(), quat=quat
+    )
+    front, back = push.reach_mm * MM, STUB_MM * MM
+    body.add_geom(
+        name="bodkin",
+        type=mujoco.mjtGeom.mjGEOM_CAPSULE,
+        fromto=[0.0, 0.0, -back, 0.0, 0.0, front - BODKIN_RADIUS_MM * MM],
+        size=[BODKIN_RADIUS_MM * MM, 0.0, 0.0],
+        rgba=[0.78, 0.7, 0.35, 1.0],
+    )
+    for b in spec.bodies:
+        if b.name.startswith(tuple(names)):
+            spec.add_exclude(bodyname1="bodkin", bodyname2=b.name)
+    for name, vertex in (("bodkin_eye", s.bodkin.eye), ("bodkin_aglet", s.vertices - 1)):
+        e = spec.add_equality(
+            name=name,
+            type=mujoco.mjtEq.mjEQ_CONNECT,
+            objtype=mujoco.mjtObj.mjOBJ_BODY,
+            name1=f"rope_{vertex}",
+            name2="bodkin",
+        )
+        e.solref = list(GRASP_SOLREF)
 
 
 def rod_push(pin: Sequence[float]) -> np.ndarray:

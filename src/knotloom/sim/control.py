@@ -250,6 +250,8 @@ class Driver:
         self.track = 0.0
         self.executed = 0
         self.started = False  # past the opening settle
+        self.tool_geom: int | None = None  # a carried tool's geom whose string contacts count
+        self.eye: int | None = None  # the string vertex the tool holds, if any
         self.on_step: list[Callable[[], None]] = []  # run after every step (a carried tool)
         self.renderer: Any = None
         self.camera: Any = None
@@ -390,6 +392,8 @@ class Driver:
     def _log_contacts(self, label: str) -> None:
         m, d, flex = self.m, self.d, self.rope.flex
         mine = set().union(*(arm.geoms for arm in self.arms))
+        if self.tool_geom is not None:
+            mine.add(self.tool_geom)
         for i in range(d.ncon):
             c = d.contact[i]
             g0, g1 = int(c.geom[0]), int(c.geom[1])
@@ -420,14 +424,17 @@ class Driver:
     def _astray(self, geom: int, at: Array, label: str) -> bool:
         """Whether an arm's contact with the string at ``at`` (m) is not with
         the cord its fingers hold or close on: a vertex more than
-        :data:`HELD_VERTICES` along the string from the one at its tool. The
+        :data:`HELD_VERTICES` along the string from the one at its tool (or,
+        for a carried tool, at its eye). The
         opening settle is left out: the start shape stands the tail's bight up
         where the holding hand is."""
         if label == "settle" and not self.started:
             return False
-        arm = next(a for a in self.arms if geom in a.geoms)
         x = self.rope.points(self.d)
         near = int(np.argmin(np.linalg.norm(x - at, axis=1)))
+        if geom == self.tool_geom:  # a tool holds the cord at its eye
+            return self.eye is None or abs(near - self.eye) > HELD_VERTICES
+        arm = next(a for a in self.arms if geom in a.geoms)
         tool = int(np.argmin(np.linalg.norm(x - self.d.site_xpos[arm.site], axis=1)))
         return abs(near - tool) > HELD_VERTICES
 
@@ -483,15 +490,18 @@ class Driver:
         label: str,
         posts: Array,
         after: Callable[[Arm], None] | None = None,
+        yaws: list[float] | None = None,
     ) -> bool:
         """From where the arm is: above ``vertex`` where it lies, down with the
         fingers open, close, take hold; a miss opens, lifts and tries the next
-        yaw of :meth:`grasp_yaws`. False (with ``failure`` set) when every try
-        missed. ``after(arm)`` runs once it holds."""
+        yaw of ``yaws`` (by default :meth:`grasp_yaws`). False (with
+        ``failure`` set) when every try missed. ``after(arm)`` runs once it
+        holds."""
         d = self.d
         x = self.points()
         p = x[vertex]
-        yaws = self.grasp_yaws(arm, _before(x, vertex), p, posts)
+        if yaws is None:
+            yaws = self.grasp_yaws(arm, _before(x, vertex), p, posts)
         misses: list[str] = []
         for attempt, turn in enumerate(yaws[:GRASP_TRIES]):
             arm.set_yaw(turn)

@@ -40,8 +40,9 @@ import numpy as np
 from knotloom.errors import KnotInputError
 from knotloom.mjlog import mujoco_warnings
 from knotloom.sim import run as _run
-from knotloom.sim.arms import LIFT_MM, ROD_LENGTH_MM, ROD_REACH_MM, ArmScene, rod_push
+from knotloom.sim.arms import LIFT_MM, ROD_LENGTH_MM, ROD_REACH_MM, ArmScene, bodkin_push, rod_push
 from knotloom.sim.control import Arm, Driver, min_jerk, posts, travel_yaw
+from knotloom.sim.push import Carrier, bodkin_pass, fingertips, withdraw
 from knotloom.sim.run import Contact, FrameSink, Simulation
 from knotloom.sim.scene import MM, Move
 
@@ -170,27 +171,43 @@ def _tie(drv: Driver, a: ArmScene, yaw: Yaw, restore: bool) -> None:
     s, tip = a.scene, a.tip_vertex
     arm = drv.arms[0]
     moves = list(s.moves)
-    tip0 = np.asarray(s.start[tip], dtype=float)
-    thread = next((mv for mv in moves if mv.paths), None)
-    if yaw == "travel" and thread is not None:
-        arm.set_yaw(travel_yaw(tip0, _way(thread), arm.yaw))
-    if arm.reach(tip0, 10) > 1.0:
-        raise KnotInputError(f"{arm.who} cannot reach the tip's start {tip0.round(1).tolist()} mm")
-    drv.start_at([arm.q] + [np.array(other.robot.home) for other in drv.arms[1:]])
-    drv.grasp_on(arm, tip)
     at_posts = posts(drv.m)
+
+    def onward_turn(rest: list[Move]) -> Callable[[Arm], None]:
+        """Turn the arm that takes the tip toward the first path of ``rest``."""
+        after = next((x for x in rest if x.paths), None)
+        onward = None if after is None else _way(after)
+
+        def turn(taker: Arm) -> None:
+            if yaw == "travel" and onward is not None:
+                taker.set_yaw(travel_yaw(drv.points()[tip], onward, taker.yaw))
+
+        return turn
+
+    bodkin: Carrier | None = None
+    if s.bodkin is not None:  # the first pass with the bodkin, to the end of its weave
+        first = next(n for n, mv in enumerate(moves) if mv.kind == "weave")
+        made = bodkin_pass(drv, a, at_posts, onward_turn(moves[first + 1 :]))
+        if made is None:
+            return
+        arm, bodkin = made
+        moves = moves[first + 1 :]
+    else:
+        tip0 = np.asarray(s.start[tip], dtype=float)
+        thread = next((mv for mv in moves if mv.paths), None)
+        if yaw == "travel" and thread is not None:
+            arm.set_yaw(travel_yaw(tip0, _way(thread), arm.yaw))
+        if arm.reach(tip0, 10) > 1.0:
+            where = tip0.round(1).tolist()
+            raise KnotInputError(f"{arm.who} cannot reach the tip's start {where} mm")
+        drv.start_at([arm.q] + [np.array(other.robot.home) for other in drv.arms[1:]])
+        drv.grasp_on(arm, tip)
     for n, mv in enumerate(moves):
         if drv.failure:
             return
         drv.bar.set_description(mv.kind)
         if mv.kind == "regrasp":
-            after = next((x for x in moves[n + 1 :] if x.paths), None)
-            onward = None if after is None else _way(after)
-
-            def turn(taker: Arm, onward: Array | None = onward) -> None:
-                if yaw == "travel" and onward is not None:
-                    taker.set_yaw(travel_yaw(drv.points()[tip], onward, taker.yaw))
-
+            turn = onward_turn(moves[n + 1 :])
             let_go = drv.points()
             drv.release_and_retreat(arm, "regrasp")
             arm = drv.arms[(arm.index + 1) % len(drv.arms)]  # a pair's other arm takes the tip
@@ -220,6 +237,9 @@ def _tie(drv: Driver, a: ArmScene, yaw: Yaw, restore: bool) -> None:
     )
     # Lemma 3: let go and retreat home, then judge
     drv.release_and_retreat(arm, "final")
+    if bodkin is not None:
+        back = np.asarray(bodkin_push(s).grip_start) + fingertips(drv.arms[0])
+        withdraw(drv, drv.arms[0], bodkin, back, "final")
     drv.hold("final:settle", 1.0)
 
 

@@ -50,6 +50,7 @@ from knotloom.geometry import (
     point_at_arc,
 )
 from knotloom.mjlog import mujoco_warnings
+from knotloom.sim.bodkin import LEAD_VERTICES, Bodkin
 
 __all__ = [
     "DAMPING",
@@ -138,6 +139,7 @@ class Scene:
     target: tuple[Point, ...] | None
     grasp_vertex: tuple[tuple[str, int], ...]
     labels: tuple[int | str, ...]  # the plan's crossing labels in string order
+    bodkin: Bodkin | None = None  # a tie whose first pass an arm makes with a bodkin
 
     @property
     def vertices(self) -> int:
@@ -155,6 +157,7 @@ def scene(
     undo: Mapping[str, Any] | None = None,
     *,
     hands: bool = True,
+    bodkin: bool = False,
 ) -> Scene:
     """The scene of a ``knotloom.plan/1`` object (and, to untangle, its
     ``knotloom.untangle/1`` object). Raises :class:`KnotInputError` when the
@@ -165,11 +168,14 @@ def scene(
 
     ``hands=False`` leaves the mocap hands, their ``<connect>`` equalities
     and the start keyframe out of the MJCF (the moves and ``grasp_vertex``
-    stay): :mod:`knotloom.sim.arms` attaches robot arms there instead."""
+    stay): :mod:`knotloom.sim.arms` attaches robot arms there instead.
+    ``bodkin`` starts a tie with the tip threaded through a bodkin's eye
+    behind the first pass's line, where an arm pushes it through
+    (:mod:`knotloom.sim.bodkin`), when that pass is straight."""
     if mode not in ("tie", "untangle"):
         raise KnotInputError(f"mode is 'tie' or 'untangle', not {mode!r}")
     try:
-        return _scene(plan, mode, undo, hands)
+        return _scene(plan, mode, undo, hands, bodkin)
     except KnotInputError:
         raise
     except (KeyError, TypeError, ValueError, IndexError, StopIteration, ArithmeticError) as error:
@@ -179,7 +185,11 @@ def scene(
 
 
 def _scene(
-    plan: Mapping[str, Any], mode: Mode, undo: Mapping[str, Any] | None, hands: bool = True
+    plan: Mapping[str, Any],
+    mode: Mode,
+    undo: Mapping[str, Any] | None,
+    hands: bool = True,
+    bodkin: bool = False,
 ) -> Scene:
     schema.validate(plan, expected=schema.PLAN)  # before any use: types, finite numbers, sizes
     if undo is not None:
@@ -206,8 +216,10 @@ def _scene(
             f"the simulator takes at most {MAX_VERTICES}"
         )
     spacing = length / (count - 1)
+    tool: Bodkin | None = None
     if mode == "tie":
-        start, moves, grasp = _tying(path, phases, fixtures, spacing, count, diameter)
+        lines = list(plan["weft_lines"]) if bodkin else None
+        start, moves, grasp, tool = _tying(path, phases, fixtures, spacing, count, diameter, lines)
         target: tuple[Point, ...] | None = _points(path)
         shown = [_with_direction(f, path) for f in fixtures]
     else:
@@ -226,8 +238,9 @@ def _scene(
         )
     xml = mjcf(start, spacing, diameter, shown, grasp if hands else (), knot)
     built = Scene(
-        mode, knot, xml, _points(start), spacing, diameter, tuple(moves), target, grasp, labels
-    )
+        mode, knot, xml, _points(start), spacing, diameter, tuple(moves), target, grasp, labels,
+        tool,
+    )  # fmt: skip
     return _with_keyframe(built, key=hands)
 
 
@@ -252,12 +265,14 @@ def _tying(
     spacing: float,
     count: int,
     diameter: float,
-) -> tuple[np.ndarray, list[Move], tuple[tuple[str, int], ...]]:
-    """The start shape and the tip's moves. The string trails its tip as a
-    shuttle's thread does, so the tip drives everything after the first pass's
-    mouth along the plan: each weft line, the warp laid between passes (the
-    rods on the insides of the turns guide the trailing string), each re-grasp
-    where the plan has one, to the tip's planned end."""
+    lines: list[dict[str, Any]] | None = None,
+) -> tuple[np.ndarray, list[Move], tuple[tuple[str, int], ...], Bodkin | None]:
+    """The start shape, the tip's moves and, given the plan's weft ``lines``,
+    the bodkin pass (when the first pass is straight). The string trails its
+    tip as a shuttle's thread does, so the tip drives everything after the
+    first pass's mouth along the plan: each weft line, the warp laid between
+    passes (the rods on the insides of the turns guide the trailing string),
+    each re-grasp where the plan has one, to the tip's planned end."""
     kinds = [p["kind"] for p in phases]
     if "weave" not in kinds:
         raise KnotInputError("plan.json has no weave phase to simulate")
@@ -272,16 +287,21 @@ def _tying(
     u /= np.linalg.norm(u)
     laid = chord_resample(np.vstack([path[run < s_mouth], mouth]), spacing)
     # the rest of the string, a little longer than its chords need, stands as a bight
-    tail = 1.1 * spacing * (count - len(laid))
-    away = _fall_direction(laid[-1][:2], u[:2], tail / 2, fixtures)
-    bight = _bight(laid[-1], u, tail, diameter, away)
-    start = np.vstack([laid[:-1], chord_resample(bight, spacing, count - len(laid) + 1)])
+    tool = _bodkin(phases[first], lines, u) if lines is not None else None
+    if tool is None:
+        tail = 1.1 * spacing * (count - len(laid))
+        away = _fall_direction(laid[-1][:2], u[:2], tail / 2, fixtures)
+        bight = _bight(laid[-1], u, tail, diameter, away)
+        start = np.vstack([laid[:-1], chord_resample(bight, spacing, count - len(laid) + 1)])
+        end = bight[-1]
+    else:
+        start = _threaded(laid, u, way[0][2], fixtures, spacing, count, diameter)
+        tool = dataclasses.replace(tool, eye=count - 1 - LEAD_VERTICES)
+        end = start[-1]
     tip = frozenset({"tip"})
     moves = [
         Move("settle", 0.5, grips=tip, note="the warp on its fixtures, the weft clear"),
-        _drive(
-            "thread", [bight[-1], way[0]], start[-1], "pass the tip under the line's first crossing"
-        ),
+        _drive("thread", [end, way[0]], start[-1], "pass the tip under the line's first crossing"),
         # the paper re-grasps with a second arm: a hand-over, so the tip never drops
         Move("regrasp", 0.3, grips=tip, note="the second arm takes the tip"),
     ]
@@ -307,7 +327,7 @@ def _tying(
             moves.append(_drive(kind, list(pts[1:]), pts[0], note))
             here = pts[-1]
     moves.append(Move("settle", 1.0, grips=tip, note="hold the tip at its planned end"))
-    return start, moves, (("tip", len(start) - 1),)
+    return start, moves, (("tip", len(start) - 1),), tool
 
 
 def _drive(kind: MoveKind, way: Sequence[np.ndarray], start: np.ndarray, note: str) -> Move:
@@ -323,17 +343,22 @@ def _drive(kind: MoveKind, way: Sequence[np.ndarray], start: np.ndarray, note: s
 
 
 def _fall_direction(
-    mouth: np.ndarray, u: np.ndarray, reach: float, fixtures: list[dict[str, Any]]
+    mouth: np.ndarray,
+    u: np.ndarray,
+    reach: float,
+    fixtures: list[dict[str, Any]],
+    ahead: float = 0.2,
 ) -> np.ndarray:
     """The way the bight leans, so that when it sinks it lies clear of the rods and
     supports (slack draped across a rod catches on it when drawn in), never over
-    the shed: of 24 headings, the one whose strip of length ``reach`` from the
-    mouth keeps farthest from every fixture, the most backward among equals."""
+    the shed: of 24 headings no more than ``ahead`` (a cosine) toward the pass
+    direction ``u``, the one whose strip of length ``reach`` from the mouth
+    keeps farthest from every fixture, the most backward among equals."""
     posts = np.array([[f["x"], f["y"], f["radius"]] for f in fixtures], dtype=float).reshape(-1, 3)
     best: tuple[float, float, np.ndarray] | None = None
     for angle in np.linspace(0, 2 * math.pi, 24, endpoint=False):
         way = np.array([math.cos(angle), math.sin(angle)])
-        if way @ u > 0.2:
+        if way @ u > ahead:
             continue
         strip = mouth + np.linspace(10.0, max(reach, 20.0), 24)[:, None] * way
         gap = np.linalg.norm(strip[:, None, :] - posts[None, :, :2], axis=2) - posts[None, :, 2]
@@ -382,6 +407,75 @@ def _chaikin(poly: np.ndarray, rounds: int) -> np.ndarray:
         cut[0::2], cut[1::2] = 0.75 * a + 0.25 * b, 0.25 * a + 0.75 * b
         poly = np.vstack([poly[:1], cut[1:-1], poly[-1:]])
     return poly
+
+
+# ---------------------------------------------------------------------------
+# Untangling
+
+
+def _bodkin(weave: Mapping[str, Any], lines: list[dict[str, Any]], u: np.ndarray) -> Bodkin | None:
+    """The bodkin pass of the first weft pass ``weave``, when it is one
+    straight, level translation (the eye's vertex is set by the caller)."""
+    way = np.asarray(weave["waypoints"], dtype=float)
+    line = next((w for w in lines if w.get("sequence") == weave.get("sequence")), None)
+    if line is None or len(way) != 2 or abs(way[1][2] - way[0][2]) > 1e-6:
+        return None
+    axis = (float(u[0]), float(u[1]), 0.0)
+    return Bodkin(-1, axis, _p(line["start"]), _p(way[-1]))
+
+
+def _threaded(
+    laid: np.ndarray,
+    u: np.ndarray,
+    height: float,
+    fixtures: list[dict[str, Any]],
+    spacing: float,
+    count: int,
+    diameter: float,
+) -> np.ndarray:
+    """The start of a bodkin pass: the cord's last :data:`LEAD_VERTICES`
+    chords straight along the line at its ``height``, ending two diameters
+    short of the mouth (``laid[-1]``), threaded at the first of them through
+    the eye; the slack between the mouth and the eye stands as a bight
+    leaning back over the run-up, below the bodkin's arm."""
+    mouth = laid[-1]
+    ahead = np.array([u[0], u[1], 0.0]) / np.linalg.norm(u[:2])
+    eye = np.array([mouth[0], mouth[1], height]) - (LEAD_VERTICES * spacing + 2 * diameter) * ahead
+    n = count - len(laid) + 1 - LEAD_VERTICES  # the bight's vertices, the mouth's first
+    # backward, as the hands' bight leans: slack leaning over the shed is drawn
+    # in over the strands it must pass under (measured on 3_1)
+    side = _fall_direction(mouth[:2], u[:2], spacing * n / 2, fixtures, ahead=-0.5)
+    bight = _hairpin(mouth, eye, spacing, n, diameter, side)
+    lead = bight[-1] + spacing * np.arange(1, LEAD_VERTICES + 1)[:, None] * ahead
+    return np.vstack([laid[:-1], bight, lead])
+
+
+def _hairpin(
+    a: np.ndarray, b: np.ndarray, spacing: float, n: int, diameter: float, side: np.ndarray
+) -> np.ndarray:
+    """``n`` points ``spacing`` apart on a smooth hairpin from ``a`` up and
+    over to ``b``, its wide top leaning along ``side`` (seen from above): as
+    high as makes the last point land on ``b``."""
+    up = np.array([0.0, 0.0, 1.0])
+    lean = np.array([side[0], side[1], 0.0]) / np.linalg.norm(side[:2])
+    e = np.array([b[0] - a[0], b[1] - a[1], 0.0])
+    e /= max(float(np.linalg.norm(e)), 1e-9)
+    mid, g = (a + b) / 2, 2 * diameter
+
+    def pin(h: float) -> np.ndarray:
+        half = min(6 * diameter, 0.3 * h)
+        top = mid + 0.35 * h * lean + (h - mid[2] + min(a[2], b[2])) * up
+        return _chaikin(np.array([a, a + g * up, top - half * e, top + half * e, b + g * up, b]), 5)
+
+    low, high = 2 * diameter, spacing * n + 10 * diameter
+    for _ in range(40):  # too low a pin, and the chords run on past b
+        h = (low + high) / 2
+        curve = pin(h)
+        run = arc_lengths(curve)
+        last = chord_resample(curve, spacing, n)[-1]
+        past = nearest_arc(curve, run, last) >= run[-1] - 1e-6
+        low, high = (h, high) if past else (low, h)
+    return chord_resample(pin(high), spacing, n)
 
 
 # ---------------------------------------------------------------------------

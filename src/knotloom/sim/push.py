@@ -1,0 +1,188 @@
+"""The first weft pass with arms and a bodkin (:mod:`knotloom.sim.bodkin`).
+
+The first arm holds the bodkin, its fingers across the line, and pushes it
+from its run-up along the line until the cord's end, threaded at the point,
+is at the pass's end beyond the last crossing. The re-grasp is then Lemma
+3's: the arm lets go of the bodkin (it rests where it is, in the shed) and
+goes home, and the other arm of a pair, or the same arm, takes the cord's
+end there; the eye lets the cord go. Once the tie is made and the string
+let go, the first arm takes the bodkin again and draws it back out along its
+run-up. One hand at a time works over the knot: two Pandas' wrists meet
+with their tools 160 mm apart.
+
+The bodkin is a mocap body carried rigidly by the hand that holds it (as
+the untangling rod is), touching the string and the fixtures but not the
+arms; its contacts with the string are judged as an arm's are.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+
+from knotloom.errors import KnotInputError
+from knotloom.sim.arms import LIFT_MM, ArmScene, bodkin_push
+from knotloom.sim.bodkin import LEAD_VERTICES
+from knotloom.sim.control import Arm, Driver
+from knotloom.sim.scene import MM, SPEED_MM_S
+
+__all__ = ["Carrier", "bodkin_pass", "fingertips", "withdraw"]
+
+Array = np.ndarray
+
+
+class Carrier:
+    """The bodkin in the hand that holds it: each step its pose follows the
+    tool's, as it was when the hand closed on it."""
+
+    def __init__(self, drv: Driver) -> None:
+        m = drv.m
+        self.drv = drv
+        self.body = int(m.body("bodkin").mocapid[0])
+        self.eqs = (int(m.equality("bodkin_eye").id), int(m.equality("bodkin_aglet").id))
+        self.arm: Arm | None = None
+        self.pos = np.zeros(3)
+        self.quat = np.array([1.0, 0.0, 0.0, 0.0])
+        drv.tool_geom = int(m.geom("bodkin").id)
+        drv.on_step.append(self.follow)
+
+    def _site_quat(self, arm: Arm) -> Array:
+        q = np.zeros(4)
+        mujoco.mju_mat2Quat(q, self.drv.d.site_xmat[arm.site])
+        return q
+
+    def take(self, arm: Arm) -> None:
+        """``arm``'s hand closes on the bodkin where it is now."""
+        d = self.drv.d
+        rot = d.site_xmat[arm.site].reshape(3, 3)
+        self.pos = rot.T @ (d.mocap_pos[self.body] - d.site_xpos[arm.site])
+        inverse = np.zeros(4)
+        mujoco.mju_negQuat(inverse, self._site_quat(arm))
+        mujoco.mju_mulQuat(self.quat, inverse, d.mocap_quat[self.body])
+        self.arm = arm
+
+    def let_go(self) -> None:
+        self.arm = None
+
+    def follow(self) -> None:
+        if self.arm is None:
+            return
+        d = self.drv.d
+        rot = d.site_xmat[self.arm.site].reshape(3, 3)
+        d.mocap_pos[self.body] = d.site_xpos[self.arm.site] + rot @ self.pos
+        mujoco.mju_mulQuat(d.mocap_quat[self.body], self._site_quat(self.arm), self.quat)
+
+    def thread(self, reach_mm: float) -> None:
+        """The eye holds the threaded vertex at the point, ``reach_mm`` ahead
+        of the grip along the bodkin, and the cord's end in line beyond it."""
+        m, d, s = self.drv.m, self.drv.d, self.drv.a.scene
+        assert s.bodkin is not None
+        aglet = LEAD_VERTICES * s.spacing_mm
+        for eq, vertex, at in zip(
+            self.eqs, (s.bodkin.eye, s.vertices - 1), (reach_mm, reach_mm + aglet), strict=True
+        ):
+            m.eq_obj1id[eq] = self.drv.rope.bodies[vertex]
+            m.eq_data[eq, :6] = [0.0, 0.0, 0.0, 0.0, 0.0, at * MM]
+            d.eq_active[eq] = 1
+        self.drv.eye = s.bodkin.eye
+
+    def unthread(self) -> None:
+        for eq in self.eqs:
+            self.drv.d.eq_active[eq] = 0
+        self.drv.eye = None
+
+
+def _across(arm: Arm, axis: Array) -> float:
+    """The tool yaw (degrees) whose fingers close across ``axis``, the nearest
+    to the arm's base yaw."""
+    heading = math.degrees(math.atan2(axis[1], axis[0]))
+    yaw = heading + 90.0 - arm.phi_reach[0]
+    return min((yaw + k * 180.0 for k in range(-3, 4)), key=lambda y: abs(y - arm.base_yaw))
+
+
+def fingertips(arm: Arm) -> Array:
+    """The tool above the bodkin it holds: between the fingertips, 2 mm from
+    their ends (the fingers kept off the table and the strands on it)."""
+    return np.array([0.0, 0.0, max(0.0, arm.reach_past - 2.0)])
+
+
+def _seconds(a: Array, b: Array) -> float:
+    return max(0.8, float(np.linalg.norm(np.asarray(b) - np.asarray(a))) / SPEED_MM_S)
+
+
+def bodkin_pass(
+    drv: Driver,
+    a: ArmScene,
+    posts: Array,
+    turn: Callable[[Arm], None] | None = None,
+) -> tuple[Arm, Carrier] | None:
+    """Start the run with the bodkin threaded in its run-up and make the
+    first pass: push, re-grasp, unthread.
+    The arm that holds the cord's end afterwards, and the bodkin; ``None``
+    with ``drv.failure`` set when the re-grasp missed."""
+    s = a.scene
+    assert s.bodkin is not None
+    push = bodkin_push(s)
+    pusher = drv.arms[0]
+    homes = [np.array(arm.robot.home) for arm in drv.arms]
+    drv.start_at(homes)  # the hands' geometry, for the yaw across the line
+    pusher.set_yaw(_across(pusher, np.asarray(s.bodkin.axis)))
+    start = np.asarray(push.grip_start) + fingertips(pusher)
+    if pusher.reach(start, 10) > 1.0:
+        raise KnotInputError(
+            f"{pusher.who} cannot reach the bodkin at {start.round(1).tolist()} mm"
+        )
+    drv.start_at([pusher.q, *homes[1:]])
+    bodkin = Carrier(drv)
+    bodkin.take(pusher)
+    bodkin.thread(push.reach_mm)
+    drv.events.append(
+        f"{pusher.who} holds a {push.length_mm:.0f} mm bodkin, the cord's end threaded at its point"
+    )
+    drv.hold("settle", 0.5)
+    end = np.asarray(push.grip_end) + fingertips(pusher)
+    drv.straight(pusher, end, _seconds(start, end), "thread")
+    if drv.failure:
+        return None
+    # the bodkin rests in the shed while the hand goes home: two hands over
+    # a knot this small meet (measured: two Pandas' wrists, 160 mm apart)
+    bodkin.let_go()
+    drv.open_and_lift(pusher, "regrasp", 0.6)
+    drv.go_home(pusher, "regrasp")
+    taker = drv.arms[1 % len(drv.arms)]
+    # the cord's end comes out along the line: the taker's fingers close across
+    # it, as the pusher's do across the bodkin (a hand is long across its fingers)
+    tip = a.tip_vertex
+    hold_at = drv.roomiest(taker, tip, LEAD_VERTICES - 1, posts)
+    across = _across(taker, np.asarray(s.bodkin.axis))
+    if not drv.grasp(taker, hold_at, "regrasp", posts, after=turn, yaws=[across]):
+        return None
+    bodkin.unthread()
+    drv.events.append(f"the eye let the cord go at t = {drv.d.time:.2f} s")
+    return taker, bodkin
+
+
+def withdraw(drv: Driver, arm: Arm, bodkin: Carrier, start: Array, label: str) -> None:
+    """``arm`` draws the bodkin back out along its run-up to ``start`` (taking
+    it where it rests if it does not hold it), lifts it and goes home, where
+    it lets it go; ``label`` names the move (``regrasp`` or ``final``)."""
+    if bodkin.arm is not arm:
+        grip = drv.d.mocap_pos[bodkin.body] / MM + fingertips(arm)
+        assert drv.a.scene.bodkin is not None
+        arm.set_yaw(_across(arm, np.asarray(drv.a.scene.bodkin.axis)))
+        if not drv.over(arm, grip, 1.2, label + ":bodkin"):
+            drv.failure = f"{arm.who} cannot reach the bodkin at {grip.round(1).tolist()} mm"
+            return
+        drv.d.ctrl[arm.grip] = arm.opened
+        drv.straight(arm, grip, 0.6, label + ":descend")
+        drv.d.ctrl[arm.grip] = arm.closed
+        drv.hold(label + ":close", 0.25)
+        bodkin.take(arm)
+    here = arm.tool_mm()
+    drv.straight(arm, start, _seconds(here, start), label + ":withdraw")
+    drv.straight(arm, start + np.array([0.0, 0.0, LIFT_MM]), 0.6, label + ":lift")
+    drv.go_home(arm, label)
+    bodkin.let_go()
