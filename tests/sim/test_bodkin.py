@@ -23,10 +23,11 @@ def test_the_push_stops_the_hand_short_of_the_first_crossing_and_the_cord_at_the
     b = Bodkin(eye=10, axis=(1.0, 0.0, 0.0), first=(50.0, 0.0, 14.0), end=(110.0, 0.0, 14.0))
     p = b.push((20.0, 0.0, 14.0), spacing_mm=9.0)
     assert p.grip_end == pytest.approx((50.0 - CLEAR_MM, 0.0, 14.0))
-    point_end = np.asarray(p.grip_end) + [p.reach_mm, 0.0, 0.0]
+    along = np.array([p.reach_mm, 0.0, 0.0])
+    point_end = np.asarray(p.grip_end) + along
     assert point_end == pytest.approx((110.0 - LEAD_VERTICES * 9.0, 0.0, 14.0))
     # the point starts where it is asked and the grip travels with it
-    assert np.asarray(p.grip_start) + [p.reach_mm, 0.0, 0.0] == pytest.approx((20.0, 0.0, 14.0))
+    assert np.asarray(p.grip_start) + along == pytest.approx((20.0, 0.0, 14.0))
     assert p.length_mm == pytest.approx(p.reach_mm + STUB_MM)
 
 
