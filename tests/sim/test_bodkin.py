@@ -1,4 +1,4 @@
-"""The bodkin pass (:mod:`knotloom.sim.bodkin`): its push, and the start shape
+"""The bodkin pass (:mod:`knotloom.robots.bodkin`): its push, and the start shape
 that threads the cord's end at its point."""
 
 from __future__ import annotations
@@ -9,8 +9,8 @@ import numpy as np
 import pytest
 
 from knotloom import plan, read_knot
-from knotloom.sim.arms import arm_scene, bodkin_push
-from knotloom.sim.bodkin import CLEAR_MM, LEAD_VERTICES, STUB_MM, Bodkin
+from knotloom.robots.bodkin import CLEAR_MM, STUB_MM, Bodkin
+from knotloom.sim.arms import arm_scene, bodkin_push, eye_vertex
 from knotloom.sim.scene import scene
 
 
@@ -20,12 +20,13 @@ def trefoil() -> dict[str, Any]:
 
 
 def test_the_push_stops_the_hand_short_of_the_first_crossing_and_the_cord_at_the_end() -> None:
-    b = Bodkin(eye=10, axis=(1.0, 0.0, 0.0), first=(50.0, 0.0, 14.0), end=(110.0, 0.0, 14.0))
-    p = b.push((20.0, 0.0, 14.0), spacing_mm=9.0)
+    b = Bodkin(axis=(1.0, 0.0, 0.0), first=(50.0, 0.0, 14.0), end=(110.0, 0.0, 14.0),
+               mouth=(35.0, 0.0, 9.0))  # fmt: skip
+    p = b.push((20.0, 0.0, 14.0), lead_mm=18.0)
     assert p.grip_end == pytest.approx((50.0 - CLEAR_MM, 0.0, 14.0))
     along = np.array([p.reach_mm, 0.0, 0.0])
     point_end = np.asarray(p.grip_end) + along
-    assert point_end == pytest.approx((110.0 - LEAD_VERTICES * 9.0, 0.0, 14.0))
+    assert point_end == pytest.approx((110.0 - 18.0, 0.0, 14.0))
     # the point starts where it is asked and the grip travels with it
     assert np.asarray(p.grip_start) + along == pytest.approx((20.0, 0.0, 14.0))
     assert p.length_mm == pytest.approx(p.reach_mm + STUB_MM)
@@ -34,15 +35,15 @@ def test_the_push_stops_the_hand_short_of_the_first_crossing_and_the_cord_at_the
 def test_the_threaded_start_lays_the_cords_end_along_the_line_short_of_the_mouth(
     trefoil: dict[str, Any],
 ) -> None:
-    s = scene(trefoil, "tie", hands=False, bodkin=True)
+    s = scene(trefoil, "tie", hands=False, with_bodkin=True)
     hands = scene(trefoil, "tie")
     assert s.bodkin is not None and hands.bodkin is None
-    assert s.vertices == hands.vertices and s.bodkin.eye == s.vertices - 1 - LEAD_VERTICES
+    assert s.vertices == hands.vertices and eye_vertex(s) == s.vertices - 3
     x = np.asarray(s.start)
     u = np.asarray(s.bodkin.axis)
     edges = np.linalg.norm(np.diff(x, axis=0), axis=1)
     assert edges == pytest.approx(s.spacing_mm, rel=0.02)
-    lead = x[s.bodkin.eye :]
+    lead = x[eye_vertex(s) :]
     steps = np.diff(lead, axis=0)
     assert steps @ u == pytest.approx(s.spacing_mm, rel=0.05)  # straight on along the line
     # the cord's end stops before the line's first crossing: nothing is threaded yet
@@ -57,7 +58,7 @@ def test_a_pass_that_is_no_straight_line_gets_no_bodkin(trefoil: dict[str, Any])
     a, b = (np.asarray(w, dtype=float) for w in weave["waypoints"])
     weave["waypoints"] = [a.tolist(), ((a + b) / 2 + [5.0, 0.0, 0.0]).tolist(), b.tolist()]
     bent["phases"] = phases
-    assert scene(bent, "tie", hands=False, bodkin=True).bodkin is None
+    assert scene(bent, "tie", hands=False, with_bodkin=True).bodkin is None
 
 
 def test_the_arm_scene_carries_the_bodkin_with_its_eye_where_the_push_starts(

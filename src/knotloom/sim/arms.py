@@ -34,12 +34,21 @@ import numpy as np
 
 from knotloom.errors import KnotInputError
 from knotloom.robots.arms import ROBOTS, arm_spec, robot
+from knotloom.robots.bodkin import RADIUS_MM as BODKIN_RADIUS_MM
+from knotloom.robots.bodkin import STUB_MM, Push
 from knotloom.robots.model import Robot
 from knotloom.robots.placement import place
 from knotloom.robots.workcell import Base, Workcell, attach_arm, prefixes, workcell
-from knotloom.sim.bodkin import RADIUS_MM as BODKIN_RADIUS_MM
-from knotloom.sim.bodkin import STUB_MM, Push
-from knotloom.sim.scene import DAMPING, MM, PIN_LENGTH_MM, PIN_RADIUS_MM, TIMESTEP_S, Scene, scene
+from knotloom.sim.scene import (
+    DAMPING,
+    MM,
+    PIN_LENGTH_MM,
+    PIN_RADIUS_MM,
+    TIMESTEP_S,
+    Scene,
+    lead_vertices,
+    scene,
+)
 
 __all__ = [
     "ARMATURE",
@@ -55,6 +64,7 @@ __all__ = [
     "arm_scene",
     "bodkin_push",
     "closed_fingers",
+    "eye_vertex",
     "joint_addresses",
     "open_fingers",
     "rod_push",
@@ -183,7 +193,7 @@ def arm_scene(
         raise KnotInputError(f"unknown robot {name!r}: known are {', '.join(SIM_ROBOTS)}")
     r = robot(name)
     if undo is None:
-        base = scene(plan, "tie", hands=False, bodkin=True)
+        base = scene(plan, "tie", hands=False, with_bodkin=True)
         board: Mapping[str, Any] = plan
         if base.bodkin is not None:  # the first arm pushes the bodkin along its run-up
             push = bodkin_push(base)
@@ -244,10 +254,16 @@ def _with_rod(spec: mujoco.MjSpec, names: Sequence[str]) -> None:
             spec.add_exclude(bodyname1="untangling_rod", bodyname2=b.name)
 
 
+def eye_vertex(s: Scene) -> int:
+    """The string's vertex threaded at ``s``'s bodkin's point."""
+    return s.vertices - 1 - lead_vertices(s.spacing_mm)
+
+
 def bodkin_push(s: Scene) -> Push:
-    """The push of ``s``'s bodkin from where the start shape has its eye."""
+    """The push of ``s``'s bodkin from where the start shape has its point."""
     assert s.bodkin is not None
-    return s.bodkin.push(s.start[s.bodkin.eye], s.spacing_mm)
+    lead = lead_vertices(s.spacing_mm) * s.spacing_mm
+    return s.bodkin.push(s.start[eye_vertex(s)], lead)
 
 
 def _with_bodkin(spec: mujoco.MjSpec, names: Sequence[str], s: Scene, push: Push) -> None:
@@ -276,7 +292,7 @@ def _with_bodkin(spec: mujoco.MjSpec, names: Sequence[str], s: Scene, push: Push
     for b in spec.bodies:
         if b.name.startswith(tuple(names)):
             spec.add_exclude(bodyname1="bodkin", bodyname2=b.name)
-    for name, vertex in (("bodkin_eye", s.bodkin.eye), ("bodkin_aglet", s.vertices - 1)):
+    for name, vertex in (("bodkin_eye", eye_vertex(s)), ("bodkin_aglet", s.vertices - 1)):
         e = spec.add_equality(
             name=name,
             type=mujoco.mjtEq.mjEQ_CONNECT,

@@ -1,4 +1,4 @@
-"""The first weft pass with arms and a bodkin (:mod:`knotloom.sim.bodkin`).
+"""The first weft pass with arms and a bodkin (:mod:`knotloom.robots.bodkin`).
 
 The first arm holds the bodkin, its fingers across the line, and pushes it
 from its run-up along the line until the cord's end, threaded at the point,
@@ -24,8 +24,7 @@ import mujoco
 import numpy as np
 
 from knotloom.errors import KnotInputError
-from knotloom.sim.arms import LIFT_MM, ArmScene, bodkin_push
-from knotloom.sim.bodkin import LEAD_VERTICES
+from knotloom.sim.arms import LIFT_MM, ArmScene, bodkin_push, eye_vertex
 from knotloom.sim.control import Arm, Driver
 from knotloom.sim.scene import MM, SPEED_MM_S
 
@@ -79,15 +78,15 @@ class Carrier:
         """The eye holds the threaded vertex at the point, ``reach_mm`` ahead
         of the grip along the bodkin, and the cord's end in line beyond it."""
         m, d, s = self.drv.m, self.drv.d, self.drv.a.scene
-        assert s.bodkin is not None
-        aglet = LEAD_VERTICES * s.spacing_mm
+        eye = eye_vertex(s)
+        aglet = (s.vertices - 1 - eye) * s.spacing_mm
         for eq, vertex, at in zip(
-            self.eqs, (s.bodkin.eye, s.vertices - 1), (reach_mm, reach_mm + aglet), strict=True
+            self.eqs, (eye, s.vertices - 1), (reach_mm, reach_mm + aglet), strict=True
         ):
             m.eq_obj1id[eq] = self.drv.rope.bodies[vertex]
             m.eq_data[eq, :6] = [0.0, 0.0, 0.0, 0.0, 0.0, at * MM]
             d.eq_active[eq] = 1
-        self.drv.eye = s.bodkin.eye
+        self.drv.eye = eye
 
     def unthread(self) -> None:
         for eq in self.eqs:
@@ -156,7 +155,7 @@ def bodkin_pass(
     # the cord's end comes out along the line: the taker's fingers close across
     # it, as the pusher's do across the bodkin (a hand is long across its fingers)
     tip = a.tip_vertex
-    hold_at = drv.roomiest(taker, tip, LEAD_VERTICES - 1, posts)
+    hold_at = drv.roomiest(taker, tip, tip - eye_vertex(s) - 1, posts)
     across = _across(taker, np.asarray(s.bodkin.axis))
     if not drv.grasp(taker, hold_at, "regrasp", posts, after=turn, yaws=[across]):
         return None

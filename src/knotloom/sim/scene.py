@@ -50,7 +50,7 @@ from knotloom.geometry import (
     point_at_arc,
 )
 from knotloom.mjlog import mujoco_warnings
-from knotloom.sim.bodkin import LEAD_VERTICES, Bodkin
+from knotloom.robots.bodkin import LEAD_MM, Bodkin, bodkin
 
 __all__ = [
     "DAMPING",
@@ -75,6 +75,7 @@ __all__ = [
     "Rope",
     "Scene",
     "chord_resample",
+    "lead_vertices",
     "mjcf",
     "scene",
 ]
@@ -157,7 +158,7 @@ def scene(
     undo: Mapping[str, Any] | None = None,
     *,
     hands: bool = True,
-    bodkin: bool = False,
+    with_bodkin: bool = False,
 ) -> Scene:
     """The scene of a ``knotloom.plan/1`` object (and, to untangle, its
     ``knotloom.untangle/1`` object). Raises :class:`KnotInputError` when the
@@ -169,13 +170,13 @@ def scene(
     ``hands=False`` leaves the mocap hands, their ``<connect>`` equalities
     and the start keyframe out of the MJCF (the moves and ``grasp_vertex``
     stay): :mod:`knotloom.sim.arms` attaches robot arms there instead.
-    ``bodkin`` starts a tie with the tip threaded through a bodkin's eye
-    behind the first pass's line, where an arm pushes it through
-    (:mod:`knotloom.sim.bodkin`), when that pass is straight."""
+    ``with_bodkin`` starts a tie with the cord's end threaded at a bodkin's
+    point behind the first pass's line, where an arm pushes it through
+    (:mod:`knotloom.robots.bodkin`), when that pass is straight."""
     if mode not in ("tie", "untangle"):
         raise KnotInputError(f"mode is 'tie' or 'untangle', not {mode!r}")
     try:
-        return _scene(plan, mode, undo, hands, bodkin)
+        return _scene(plan, mode, undo, hands, with_bodkin)
     except KnotInputError:
         raise
     except (KeyError, TypeError, ValueError, IndexError, StopIteration, ArithmeticError) as error:
@@ -189,7 +190,7 @@ def _scene(
     mode: Mode,
     undo: Mapping[str, Any] | None,
     hands: bool = True,
-    bodkin: bool = False,
+    with_bodkin: bool = False,
 ) -> Scene:
     schema.validate(plan, expected=schema.PLAN)  # before any use: types, finite numbers, sizes
     if undo is not None:
@@ -218,8 +219,8 @@ def _scene(
     spacing = length / (count - 1)
     tool: Bodkin | None = None
     if mode == "tie":
-        lines = list(plan["weft_lines"]) if bodkin else None
-        start, moves, grasp, tool = _tying(path, phases, fixtures, spacing, count, diameter, lines)
+        tool = bodkin(plan) if with_bodkin else None
+        start, moves, grasp = _tying(path, phases, fixtures, spacing, count, diameter, tool)
         target: tuple[Point, ...] | None = _points(path)
         shown = [_with_direction(f, path) for f in fixtures]
     else:
@@ -265,10 +266,10 @@ def _tying(
     spacing: float,
     count: int,
     diameter: float,
-    lines: list[dict[str, Any]] | None = None,
-) -> tuple[np.ndarray, list[Move], tuple[tuple[str, int], ...], Bodkin | None]:
-    """The start shape, the tip's moves and, given the plan's weft ``lines``,
-    the bodkin pass (when the first pass is straight). The string trails its
+    tool: Bodkin | None = None,
+) -> tuple[np.ndarray, list[Move], tuple[tuple[str, int], ...]]:
+    """The start shape (threaded at ``tool``'s point, if given) and the tip's
+    moves. The string trails its
     tip as a shuttle's thread does, so the tip drives everything after the
     first pass's mouth along the plan: each weft line, the warp laid between
     passes (the rods on the insides of the turns guide the trailing string),
@@ -287,7 +288,6 @@ def _tying(
     u /= np.linalg.norm(u)
     laid = chord_resample(np.vstack([path[run < s_mouth], mouth]), spacing)
     # the rest of the string, a little longer than its chords need, stands as a bight
-    tool = _bodkin(phases[first], lines, u) if lines is not None else None
     if tool is None:
         tail = 1.1 * spacing * (count - len(laid))
         away = _fall_direction(laid[-1][:2], u[:2], tail / 2, fixtures)
@@ -295,8 +295,7 @@ def _tying(
         start = np.vstack([laid[:-1], chord_resample(bight, spacing, count - len(laid) + 1)])
         end = bight[-1]
     else:
-        start = _threaded(laid, u, way[0][2], fixtures, spacing, count, diameter)
-        tool = dataclasses.replace(tool, eye=count - 1 - LEAD_VERTICES)
+        start = _threaded(laid, tool, fixtures, spacing, count, diameter)
         end = start[-1]
     tip = frozenset({"tip"})
     moves = [
@@ -327,7 +326,7 @@ def _tying(
             moves.append(_drive(kind, list(pts[1:]), pts[0], note))
             here = pts[-1]
     moves.append(Move("settle", 1.0, grips=tip, note="hold the tip at its planned end"))
-    return start, moves, (("tip", len(start) - 1),), tool
+    return start, moves, (("tip", len(start) - 1),)
 
 
 def _drive(kind: MoveKind, way: Sequence[np.ndarray], start: np.ndarray, note: str) -> Move:
@@ -413,41 +412,35 @@ def _chaikin(poly: np.ndarray, rounds: int) -> np.ndarray:
 # Untangling
 
 
-def _bodkin(weave: Mapping[str, Any], lines: list[dict[str, Any]], u: np.ndarray) -> Bodkin | None:
-    """The bodkin pass of the first weft pass ``weave``, when it is one
-    straight, level translation (the eye's vertex is set by the caller)."""
-    way = np.asarray(weave["waypoints"], dtype=float)
-    line = next((w for w in lines if w.get("sequence") == weave.get("sequence")), None)
-    if line is None or len(way) != 2 or abs(way[1][2] - way[0][2]) > 1e-6:
-        return None
-    axis = (float(u[0]), float(u[1]), 0.0)
-    return Bodkin(-1, axis, _p(line["start"]), _p(way[-1]))
+def lead_vertices(spacing_mm: float) -> int:
+    """How many of the string's last chords the bodkin's eye holds on in line."""
+    return max(1, round(LEAD_MM / spacing_mm))
 
 
 def _threaded(
     laid: np.ndarray,
-    u: np.ndarray,
-    height: float,
+    tool: Bodkin,
     fixtures: list[dict[str, Any]],
     spacing: float,
     count: int,
     diameter: float,
 ) -> np.ndarray:
-    """The start of a bodkin pass: the cord's last :data:`LEAD_VERTICES`
-    chords straight along the line at its ``height``, ending two diameters
-    short of the mouth (``laid[-1]``), threaded at the first of them through
-    the eye; the slack between the mouth and the eye stands as a bight
-    leaning back over the run-up, below the bodkin's arm."""
+    """The start of a bodkin pass: the cord's last :func:`lead_vertices`
+    chords straight along the line from the bodkin's point, ending two
+    diameters short of the mouth (``laid[-1]``); the slack between the mouth
+    and the point stands as a bight leaning back over the run-up, below the
+    bodkin's arm."""
+    lead = lead_vertices(spacing)
     mouth = laid[-1]
-    ahead = np.array([u[0], u[1], 0.0]) / np.linalg.norm(u[:2])
-    eye = np.array([mouth[0], mouth[1], height]) - (LEAD_VERTICES * spacing + 2 * diameter) * ahead
-    n = count - len(laid) + 1 - LEAD_VERTICES  # the bight's vertices, the mouth's first
+    ahead = np.asarray(tool.axis, dtype=float)
+    eye = np.asarray(tool.start(diameter, lead * spacing))
+    n = count - len(laid) + 1 - lead  # the bight's vertices, the mouth's first
     # backward, as the hands' bight leans: slack leaning over the shed is drawn
     # in over the strands it must pass under (measured on 3_1)
-    side = _fall_direction(mouth[:2], u[:2], spacing * n / 2, fixtures, ahead=-0.5)
+    side = _fall_direction(mouth[:2], ahead[:2], spacing * n / 2, fixtures, ahead=-0.5)
     bight = _hairpin(mouth, eye, spacing, n, diameter, side)
-    lead = bight[-1] + spacing * np.arange(1, LEAD_VERTICES + 1)[:, None] * ahead
-    return np.vstack([laid[:-1], bight, lead])
+    ends = bight[-1] + spacing * np.arange(1, lead + 1)[:, None] * ahead
+    return np.vstack([laid[:-1], bight, ends])
 
 
 def _hairpin(

@@ -1,0 +1,112 @@
+"""The bodkin: the straight tool an arm pushes through the shed from behind.
+
+An arm that holds the tip from above cannot pass it under a strand held up
+across the weft line: the strand and the table close a tunnel round the
+line, and the arm, a path from the tip up to its base, would have to cross
+the strand (the simulated fingers did, 3 to 6 mm deep). The tunnel is open
+only along the line. So the cord's end is threaded through the eye at a
+bodkin's point, :data:`LEAD_MM` of it held on beyond the point in line (as a
+lace's aglet is stiff), and the arm holds the bodkin :data:`CLEAR_MM` behind
+the line's first crossing and pushes it along the line until the cord's end
+is at the pass's end: the bodkin is as long as that push needs, and the
+line's extension behind the knot is its run-up. The one re-grasp of the
+weaving sequence (Lemma 3) takes the cord's end there, beyond the last
+crossing; the eye lets it go, and the bodkin is drawn back out of the shed
+the way it came.
+
+A bodkin pass is made for a plan's first weft pass when it is straight and
+level (a polyline pass bends round rods, which a rigid tool cannot follow):
+:func:`bodkin`. Both ``knotloom simulate --robot`` and ``knotloom
+trajectory`` make it.
+
+>>> b = Bodkin(axis=(0.0, 1.0, 0.0), first=(90.0, 60.0, 14.0), end=(90.0, 120.0, 14.0),
+...            mouth=(90.0, 46.0, 9.0))
+>>> b.start(diameter_mm=4.0)
+(90.0, 20.0, 14.0)
+>>> p = b.push(b.start(4.0))
+>>> p.grip_start, p.grip_end, p.reach_mm, p.length_mm
+((90.0, -62.0, 14.0), (90.0, 20.0, 14.0), 82.0, 92.0)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+__all__ = ["CLEAR_MM", "LEAD_MM", "RADIUS_MM", "STUB_MM", "Bodkin", "Push", "bodkin"]
+
+Point = tuple[float, float, float]
+
+RADIUS_MM = 1.0  # a 2 mm steel bodkin: it and the cord it draws fit the shed's tunnel together
+LEAD_MM = 18.0  # the cord's end held on in line beyond the eye: where a hand takes it
+CLEAR_MM = 40.0  # the holding hand stops this far behind the line's first crossing
+STUB_MM = 10.0  # the bodkin behind the fingers
+
+
+@dataclass(frozen=True)
+class Push:
+    """One push of the bodkin: its grip (where the hand holds it, on its
+    axis) from ``grip_start`` to ``grip_end`` (mm), the point ``reach_mm``
+    ahead of the grip, the bodkin ``length_mm`` long in all."""
+
+    grip_start: Point
+    grip_end: Point
+    reach_mm: float
+    length_mm: float
+
+
+@dataclass(frozen=True)
+class Bodkin:
+    """The bodkin pass of a plan's first weft pass: the point travels along
+    the unit, level ``axis``; the line's first crossing is at ``first``, the
+    cord's end must come out at ``end`` (the pass's end), and the plan lets
+    go of the tip at ``mouth``, before the first crossing."""
+
+    axis: Point
+    first: Point
+    end: Point
+    mouth: Point
+
+    def start(self, diameter_mm: float, lead_mm: float = LEAD_MM) -> Point:
+        """Where the point waits: on the line at its height, far enough behind
+        the mouth that the cord's end held beyond it stops two diameters short."""
+        u = np.asarray(self.axis, dtype=float)
+        at = np.array([self.mouth[0], self.mouth[1], self.end[2]])
+        return _p(at - (lead_mm + 2 * diameter_mm) * u)
+
+    def push(self, point: Point, lead_mm: float = LEAD_MM) -> Push:
+        """The push that takes the point from ``point`` (behind the line's first
+        crossing) to ``lead_mm`` short of ``end``, the hand stopping
+        :data:`CLEAR_MM` behind the first crossing."""
+        u = np.asarray(self.axis, dtype=float)
+        p0 = np.asarray(point, dtype=float)
+        tip_end = np.asarray(self.end, dtype=float) - lead_mm * u
+        grip_end = np.asarray(self.first, dtype=float) - CLEAR_MM * u
+        grip_end[2] = p0[2]
+        reach = float((tip_end - grip_end) @ u)
+        return Push(_p(p0 - reach * u), _p(grip_end), reach, reach + STUB_MM)
+
+
+def bodkin(plan: Mapping[str, Any]) -> Bodkin | None:
+    """The bodkin pass of ``plan`` (a ``knotloom.plan/1`` object): for its first
+    weave phase, when that is one straight, level translation along a weft
+    line, after a re-grasp."""
+    phases = list(plan["phases"])
+    kinds = [p["kind"] for p in phases]
+    if "weave" not in kinds or kinds.index("weave") == 0:
+        return None
+    weave, before = phases[kinds.index("weave")], phases[kinds.index("weave") - 1]
+    way = np.asarray(weave["waypoints"], dtype=float)
+    line = next((w for w in plan["weft_lines"] if w.get("sequence") == weave.get("sequence")), None)
+    if before["kind"] != "regrasp" or line is None or len(way) != 2 or way[1][2] != way[0][2]:
+        return None
+    d = way[1] - way[0]
+    u = d / np.linalg.norm(d)
+    return Bodkin(_p(u), _p(line["start"]), _p(way[-1]), _p(before["waypoints"][0]))
+
+
+def _p(v: Any) -> Point:
+    return (float(v[0]), float(v[1]), float(v[2]))
