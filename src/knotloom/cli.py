@@ -519,12 +519,16 @@ def _robot_trajectory(args: argparse.Namespace, plan_json: Any) -> int:
     if r.arms > 1:
         import numpy as np
 
-        from knotloom.robots.clearance import arm_gap
+        from knotloom.robots.clearance import NEAR_MM, arm_gap
         from knotloom.robots.workcell import workcell
 
         q = np.vstack([p.positions for p in result.phases])
         g = arm_gap(workcell(plan_json, r, result.bases), q)
-        gap = [f"the arms come no closer than {g.mm:.1f} mm ({g.geoms[0]}, {g.geoms[1]})"]
+        gap = [
+            f"the arms come no closer than {g.mm:.1f} mm ({g.geoms[0]}, {g.geoms[1]})"
+            if np.isfinite(g.mm)
+            else f"the arms never come within {NEAR_MM:.0f} mm of each other"
+        ]
     print(
         "\n".join(
             [

@@ -1,6 +1,7 @@
 """A pair of Pandas hands the string over: at each ``regrasp`` the hands lean
 apart, every waypoint is reached, the joints stay in their limits and the
-arms keep clear of each other."""
+arms keep clear of each other. (The plans' phases as written: the first pass
+of these plans is made with the bodkin by default, which hands nothing over.)"""
 
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ def pair(
     plan = _plan(plan_dir, request.param)
     r = robot("panda-pair")
     bases, _ = place(plan, r)
-    return plan, trajectory(plan, r, bases)
+    return plan, trajectory(plan, r, bases, with_bodkin=False)
 
 
 def test_the_hands_lean_apart_with_the_fingertips_on_the_string() -> None:
@@ -110,7 +111,8 @@ def test_the_command_says_how_close_the_arms_come(
     (tmp_path / "plan.json").write_text(json.dumps(plan))
     assert main(["trajectory", str(tmp_path), "--robot", "panda-pair"]) == 0
     out = capsys.readouterr().out
-    assert "the arms come no closer than" in out and "reach.png" in out
+    # the bodkin's pass works one arm at a time over the board
+    assert "the arms never come within 50 mm of each other" in out and "reach.png" in out
     assert (tmp_path / "reach.png").stat().st_size > 20_000
 
 
@@ -127,7 +129,7 @@ def test_a_regrasp_of_one_point_is_done_by_the_holding_arm(
     changed = {**plan, "phases": phases}
     r = robot("panda-pair")
     bases, _ = place(changed, r)
-    t = trajectory(changed, r, bases)
+    t = trajectory(changed, r, bases, with_bodkin=False)
     kinds = [(p.kind, p.arm) for p in t.phases if p.plan_phase == k]
     assert kinds[0] == ("release", 0) and kinds[-1] == ("grasp", 0)
     assert {a for _, a in kinds} == {0}
@@ -139,7 +141,7 @@ def test_a_relay_lets_go_and_goes_home_before_the_other_arm_grasps(
 ) -> None:
     plan, handed = pair
     r = robot("panda-pair")
-    t = trajectory(plan, r, handed.bases, regrasp="relay")
+    t = trajectory(plan, r, handed.bases, regrasp="relay", with_bodkin=False)
     k = next(i for i, p in enumerate(plan["phases"]) if p["kind"] == "regrasp")
     kinds = [(p.kind, p.arm) for p in t.phases if p.plan_phase == k]
     # the holder's release and retreat home come wholly before the taker's approach

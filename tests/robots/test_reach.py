@@ -65,7 +65,7 @@ def test_waypoint_margins_agree_with_the_trajectory(planned: Path) -> None:
     bases, _ = place(plan, r)
     t = trajectory(plan, r, bases)
     q = np.vstack([p.positions for p in t.phases])
-    wp = [w for ph in plan["phases"] for w in ph["waypoints"]]
+    wp = t.waypoints  # the plan's waypoints the trajectory works, and the bodkin's
     joints, arm, gap = waypoint_margins(workcell(plan, r, bases), q, wp)
     assert joints.shape == (len(wp), r.dofs) and (arm == 0).all()
     assert gap.max() < 1.0  # every waypoint is passed within 1 mm

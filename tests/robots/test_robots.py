@@ -15,6 +15,7 @@ import pytest
 from knotloom import schema
 from knotloom.cli import main
 from knotloom.robots import arm_spec, robot
+from knotloom.robots.bodkin import bodkin
 from knotloom.robots.placement import place
 from knotloom.robots.trajectory import trajectory
 
@@ -70,9 +71,20 @@ def test_trajectory_keeps_limits_and_reaches_every_waypoint(planned: Path, name:
         tool.append(d.site(cell.site(0)).xpos * 1000)
     tool_mm = np.array(tool)
     assert (tool_mm[:, 2] > cell.floor_mm() - 1.0).all()
-    for ph in plan["phases"]:
-        for w in cell.tool_points(np.array(ph["waypoints"])):
+    # the bodkin makes the first pass: the re-grasp before it and its start
+    # are not the hand's; the hand pushes the bodkin and takes the cord's end
+    b = bodkin(plan)
+    assert b is not None and t.bodkin is not None
+    first = [ph["kind"] for ph in plan["phases"]].index("weave")
+    for k, ph in enumerate(plan["phases"]):
+        ws = [ph["waypoints"][-1]] if k == first else [] if k == first - 1 else ph["waypoints"]
+        for w in cell.tool_points(np.array(ws).reshape(-1, 3)):
             assert np.linalg.norm(tool_mm - w, axis=1).min() < 1.0, (ph["kind"], w)
+    held = [p for p in t.phases if p.holds == "bodkin" and p.kind == "follow"]
+    assert len(held) == 2  # the push, and the bodkin drawn back out
+    for grip in (t.bodkin.grip_start, t.bodkin.grip_end):  # the tool above the bodkin's grip
+        off = tool_mm[:, :2] - np.asarray(grip)[:2]
+        assert np.linalg.norm(off, axis=1).min() < 1.0
     assert t.margins().min() > 0
 
 
@@ -88,8 +100,10 @@ def test_cli_writes_valid_json_csv_and_a_bag(
     samples = sum(len(p["times"]) for p in doc["phases"])
     with (planned / "trajectory.csv").open() as f:
         rows = list(csv.reader(f))
-    assert rows[0][:3] == ["phase", "kind", "time"]
-    assert rows[0][3:] == doc["joint_names"] + doc["gripper_names"]
+    assert rows[0][:4] == ["phase", "kind", "time", "holds"]
+    assert rows[0][4:] == doc["joint_names"] + doc["gripper_names"]
+    assert doc["bodkin"]["reach_mm"] < doc["bodkin"]["length_mm"]
+    assert {p["holds"] for p in doc["phases"]} == {"string", "bodkin"}
     assert len(rows) == samples + 1
     from rosbags.rosbag2 import Reader
     from rosbags.typesys import Stores, get_typestore

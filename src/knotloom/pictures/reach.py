@@ -41,6 +41,7 @@ __all__ = ["ReachMap", "reach_map"]
 
 _ARM_COLOURS = ("#3a7ca5", "#d1495b")
 _STRING, _FIXTURE = "#1b2a41", "#8d99ae"
+_BODKIN = "#c9a227"  # the brass of the simulated bodkin
 
 
 @dataclass(frozen=True, eq=False)
@@ -52,11 +53,6 @@ class ReachMap:
     seconds: float
     least: float
     least_unit: str
-
-
-def _waypoints(plan: Mapping[str, Any]) -> np.ndarray:
-    pts = [w for ph in plan.get("phases", []) for w in ph.get("waypoints", [])]
-    return np.asarray(pts, dtype=float).reshape(-1, 3)
 
 
 def _draw_cell(
@@ -95,7 +91,7 @@ def reach_map(plan: Mapping[str, Any], t: Trajectory) -> ReachMap:
     """The reach map of trajectory ``t`` for ``plan`` (a ``plan.json`` object)."""
     start = time.perf_counter()
     r = t.robot
-    wp = _waypoints(plan)
+    wp = t.waypoints
     z = float(np.median(wp[:, 2])) if len(wp) else 0.0
     areas = [reach_area(r, b, z) for b in t.bases]
     cell = workcell(plan, r, t.bases)
@@ -153,8 +149,11 @@ def reach_map(plan: Mapping[str, Any], t: Trajectory) -> ReachMap:
         wp[:, 0], wp[:, 1], c=margin, cmap="viridis", vmin=0.0, vmax=vmax, s=22,
         edgecolors="black", linewidths=0.3, zorder=7,
     )  # fmt: skip
-    regrasps = [ph["waypoints"] for ph in plan.get("phases", []) if ph.get("kind") == "regrasp"]
-    ends = np.array([p for w in regrasps for p in (w[0], w[-1])], dtype=float).reshape(-1, 3)
+    if t.bodkin is not None:  # the bodkin as its push starts, in its run-up
+        a, e = np.asarray(t.bodkin.grip_start), np.asarray(t.bodkin.grip_end)
+        point = a + t.bodkin.reach_mm * (e - a) / np.linalg.norm(e - a)
+        board.plot([a[0], point[0]], [a[1], point[1]], color=_BODKIN, lw=2.2, zorder=6)
+    ends = t.regrasps
     if len(ends):  # where the string is let go and grasped again (handed over, for a pair)
         board.scatter(
             ends[:, 0], ends[:, 1], s=150, facecolors="none", edgecolors="#e4572e",
@@ -183,13 +182,19 @@ def reach_map(plan: Mapping[str, Any], t: Trajectory) -> ReachMap:
         ]
     handles += [
         Line2D([], [], color=_STRING, lw=1.2, label="the string's planned path"),
+        *(
+            [Line2D([], [], color=_BODKIN, lw=2.2, label="the bodkin as its push starts")]
+            if t.bodkin is not None
+            else []
+        ),
         Line2D([], [], ls="", marker="o", color=_FIXTURE, label="rods and supports"),
         Line2D([], [], ls="", marker="s", color="grey", mec="black", label="base (arrow: its x)"),
         Line2D(
             [], [], ls="", marker="o", ms=10, mfc="none", mec="#e4572e",
-            label="re-grasp: let go, grasp again" + (" (hand-over)" if r.arms > 1 else ""),
+            label="re-grasp: let go, grasp again"
+            + (" (hand-over)" if r.arms > 1 and t.bodkin is None else ""),
         ),
     ]  # fmt: skip
-    fig.legend(handles=handles, loc="lower center", ncol=4, fontsize=8, frameon=False)
+    fig.legend(handles=handles, loc="lower center", ncol=5, fontsize=8, frameon=False)
     fig.tight_layout(rect=(0, 0.11, 1, 0.95))
     return ReachMap(fig, time.perf_counter() - start, least, least_unit)

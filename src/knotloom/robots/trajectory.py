@@ -15,6 +15,14 @@ holding arm alone. With ``regrasp="relay"`` a pair re-grasps as
 other arm comes to the new point and grasps (a limp simulated lead does not
 stay where a hand-over needs it).
 
+A first pass that is straight and level is made with the bodkin, as in
+``knotloom simulate --robot`` (:mod:`knotloom.robots.bodkin`): the re-grasp
+before it becomes the holder laying the cord's end in the eye of the bodkin
+waiting in its run-up (and going home), the first arm pushing the bodkin
+along the line (phases that ``holds`` the bodkin), and the other arm (or the
+same) taking the cord's end at the pass's end; after the last phase the
+first arm draws the bodkin back out.
+
 Times run from 0 at the first sample; ``positions`` and ``velocities`` hold
 every arm joint of the scene (``joint_names``, rad or m) at each time,
 ``gripper`` each arm's finger joint (``gripper_names``, m; 0 is closed for
@@ -23,6 +31,7 @@ the SCARA, 2 mm for the Panda: both hold the 4 mm cord).
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 import math
 import time
@@ -30,11 +39,14 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import Any, Literal
 
+import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from knotloom import schema
 from knotloom.errors import Unreachable
+from knotloom.robots.bodkin import LEAD_MM, Bodkin, Push, bodkin
+from knotloom.robots.bodkin import RADIUS_MM as BODKIN_RADIUS_MM
 from knotloom.robots.ik import (
     HANDOVER_TILTS_DEG,
     Solver,
@@ -53,7 +65,7 @@ from knotloom.robots.placement import (
     place,
 )
 from knotloom.robots.timing import SAMPLE_S, joint_move, path_move
-from knotloom.robots.workcell import Base, Workcell, workcell
+from knotloom.robots.workcell import FINGERTIP_CLEAR_MM, Base, Workcell, workcell
 
 __all__ = [
     "ABOVE_MM",
@@ -62,6 +74,7 @@ __all__ = [
     "STEP_MM",
     "TURN_MM_PER_RAD",
     "ArmPhase",
+    "Holds",
     "Kind",
     "Regrasp",
     "Trajectory",
@@ -72,6 +85,9 @@ __all__ = [
 
 Array = NDArray[np.float64]
 Kind = Literal["approach", "grasp", "follow", "release", "retreat", "reposition"]
+
+Holds = Literal["string", "bodkin"]
+"""What an arm phase's gripper works: the cord, or the bodkin of the first pass."""
 
 Regrasp = Literal["handover", "relay"]
 """How a pair re-grasps: both hands on the string for a moment, or one after the other."""
@@ -97,12 +113,14 @@ class ArmPhase:
     positions: Array
     velocities: Array
     gripper: Array
+    holds: Holds = "string"
 
     def to_json(self, prefixes: Sequence[str]) -> dict[str, Any]:
         return {
             "kind": self.kind,
             "arm": prefixes[self.arm].rstrip("/"),
             "plan_phase": self.plan_phase + 1,
+            "holds": self.holds,
             "times": _round(self.times),
             "positions": _round(self.positions),
             "velocities": _round(self.velocities),
@@ -134,6 +152,11 @@ class Trajectory:
     ik_points: int
     error_mm: float
     seconds: float
+    bodkin: Push | None = None  # the first pass's bodkin, when one makes it
+    # the tool's targets (mm): the plan's waypoints and the bodkin's, and the
+    # points where the string is let go and grasped again
+    waypoints: Array = dataclasses.field(default_factory=lambda: np.zeros((0, 3)))
+    regrasps: Array = dataclasses.field(default_factory=lambda: np.zeros((0, 3)))
 
     @property
     def duration_s(self) -> float:
@@ -153,7 +176,19 @@ class Trajectory:
         """The ``knotloom.trajectory/1`` object."""
         m = self.margins()
         k = int(np.argmin(m))
-        return {
+        tool = {}
+        if self.bodkin is not None:
+            b = self.bodkin
+            tool = {
+                "bodkin": {
+                    "length_mm": round(b.length_mm, 3),
+                    "radius_mm": BODKIN_RADIUS_MM,
+                    "reach_mm": round(b.reach_mm, 3),
+                    "grip_start": [round(v, 3) for v in b.grip_start],
+                    "grip_end": [round(v, 3) for v in b.grip_end],
+                }
+            }
+        return tool | {
             "schema": schema.TRAJECTORY,
             "knot": self.knot,
             "robot": self.robot.name,
@@ -185,13 +220,14 @@ class Trajectory:
 
 
 def csv_text(t: Trajectory) -> str:
-    """One row per sample: phase number, kind, time, every joint, every gripper."""
-    head = ["phase", "kind", "time", *t.joint_names, *t.gripper_names]
+    """One row per sample: phase number, kind, time, what the moving arm's
+    gripper works, every joint, every gripper."""
+    head = ["phase", "kind", "time", "holds", *t.joint_names, *t.gripper_names]
     lines = [",".join(head)]
     for n, p in enumerate(t.phases, start=1):
         for i, ti in enumerate(p.times):
-            values = [*p.positions[i], *p.gripper[i]]
-            lines.append(f"{n},{p.kind},{ti:.4f}," + ",".join(f"{v:.6f}" for v in values))
+            values = ",".join(f"{v:.6f}" for v in [*p.positions[i], *p.gripper[i]])
+            lines.append(f"{n},{p.kind},{ti:.4f},{p.holds},{values}")
     return "\n".join(lines) + "\n"
 
 
@@ -207,6 +243,9 @@ class _Builder:
         self.arm_q = np.concatenate([self.qpos[i] for i in self.idx])
         self.grip = np.full(r.arms, r.gripper_open)
         self.t = 0.0
+        self.holds: Holds = "string"
+        self.targets: list[Array] = []  # what Trajectory.waypoints and .regrasps say
+        self.regrasps: list[Array] = []
         self.out: list[ArmPhase] = []
         self.ik_seconds, self.ik_points, self.error_mm = 0.0, 0, 0.0
         heights = [0.0]
@@ -226,7 +265,7 @@ class _Builder:
         start = self.t + (SAMPLE_S if self.out else 0.0)
         times = start + t
         grip = np.tile(self.grip, (n, 1))
-        self.out.append(ArmPhase(kind, arm, k, times, pos, vel, grip))
+        self.out.append(ArmPhase(kind, arm, k, times, pos, vel, grip, self.holds))
         self.t = float(times[-1])
         self.arm_q = pos[-1].copy()
         self.qpos[self.idx[arm]] = q_arm[-1]
@@ -406,12 +445,85 @@ def _corners(pts: Array) -> set[int]:
     return {i + 1 for i, c in enumerate(cos) if c < math.cos(_CORNER)}
 
 
+def _across(b: _Builder, arm: int, axis: Sequence[float]) -> Array:
+    """The tool pointing down with its fingers closing across ``axis`` (the
+    way round nearer the base's yaw), and how far above a bodkin on ``axis``
+    the tool then holds it: between the fingertips, 2 mm from their ends."""
+    m, cell = b.cell.model, b.cell
+    d = mujoco.MjData(m)
+    d.qpos[cell.qpos_index(arm)] = b.r.home
+    mujoco.mj_kinematics(m, d)
+    j = m.joint(cell.prefixes[arm] + b.r.finger_joints[0]).id
+    world = d.xmat[m.jnt_bodyid[j]].reshape(3, 3) @ m.jnt_axis[j]
+    local = d.site(cell.site(arm)).xmat.reshape(3, 3).T @ world
+    heading = math.degrees(math.atan2(axis[1], axis[0]))
+    yaw = heading + 90.0 - math.degrees(math.atan2(-local[1], local[0]))
+    base = cell.bases[arm].yaw_deg
+    return tool_rotation(min((yaw + n * 180.0 for n in range(-3, 4)), key=lambda y: abs(y - base)))
+
+
+def _bodkin_tool(b: _Builder, arm: int, tool: Bodkin) -> tuple[Array, Array]:
+    rot = _across(b, arm, tool.axis)
+    hold = max(0.0, b.cell.floor_mm(rot) - FINGERTIP_CLEAR_MM - 2.0)
+    return rot, np.array([0.0, 0.0, hold])
+
+
+def _bodkin_pass(b: _Builder, tool: Bodkin, diameter: float, k: int, holding: int | None) -> Push:
+    """Plan phase ``k``, the re-grasp before the first pass, and that pass, by
+    the bodkin (:mod:`knotloom.robots.bodkin`): the holder lays the cord's
+    end in the bodkin's eye, waiting in its run-up, lets go and goes home;
+    the first arm takes the bodkin, pushes it along the line, lets go and
+    goes home; the other arm of a pair (or the same) takes the cord's end at
+    the pass's end, and lets go after it (Lemma 3)."""
+    u = np.asarray(tool.axis, dtype=float)
+    point = tool.start(diameter)
+    push = tool.push(point)
+    lay = b.cell.tool_points((np.asarray(point) + LEAD_MM * u)[None, :])
+    if holding is not None:
+        b.path("follow", holding, k, lay)
+        b.leave(holding, k)
+    rot, hold = _bodkin_tool(b, 0, tool)
+    start, end = np.asarray(push.grip_start) + hold, np.asarray(push.grip_end) + hold
+    take = b.cell.tool_points(np.asarray(tool.end)[None, :])
+    b.targets += [lay, start[None, :], end[None, :], take]
+    b.regrasps += [lay, take]
+    b.holds = "bodkin"
+    b.path("approach", 0, k, np.array([b.above(start), start]), [rot, rot])
+    b.gripper("grasp", 0, k, closed=True)
+    b.path("follow", 0, k, end[None, :], [rot])
+    b.leave(0, k)
+    b.holds = "string"
+    taker = b.r.arms - 1
+    b.approach(taker, k + 1, take[0])
+    b.leave(taker, k + 1)
+    return push
+
+
+def _bodkin_withdraw(b: _Builder, push: Push, tool: Bodkin, k: int) -> None:
+    """The first arm takes the bodkin where it rests and draws it back out."""
+    rot, hold = _bodkin_tool(b, 0, tool)
+    start, end = np.asarray(push.grip_start) + hold, np.asarray(push.grip_end) + hold
+    b.holds = "bodkin"
+    b.path("approach", 0, k, np.array([b.above(end), end]), [rot, rot])
+    b.gripper("grasp", 0, k, closed=True)
+    b.path("follow", 0, k, start[None, :], [rot])
+    b.leave(0, k)
+    b.holds = "string"
+
+
 def trajectory(
-    plan: Mapping[str, Any], r: Robot, bases: Sequence[Base], regrasp: Regrasp = "handover"
+    plan: Mapping[str, Any],
+    r: Robot,
+    bases: Sequence[Base],
+    regrasp: Regrasp = "handover",
+    with_bodkin: bool = True,
 ) -> Trajectory:
     """The timed joint trajectory of ``r`` at ``bases`` for ``plan`` (a
     ``plan.json`` object, validated against its JSON Schema before any use:
-    a bad one raises :class:`~knotloom.errors.KnotInputError`)."""
+    a bad one raises :class:`~knotloom.errors.KnotInputError`).
+    ``with_bodkin=False`` makes the first pass as the plan's phases say, the
+    fingers carrying the tip (which a strand held up across the line
+    blocks: :mod:`knotloom.robots.bodkin`)."""
     start = time.perf_counter()
     schema.validate(plan, expected=schema.PLAN)
     phases = plan.get("phases", [])
@@ -421,9 +533,21 @@ def trajectory(
     b.clear_mm = max([0.0, *heights]) + ABOVE_MM
     holding: int | None = None
     who = assignments(phases, r.arms)
+    tool = bodkin(plan) if with_bodkin else None
+    push: Push | None = None
+    first = [p["kind"] for p in phases].index("weave") if tool is not None else -1
     for k, ph in enumerate(phases):
+        if tool is not None and k == first - 1:  # its re-grasp: the bodkin makes the pass
+            push = _bodkin_pass(b, tool, float(plan["string"]["diameter"]), k, holding)
+            holding = None
+            continue
+        if k == first:  # made: the cord's end is at the pass's end
+            continue
         pts = cell.tool_points(np.asarray(ph["waypoints"], dtype=float))
         kind = ph.get("kind")
+        b.targets.append(pts)
+        if kind == "regrasp":
+            b.regrasps.append(pts[[0, -1]])
         if kind == "regrasp" and len(who[k]) == 2 and regrasp == "handover":
             b.handover(k, pts, who[k], holding is not None)
             holding = who[k][1]
@@ -456,6 +580,8 @@ def trajectory(
             holding = None
     if holding is not None:
         b.leave(holding, len(phases) - 1)
+    if push is not None:  # the bodkin drawn back out of the shed, the knot made
+        _bodkin_withdraw(b, push, tool, first - 1)  # type: ignore[arg-type]
     names = tuple(n for a in range(r.arms) for n in cell.joint_names(a))
     grips = tuple(cell.prefixes[a] + r.finger_joints[0] for a in range(r.arms))
     return Trajectory(
@@ -473,6 +599,9 @@ def trajectory(
         ik_points=b.ik_points,
         error_mm=b.error_mm,
         seconds=time.perf_counter() - start,
+        bodkin=push,
+        waypoints=np.vstack(b.targets) if b.targets else np.zeros((0, 3)),
+        regrasps=np.vstack(b.regrasps) if b.regrasps else np.zeros((0, 3)),
     )
 
 
