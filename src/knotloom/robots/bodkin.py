@@ -36,7 +36,9 @@ from typing import Any
 
 import numpy as np
 
-__all__ = ["CLEAR_MM", "LEAD_MM", "RADIUS_MM", "STUB_MM", "Bodkin", "Push", "bodkin"]
+from knotloom.geometry import densify, point_segment_distances
+
+__all__ = ["CLEAR_MM", "LEAD_MM", "RADIUS_MM", "STUB_MM", "Bodkin", "Push", "bodkin", "no_bodkin"]
 
 Point = tuple[float, float, float]
 
@@ -91,21 +93,64 @@ class Bodkin:
 
 
 def bodkin(plan: Mapping[str, Any]) -> Bodkin | None:
-    """The bodkin pass of ``plan`` (a ``knotloom.plan/1`` object): for its first
-    weave phase, when that is one straight, level translation along a weft
-    line, after a re-grasp."""
+    """The bodkin pass of ``plan`` (a ``knotloom.plan/1`` object), or ``None``
+    when :func:`no_bodkin` says why there is none."""
+    return _made(plan)[0]
+
+
+def no_bodkin(plan: Mapping[str, Any]) -> str:
+    """Why ``plan``'s first pass has no bodkin pass (empty when it has one):
+    it must be one straight, level translation along a weft line after a
+    re-grasp, and its run-up clear: no stretch of the string laid before the
+    mouth and no fixture within touch of the bodkin (or the cord's end held
+    beyond its point) where it waits."""
+    return _made(plan)[1]
+
+
+def _made(plan: Mapping[str, Any]) -> tuple[Bodkin | None, str]:
     phases = list(plan["phases"])
     kinds = [p["kind"] for p in phases]
     if "weave" not in kinds or kinds.index("weave") == 0:
-        return None
+        return None, "the plan has no weft pass after a re-grasp"
     weave, before = phases[kinds.index("weave")], phases[kinds.index("weave") - 1]
     way = np.asarray(weave["waypoints"], dtype=float)
     line = next((w for w in plan["weft_lines"] if w.get("sequence") == weave.get("sequence")), None)
-    if before["kind"] != "regrasp" or line is None or len(way) != 2 or way[1][2] != way[0][2]:
-        return None
+    if before["kind"] != "regrasp" or line is None:
+        return None, "the first weft pass follows no re-grasp on a weft line"
+    if len(way) != 2 or way[1][2] != way[0][2]:
+        return None, "the first weft pass is no straight, level line (a rigid bodkin cannot bend)"
     d = way[1] - way[0]
     u = d / np.linalg.norm(d)
-    return Bodkin(_p(u), _p(line["start"]), _p(way[-1]), _p(before["waypoints"][0]))
+    b = Bodkin(_p(u), _p(line["start"]), _p(way[-1]), _p(before["waypoints"][0]))
+    blocked = _run_up(plan, b)
+    return (None, blocked) if blocked else (b, "")
+
+
+def _run_up(plan: Mapping[str, Any], b: Bodkin) -> str:
+    """What stands where the bodkin waits: from its grip to the cord's end held
+    beyond its point (the string laid before the mouth, a fixture), or ''."""
+    diameter = float(plan["string"]["diameter"])
+    u = np.asarray(b.axis, dtype=float)
+    point = np.asarray(b.start(diameter))
+    push = b.push(_p(point))
+    a, e = np.asarray(push.grip_start) - STUB_MM * u, point + LEAD_MM * u
+    path = np.asarray(plan["string"]["points"], dtype=float)
+    mouth = int(np.argmin(np.linalg.norm(path - np.asarray(b.mouth), axis=1)))
+    laid = densify(path[: mouth + 1], diameter / 2)
+    near = diameter / 2 + RADIUS_MM + 1.0
+    gaps = point_segment_distances(laid, a, e)
+    if len(gaps) and gaps.min() < near:
+        at = laid[int(np.argmin(gaps))]
+        return (
+            f"the string laid before the mouth lies {gaps.min():.1f} mm from the bodkin's "
+            f"run-up at ({at[0]:.0f}, {at[1]:.0f}, {at[2]:.0f}) mm"
+        )
+    for f in plan["fixtures"]:
+        c = np.array([f["x"], f["y"], 0.0])
+        flat = float(point_segment_distances(c, a * [1, 1, 0], e * [1, 1, 0]))
+        if flat < float(f["radius"]) + RADIUS_MM and float(f["height"]) > a[2] - RADIUS_MM:
+            return f"a {f['kind']} at ({f['x']:.0f}, {f['y']:.0f}) mm stands in the bodkin's run-up"
+    return ""
 
 
 def _p(v: Any) -> Point:

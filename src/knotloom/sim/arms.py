@@ -35,7 +35,7 @@ import numpy as np
 from knotloom.errors import KnotInputError
 from knotloom.robots.arms import ROBOTS, arm_spec, robot
 from knotloom.robots.bodkin import RADIUS_MM as BODKIN_RADIUS_MM
-from knotloom.robots.bodkin import STUB_MM, Push
+from knotloom.robots.bodkin import STUB_MM, Push, no_bodkin
 from knotloom.robots.model import Robot
 from knotloom.robots.placement import place
 from knotloom.robots.workcell import Base, Workcell, attach_arm, prefixes, workcell
@@ -144,6 +144,7 @@ class ArmScene:
     xml: str
     cell: Workcell
     tip_vertex: int
+    no_bodkin: str = ""  # why a tie's first pass has no bodkin (robots.bodkin.no_bodkin)
 
     def grasp(self, arm: int) -> int:
         """The id of arm ``arm``'s grasp equality."""
@@ -233,7 +234,8 @@ def arm_scene(
         if int(model.jnt_bodyid[j]) in rope_bodies:
             model.dof_damping[model.jnt_dofadr[j]] = DAMPING
     cell = workcell(board, r, placed)
-    return ArmScene(base, r, tuple(placed), names, model, xml, cell, tip)
+    why = no_bodkin(plan) if undo is None else ""
+    return ArmScene(base, r, tuple(placed), names, model, xml, cell, tip, why)
 
 
 def _with_rod(spec: mujoco.MjSpec, names: Sequence[str]) -> None:

@@ -157,8 +157,9 @@ def _through(contacts: list[Contact], radius_mm: float) -> str | None:
     deepest = max(on_string, key=lambda c: c.depth_mm, default=None)
     if deepest is None or deepest.depth_mm <= radius_mm:
         return None
+    what = "the bodkin" if deepest.geom == "bodkin" else f"the arm's {deepest.geom}"
     return (
-        f"the string passed into the arm's {deepest.geom}: {deepest.depth_mm:.1f} mm deep "
+        f"the string passed into {what}: {deepest.depth_mm:.1f} mm deep "
         f"at t = {deepest.depth_time_s:.2f} s during {deepest.depth_move}"
     )
 
@@ -193,6 +194,7 @@ def _tie(drv: Driver, a: ArmScene, yaw: Yaw, restore: bool) -> None:
         arm, bodkin = made
         moves = moves[first + 1 :]
     else:
+        drv.events.append(f"no bodkin: {a.no_bodkin}; the fingers carry the tip")
         tip0 = np.asarray(s.start[tip], dtype=float)
         thread = next((mv for mv in moves if mv.paths), None)
         if yaw == "travel" and thread is not None:

@@ -448,7 +448,7 @@ def _hairpin(
 ) -> np.ndarray:
     """``n`` points ``spacing`` apart on a smooth hairpin from ``a`` up and
     over to ``b``, its wide top leaning along ``side`` (seen from above): as
-    high as makes the last point land on ``b``."""
+    high as makes it as long as their chords, so the last lands by ``b``."""
     up = np.array([0.0, 0.0, 1.0])
     lean = np.array([side[0], side[1], 0.0]) / np.linalg.norm(side[:2])
     e = np.array([b[0] - a[0], b[1] - a[1], 0.0])
@@ -461,13 +461,9 @@ def _hairpin(
         return _chaikin(np.array([a, a + g * up, top - half * e, top + half * e, b + g * up, b]), 5)
 
     low, high = 2 * diameter, spacing * n + 10 * diameter
-    for _ in range(40):  # too low a pin, and the chords run on past b
+    for _ in range(40):  # as long as the chords: shorter, and they run on past b
         h = (low + high) / 2
-        curve = pin(h)
-        run = arc_lengths(curve)
-        last = chord_resample(curve, spacing, n)[-1]
-        past = nearest_arc(curve, run, last) >= run[-1] - 1e-6
-        low, high = (h, high) if past else (low, h)
+        low, high = (h, high) if arc_lengths(pin(h))[-1] < spacing * (n - 1) else (low, h)
     return chord_resample(pin(high), spacing, n)
 
 
