@@ -462,10 +462,24 @@ def _across(b: _Builder, arm: int, axis: Sequence[float]) -> Array:
     return tool_rotation(min((yaw + n * 180.0 for n in range(-3, 4)), key=lambda y: abs(y - base)))
 
 
-def _bodkin_tool(b: _Builder, arm: int, tool: Bodkin) -> tuple[Array, Array]:
-    rot = _across(b, arm, tool.axis)
-    hold = max(0.0, b.cell.floor_mm(rot) - FINGERTIP_CLEAR_MM - 2.0)
-    return rot, np.array([0.0, 0.0, hold])
+def _grips(b: _Builder, tool: Bodkin, push: Push) -> tuple[Array, Array, Array]:
+    """The first arm's tool turned across the bodkin, and its points at the
+    push's start and end: above the grip, between the fingertips 2 mm from
+    their ends."""
+    rot = _across(b, 0, tool.axis)
+    hold = np.array([0.0, 0.0, max(0.0, b.cell.floor_mm(rot) - FINGERTIP_CLEAR_MM - 2.0)])
+    return rot, np.asarray(push.grip_start) + hold, np.asarray(push.grip_end) + hold
+
+
+def _carry_bodkin(b: _Builder, k: int, rot: Array, frm: Array, to: Array) -> None:
+    """The first arm comes down on the bodkin at ``frm``, closes, carries it
+    to ``to``, lets go and goes home."""
+    b.holds = "bodkin"
+    b.path("approach", 0, k, np.array([b.above(frm), frm]), [rot, rot])
+    b.gripper("grasp", 0, k, closed=True)
+    b.path("follow", 0, k, to[None, :], [rot])
+    b.leave(0, k)
+    b.holds = "string"
 
 
 def _bodkin_pass(b: _Builder, tool: Bodkin, diameter: float, k: int, holding: int | None) -> Push:
@@ -482,17 +496,11 @@ def _bodkin_pass(b: _Builder, tool: Bodkin, diameter: float, k: int, holding: in
     if holding is not None:
         b.path("follow", holding, k, lay)
         b.leave(holding, k)
-    rot, hold = _bodkin_tool(b, 0, tool)
-    start, end = np.asarray(push.grip_start) + hold, np.asarray(push.grip_end) + hold
+    rot, start, end = _grips(b, tool, push)
     take = b.cell.tool_points(np.asarray(tool.end)[None, :])
     b.targets += [lay, start[None, :], end[None, :], take]
     b.regrasps += [lay, take]
-    b.holds = "bodkin"
-    b.path("approach", 0, k, np.array([b.above(start), start]), [rot, rot])
-    b.gripper("grasp", 0, k, closed=True)
-    b.path("follow", 0, k, end[None, :], [rot])
-    b.leave(0, k)
-    b.holds = "string"
+    _carry_bodkin(b, k, rot, start, end)
     taker = b.r.arms - 1
     b.approach(taker, k + 1, take[0])
     b.leave(taker, k + 1)
@@ -501,14 +509,8 @@ def _bodkin_pass(b: _Builder, tool: Bodkin, diameter: float, k: int, holding: in
 
 def _bodkin_withdraw(b: _Builder, push: Push, tool: Bodkin, k: int) -> None:
     """The first arm takes the bodkin where it rests and draws it back out."""
-    rot, hold = _bodkin_tool(b, 0, tool)
-    start, end = np.asarray(push.grip_start) + hold, np.asarray(push.grip_end) + hold
-    b.holds = "bodkin"
-    b.path("approach", 0, k, np.array([b.above(end), end]), [rot, rot])
-    b.gripper("grasp", 0, k, closed=True)
-    b.path("follow", 0, k, start[None, :], [rot])
-    b.leave(0, k)
-    b.holds = "string"
+    rot, start, end = _grips(b, tool, push)
+    _carry_bodkin(b, k, rot, end, start)
 
 
 def trajectory(

@@ -48,6 +48,7 @@ __all__ = [
     "Arm",
     "Driver",
     "Target",
+    "View",
     "between_fingers",
     "min_jerk",
     "travel_yaw",
@@ -64,6 +65,9 @@ HELD_VERTICES = 3  # the string this near the tool (27 mm at 9 mm spacing) is th
 GRASP_TOLERANCE_MM = 4.0  # between the fingers: the vertex this near the tool across them
 
 Array = np.ndarray
+View = tuple[float, float, float]
+"""The frames' camera: distance (m), azimuth and elevation (degrees), looking
+at the board's centre."""
 Target = tuple[str, Callable[[float], Array]]
 """What an arm does for a stretch of steps: ``("q", q_of_u)`` follows joint
 positions, ``("tool", p_of_u)`` the IK of tool positions (mm), for ``u`` in
@@ -217,6 +221,7 @@ class Driver:
         frame_size: tuple[int, int],
         expected_s: float,
         ghost: bool = False,
+        view: View | None = None,
     ) -> None:
         if on_frame is not None and "mujoco" not in sys.modules:
             os.environ.setdefault("MUJOCO_GL", "egl")
@@ -259,7 +264,7 @@ class Driver:
         self.frame_at, self.fps = 0.0, fps
         if on_frame is not None:
             self.renderer = _run.renderer_for(m, frame_size)
-            self.camera = _camera(a)
+            self.camera = _camera(a, view)
         self.bar = tqdm(
             total=round(expected_s / self.dt),
             unit="step",
@@ -651,10 +656,15 @@ def posts(m: Any) -> Array:
     return np.array(rows, dtype=float).reshape(-1, 3)
 
 
-def _camera(a: ArmScene) -> Any:
-    """A view of the board and the arms."""
+def _camera(a: ArmScene, view: View | None = None) -> Any:
+    """A view of the board and the arms, or ``view``."""
     pts = np.asarray(a.scene.start) * MM
     centre = (pts.min(axis=0) + pts.max(axis=0)) / 2
+    if view is not None:
+        cam = mujoco.MjvCamera()
+        cam.lookat[:] = [centre[0], centre[1], 0.02]
+        cam.distance, cam.azimuth, cam.elevation = view
+        return cam
     bases = np.array([[b.x_mm * MM, b.y_mm * MM, 0.0] for b in a.bases])
     cam = mujoco.MjvCamera()
     look = (centre + bases.mean(axis=0)) / 2

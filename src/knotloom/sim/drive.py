@@ -41,7 +41,7 @@ from knotloom.errors import KnotInputError
 from knotloom.mjlog import mujoco_warnings
 from knotloom.sim import run as _run
 from knotloom.sim.arms import LIFT_MM, ROD_LENGTH_MM, ROD_REACH_MM, ArmScene, bodkin_push, rod_push
-from knotloom.sim.control import Arm, Driver, min_jerk, posts, travel_yaw
+from knotloom.sim.control import Arm, Driver, View, min_jerk, posts, travel_yaw
 from knotloom.sim.push import Carrier, bodkin_pass, fingertips, withdraw
 from knotloom.sim.run import Contact, FrameSink, Simulation
 from knotloom.sim.scene import MM, Move
@@ -75,17 +75,19 @@ def simulate_arms(
     yaw: Yaw = "auto",
     ghost: bool = False,
     restore: bool = True,
+    view: View | None = None,
 ) -> Simulation:
     """Tie (or untangle) ``a.scene`` with ``a``'s arms and judge the string after
     they have let go and retreated home.
 
     ``ghost`` (a diagnosis, never a result) lets the hands and the fingers
     pass through everything; ``restore`` lifts a re-grasped tip back to where
-    it was let go before the run goes on. MuJoCo's warnings go among the
+    it was let go before the run goes on; ``view`` sets the frames' camera
+    (:data:`~knotloom.sim.control.View`). MuJoCo's warnings go among the
     result's events, as :func:`knotloom.sim.run.simulate` puts them.
     """
     with mujoco_warnings() as said:
-        result = _simulate_arms(a, progress, on_frame, fps, frame_size, yaw, ghost, restore)
+        result = _simulate_arms(a, progress, on_frame, fps, frame_size, yaw, ghost, restore, view)
     return _run.warned(result, said)
 
 
@@ -98,6 +100,7 @@ def _simulate_arms(
     yaw: Yaw,
     ghost: bool,
     restore: bool,
+    view: View | None,
 ) -> Simulation:
     s = a.scene
     if yaw == "auto":
@@ -111,6 +114,7 @@ def _simulate_arms(
         frame_size=frame_size,
         expected_s=expected,
         ghost=ghost,
+        view=view,
     )
     wall = time.perf_counter()
     interrupted = False

@@ -1,0 +1,76 @@
+"""Remake the README's pictures of a tie with arms: the panda-pair ties the
+double coin in MuJoCo, seen close from the pusher's side, and frames at the
+moments that matter are put side by side with what happens in each.
+
+    PYTHONPATH=src python docs/arm_frames.py
+
+Writes ``docs/sim/double-coin-panda-pair-bodkin.png`` (about a minute) and
+the pair's reach map, ``docs/double-coin/reach-panda-pair.png``.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import tempfile
+from pathlib import Path
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import numpy as np
+from PIL import Image, ImageDraw
+
+from knotloom import plan, read_knot
+from knotloom.sim.arms import arm_scene
+from knotloom.sim.drive import simulate_arms
+
+DOCS = Path(__file__).resolve().parent
+VIEW = (0.55, 200.0, -35.0)  # from behind the run-up, above it
+SIZE = (640, 480)
+
+
+def main() -> None:
+    plan_json = plan(read_knot("double-coin")).to_json()
+    frames: list[tuple[float, np.ndarray]] = []
+    result = simulate_arms(
+        arm_scene(plan_json, "panda-pair"),
+        on_frame=lambda t, img: frames.append((t, img.copy())),
+        fps=4.0,
+        frame_size=SIZE,
+        view=VIEW,
+    )
+    print("tie:", "success" if result.success else result.failure)
+    moments = _moments(result.events, frames[-1][0])
+    chosen = [min(frames, key=lambda f, t=t: abs(f[0] - t)) for t, _ in moments]
+    sheet = Image.new("RGB", (SIZE[0] * len(chosen), SIZE[1] + 34), "white")
+    draw = ImageDraw.Draw(sheet)
+    for k, ((t, img), (_, words)) in enumerate(zip(chosen, moments, strict=True)):
+        sheet.paste(Image.fromarray(img), (k * SIZE[0], 34))
+        draw.text((k * SIZE[0] + 10, 10), f"t = {t:.1f} s: {words}", fill="black")
+    out = DOCS / "sim" / "double-coin-panda-pair-bodkin.png"
+    sheet.save(out)
+    print("wrote", out)
+    with tempfile.TemporaryDirectory() as tmp:
+        (Path(tmp) / "plan.json").write_text(json.dumps(plan_json))
+        cmd = [sys.executable, "-m", "knotloom", "trajectory", tmp, "--robot", "panda-pair"]
+        subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+        reach = DOCS / "double-coin" / "reach-panda-pair.png"
+        reach.write_bytes((Path(tmp) / "reach.png").read_bytes())
+        print("wrote", reach)
+
+
+def _moments(events: tuple[str, ...] | list[str], end: float) -> list[tuple[float, str]]:
+    """During the push, when the cord's end is taken (from the run's events),
+    and at the end: the string let go, the bodkin drawn out, the arms home."""
+    taken = next(float(e.split("t = ")[1].split(" s")[0]) for e in events if "fingers closed" in e)
+    return [
+        (2.0, "the left arm pushes the bodkin under the held strands"),
+        (taken, "the right arm takes the cord's end beyond the last crossing"),
+        (end, "let go, the bodkin drawn out: the verdict"),
+    ]
+
+
+if __name__ == "__main__":
+    main()
