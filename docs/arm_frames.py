@@ -20,7 +20,7 @@ from pathlib import Path
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import numpy as np
-from PIL import Image, ImageDraw
+from PIL import Image, ImageDraw, ImageFont
 
 from knotloom import plan, read_knot
 from knotloom.sim.arms import arm_scene
@@ -44,11 +44,12 @@ def main() -> None:
     print("tie:", "success" if result.success else result.failure)
     moments = _moments(result.events, frames[-1][0])
     chosen = [min(frames, key=lambda f, t=t: abs(f[0] - t)) for t, _ in moments]
-    sheet = Image.new("RGB", (SIZE[0] * len(chosen), SIZE[1] + 34), "white")
+    sheet = Image.new("RGB", (SIZE[0] * len(chosen), SIZE[1] + 40), "white")
     draw = ImageDraw.Draw(sheet)
+    font = ImageFont.load_default(size=17)
     for k, ((t, img), (_, words)) in enumerate(zip(chosen, moments, strict=True)):
-        sheet.paste(Image.fromarray(img), (k * SIZE[0], 34))
-        draw.text((k * SIZE[0] + 10, 10), f"t = {t:.1f} s: {words}", fill="black")
+        sheet.paste(Image.fromarray(img), (k * SIZE[0], 40))
+        draw.text((k * SIZE[0] + 10, 10), f"t = {t:.1f} s: {words}", fill="black", font=font)
     out = DOCS / "sim" / "double-coin-panda-pair-bodkin.png"
     sheet.save(out)
     print("wrote", out)

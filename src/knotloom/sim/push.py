@@ -166,8 +166,8 @@ def bodkin_pass(
 
 def withdraw(drv: Driver, arm: Arm, bodkin: Carrier, start: Array, label: str) -> None:
     """``arm`` draws the bodkin back out along its run-up to ``start`` (taking
-    it where it rests if it does not hold it), lifts it and goes home, where
-    it lets it go; ``label`` names the move (``regrasp`` or ``final``)."""
+    it where it rests if it does not hold it), lifts it and goes home with
+    it; ``label`` names the move."""
     if bodkin.arm is not arm:
         grip = drv.d.mocap_pos[bodkin.body] / MM + fingertips(arm)
         assert drv.a.scene.bodkin is not None
@@ -183,5 +183,4 @@ def withdraw(drv: Driver, arm: Arm, bodkin: Carrier, start: Array, label: str) -
     here = arm.tool_mm()
     drv.straight(arm, start, _seconds(here, start), label + ":withdraw")
     drv.straight(arm, start + np.array([0.0, 0.0, LIFT_MM]), 0.6, label + ":lift")
-    drv.go_home(arm, label)
-    bodkin.let_go()
+    drv.go_home(arm, label)  # the bodkin still in the hand
