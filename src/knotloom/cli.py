@@ -1096,6 +1096,7 @@ def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:
     )
     if result.robot != "none":
         on_string = max((c.max_force_n for c in result.arm_contacts), default=0.0)
+        bodkin = any(c.geom == "bodkin" for c in result.arm_contacts)
         deep = max(result.arm_contacts, key=lambda c: c.depth_mm, default=None)
         into = (
             f"{deep.depth_mm:.1f} mm ({deep.geom}, {deep.depth_move})"
@@ -1110,7 +1111,8 @@ def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:
         )
         lines.append(
             f"robot {result.robot}: {result.regrasps_executed} of {result.regrasps_planned} "
-            f"{'re-grasps' if result.mode == 'tie' else 'grasps'}; arm on string at most "
+            f"{'re-grasps' if result.mode == 'tie' else 'grasps'}; "
+            f"{'arm or bodkin' if bodkin else 'arm'} on string at most "
             f"{on_string:.2f} N, and into it, away from the grasp, {into}; "
             f"arm on fixtures at most {hit}"
         )
