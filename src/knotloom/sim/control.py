@@ -429,10 +429,10 @@ class Driver:
     def _astray(self, geom: int, at: Array, label: str) -> bool:
         """Whether an arm's contact with the string at ``at`` (m) is not with
         the cord its fingers hold or close on: a vertex more than
-        :data:`HELD_VERTICES` along the string from the one at its tool (or,
-        for a carried tool, at its eye). The
-        opening settle is left out: the start shape stands the tail's bight up
-        where the holding hand is."""
+        :data:`HELD_VERTICES` along the string from the one at its tool (for
+        a carried tool, at its eye). The opening settle is left out: without
+        a bodkin, the start shape stands the tail's bight up where the
+        holding hand is."""
         if label == "settle" and not self.started:
             return False
         x = self.rope.points(self.d)

@@ -5,10 +5,12 @@ The tip follows the same routes the mocap hand follows in
 is, on a minimum-jerk profile), but a fixed-base arm carries it, driven by
 :class:`knotloom.sim.control.Driver`.
 
-Tying, one arm: a re-grasp the plan orders is Lemma 3's: open, lift, retreat
-to the home pose, come back above the tip where it now lies, descend with
-the fingers open along the strand, close, grasp, and lift the tip back to
-where it was let go (the tip, not the tool: each grasp holds the string
+Tying: the first pass, where the plan allows it, is made with the bodkin
+(:mod:`knotloom.sim.push`) and ends with the cord's end taken beyond the
+last crossing. Every other re-grasp the plan orders (and the first, where
+there is no bodkin pass) is Lemma 3's: open, lift, retreat to the home pose,
+come back above the tip where it now lies, descend with the fingers open
+along the strand, close, grasp, and lift the tip back to where it was let go (the tip, not the tool: each grasp holds the string
 where it falls between the fingers, and the tool then follows the tip's
 path by that offset). A pair re-grasps in relay: the holding arm lets go
 and goes home, and the other, standing on the far side of the board, takes
@@ -23,8 +25,9 @@ last cell, standing in the board as a pin, while the string is grasped and
 pulled (by the second arm of a pair, whose first goes home meanwhile), then
 the rod's arm takes it out.
 
-At the end every arm lets go and retreats home, and only then is the string
-judged (by the judge of :mod:`knotloom.sim.run`).
+At the end every arm lets go and retreats home (and the first draws the
+bodkin back out), and only then is the string judged (by the judge of
+:mod:`knotloom.sim.run`).
 """
 
 from __future__ import annotations

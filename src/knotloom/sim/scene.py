@@ -269,11 +269,11 @@ def _tying(
     tool: Bodkin | None = None,
 ) -> tuple[np.ndarray, list[Move], tuple[tuple[str, int], ...]]:
     """The start shape (threaded at ``tool``'s point, if given) and the tip's
-    moves. The string trails its
-    tip as a shuttle's thread does, so the tip drives everything after the
-    first pass's mouth along the plan: each weft line, the warp laid between
-    passes (the rods on the insides of the turns guide the trailing string),
-    each re-grasp where the plan has one, to the tip's planned end."""
+    moves. The string trails its tip as a shuttle's thread does, so the tip
+    drives everything after the first pass's mouth along the plan: each weft
+    line, the warp laid between passes (the rods on the insides of the turns
+    guide the trailing string), each re-grasp where the plan has one, to the
+    tip's planned end."""
     kinds = [p["kind"] for p in phases]
     if "weave" not in kinds:
         raise KnotInputError("plan.json has no weave phase to simulate")
@@ -287,8 +287,7 @@ def _tying(
     u = way[1] - way[0]
     u /= np.linalg.norm(u)
     laid = chord_resample(np.vstack([path[run < s_mouth], mouth]), spacing)
-    # the rest of the string, a little longer than its chords need, stands as a bight
-    if tool is None:
+    if tool is None:  # the rest, a little longer than its chords need, stands as a bight
         tail = 1.1 * spacing * (count - len(laid))
         away = _fall_direction(laid[-1][:2], u[:2], tail / 2, fixtures)
         bight = _bight(laid[-1], u, tail, diameter, away)
@@ -406,10 +405,6 @@ def _chaikin(poly: np.ndarray, rounds: int) -> np.ndarray:
         cut[0::2], cut[1::2] = 0.75 * a + 0.25 * b, 0.25 * a + 0.75 * b
         poly = np.vstack([poly[:1], cut[1:-1], poly[-1:]])
     return poly
-
-
-# ---------------------------------------------------------------------------
-# Untangling
 
 
 def lead_vertices(spacing_mm: float) -> int:
