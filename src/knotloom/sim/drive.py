@@ -10,9 +10,10 @@ Tying: the first pass, where the plan allows it, is made with the bodkin
 last crossing. Every other re-grasp the plan orders (and the first, where
 there is no bodkin pass) is Lemma 3's: open, lift, retreat to the home pose,
 come back above the tip where it now lies, descend with the fingers open
-along the strand, close, grasp, and lift the tip back to where it was let go (the tip, not the tool: each grasp holds the string
-where it falls between the fingers, and the tool then follows the tip's
-path by that offset). A pair re-grasps in relay: the holding arm lets go
+along the strand, close, grasp, and lift the tip back to where it was let
+go (the tip, not the tool: each grasp holds the string where it falls
+between the fingers, and the tool then follows the tip's path by that
+offset). A pair re-grasps in relay: the holding arm lets go
 and goes home, and the other, standing on the far side of the board, takes
 the tip where it lies and draws the pass. (A hand-over in the air, as
 ``knotloom trajectory`` plans it, would have the holder's fingers behind the
