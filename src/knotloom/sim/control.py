@@ -164,6 +164,7 @@ class Arm:
         self.ik_calls, self.ik_seconds = 0, 0.0
         self.geoms = {g for g in range(m.ngeom) if m.body(m.geom_bodyid[g]).name.startswith(prefix)}
         self.holding: int | None = None
+        self.held: int | None = None  # the vertex it holds or last held (its fingers open on it)
         # the tool less the vertex held, at the grasp: the tool follows a path
         # of the vertex by this much off it (the Panda holds a cord on the table
         # low in its pads, its fingertips reaching 9.5 mm past the tool)
@@ -313,7 +314,7 @@ class Driver:
         m.eq_data[arm.eq, :3] = 0.0
         m.eq_data[arm.eq, 3:6] = rot.T @ (self.rope.points(d)[vertex] - d.xpos[body])
         d.eq_active[arm.eq] = 1
-        arm.holding = vertex
+        arm.holding = arm.held = vertex
         arm.offset = (d.site_xpos[arm.site] - self.rope.points(d)[vertex]) / MM
 
     def grasp_off(self, arm: Arm) -> None:
@@ -429,10 +430,11 @@ class Driver:
     def _astray(self, geom: int, at: Array, label: str) -> bool:
         """Whether an arm's contact with the string at ``at`` (m) is not with
         the cord its fingers hold or close on: a vertex more than
-        :data:`HELD_VERTICES` along the string from the one at its tool (for
-        a carried tool, at its eye). The opening settle is left out: without
-        a bodkin, the start shape stands the tail's bight up where the
-        holding hand is."""
+        :data:`HELD_VERTICES` along the string from the one at its tool, or
+        the one it holds or last held (fingers opening on it after a grasp);
+        for a carried tool, from the one at its eye. The opening settle is
+        left out: without a bodkin, the start shape stands the tail's bight up
+        where the holding hand is."""
         if label == "settle" and not self.started:
             return False
         x = self.rope.points(self.d)
@@ -441,7 +443,9 @@ class Driver:
             return self.eye is None or abs(near - self.eye) > HELD_VERTICES
         arm = next(a for a in self.arms if geom in a.geoms)
         tool = int(np.argmin(np.linalg.norm(x - self.d.site_xpos[arm.site], axis=1)))
-        return abs(near - tool) > HELD_VERTICES
+        # the cord at the tool, or the one the fingers hold or are opening on
+        ref = [tool] + ([arm.held] if arm.held is not None else [])
+        return min(abs(near - v) for v in ref) > HELD_VERTICES
 
     # -- what an arm does ----------------------------------------------------
 
@@ -469,6 +473,7 @@ class Driver:
         self.d.ctrl[arm.grip] = arm.opened
         self.hold(label + ":open", 0.25)
         self.straight(arm, arm.tool_mm() + np.array([0.0, 0.0, LIFT_MM]), seconds, label + ":lift")
+        arm.held = None  # clear of the cord it held
 
     def go_home(self, arm: Arm, label: str, seconds: float = 1.5) -> None:
         self.move_joints(arm, np.array(arm.robot.home), seconds, label + ":home")
