@@ -25,7 +25,7 @@ import numpy as np
 from knotloom import plan, read_knot, untangle
 from knotloom.pictures.reach import reach_map
 from knotloom.robots import robot
-from knotloom.robots.clearance import arm_gap
+from knotloom.robots.clearance import NEAR_MM, arm_gap
 from knotloom.robots.ik import Solver
 from knotloom.robots.placement import place
 from knotloom.robots.trajectory import trajectory
@@ -73,17 +73,20 @@ def main() -> None:
     best = min(runs, key=lambda t: t.seconds)
     q = np.vstack([p.positions for p in best.phases])
     gap = arm_gap(workcell(plan_json, r, bases), q)
+    apart = (
+        f"arms {gap.mm:.1f} mm apart ({gap.geoms[0]}, {gap.geoms[1]})"
+        if np.isfinite(gap.mm)
+        else f"arms never within {NEAR_MM:.0f} mm"
+    )
     print(
         f"panda-pair bases {', '.join(b.text() for b in bases)}: trajectory "
         f"{best.seconds * 1e3:.0f} ms ({best.ik_points} targets, worst {best.error_mm:.3f} mm); "
-        f"least margin {best.margins().min():.1f} deg; arms at least {gap.mm:.1f} mm apart "
-        f"({gap.geoms[0]}, {gap.geoms[1]}); "
+        f"least margin {best.margins().min():.1f} deg; {apart}; "
         f"reach map {reach_map(plan_json, best).seconds * 1e3:.0f} ms"
     )
     table.append(
         f"| panda-pair | | {best.ik_seconds / best.ik_points * 1e3:.2f} ms | "
-        f"{best.seconds * 1e3:.0f} ms | {least(best)}; "
-        f"arms {gap.mm:.1f} mm apart |"
+        f"{best.seconds * 1e3:.0f} ms | {least(best)}; {apart.split(' (')[0]} |"
     )
     if "--readme" in sys.argv:
         rewrite("robots-trajectory", "\n".join(table), "bench_robots.py")
