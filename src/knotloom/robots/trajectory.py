@@ -176,19 +176,18 @@ class Trajectory:
         """The ``knotloom.trajectory/1`` object."""
         m = self.margins()
         k = int(np.argmin(m))
-        tool = {}
+        tool: dict[str, Any] | None = None
         if self.bodkin is not None:
             b = self.bodkin
             tool = {
-                "bodkin": {
-                    "length_mm": round(b.length_mm, 3),
-                    "radius_mm": BODKIN_RADIUS_MM,
-                    "reach_mm": round(b.reach_mm, 3),
-                    "grip_start": [round(v, 3) for v in b.grip_start],
-                    "grip_end": [round(v, 3) for v in b.grip_end],
-                }
+                "length_mm": round(b.length_mm, 3),
+                "radius_mm": BODKIN_RADIUS_MM,
+                "reach_mm": round(b.reach_mm, 3),
+                "grip_start": [round(v, 3) for v in b.grip_start],
+                "grip_end": [round(v, 3) for v in b.grip_end],
             }
-        return tool | {
+        return {
+            "bodkin": tool,
             "schema": schema.TRAJECTORY,
             "knot": self.knot,
             "robot": self.robot.name,
