@@ -30,6 +30,7 @@ trajectory`` make it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
@@ -38,7 +39,19 @@ import numpy as np
 
 from knotloom.geometry import densify, point_segment_distances
 
-__all__ = ["CLEAR_MM", "LEAD_MM", "RADIUS_MM", "STUB_MM", "Bodkin", "Push", "bodkin", "no_bodkin"]
+__all__ = [
+    "CLEAR_MM",
+    "LEAD_MM",
+    "RADIUS_MM",
+    "STUB_MM",
+    "TIPS_MM",
+    "Bodkin",
+    "Push",
+    "across_yaw",
+    "bodkin",
+    "holding_height",
+    "no_bodkin",
+]
 
 Point = tuple[float, float, float]
 
@@ -46,6 +59,27 @@ RADIUS_MM = 1.0  # a 2 mm steel bodkin: it and the cord it draws fit the shed's 
 LEAD_MM = 18.0  # the cord's end held on in line beyond the eye: where a hand takes it
 CLEAR_MM = 40.0  # the holding hand stops this far behind the line's first crossing
 STUB_MM = 10.0  # the bodkin behind the fingers
+TIPS_MM = 2.0  # the bodkin held between the fingertips this far from their ends
+
+
+def across_yaw(axis: Any, fingers_deg: float, base_yaw_deg: float) -> float:
+    """The tool yaw (degrees) whose fingers close across ``axis`` seen from
+    above, ``fingers_deg`` being their closing axis against the tool's x: of
+    the two ways round (and their turns), the nearest the base's yaw.
+
+    >>> across_yaw((0.0, 1.0, 0.0), 0.0, 170.0)  # fingers along x, the line along y
+    180.0
+    """
+    heading = math.degrees(math.atan2(axis[1], axis[0]))
+    yaw = heading + 90.0 - fingers_deg
+    return min((yaw + k * 180.0 for k in range(-3, 4)), key=lambda y: abs(y - base_yaw_deg))
+
+
+def holding_height(fingertips_mm: float) -> float:
+    """How far above the bodkin's axis the tool holds it, the fingertips
+    reaching ``fingertips_mm`` past the tool: :data:`TIPS_MM` from their ends
+    (the fingers kept off the table and the strands on it)."""
+    return max(0.0, fingertips_mm - TIPS_MM)
 
 
 @dataclass(frozen=True)

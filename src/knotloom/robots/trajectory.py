@@ -45,7 +45,7 @@ from numpy.typing import NDArray
 
 from knotloom import schema
 from knotloom.errors import Unreachable
-from knotloom.robots.bodkin import LEAD_MM, Bodkin, Push, bodkin
+from knotloom.robots.bodkin import LEAD_MM, Bodkin, Push, across_yaw, bodkin, holding_height
 from knotloom.robots.bodkin import RADIUS_MM as BODKIN_RADIUS_MM
 from knotloom.robots.ik import (
     HANDOVER_TILTS_DEG,
@@ -445,9 +445,7 @@ def _corners(pts: Array) -> set[int]:
 
 
 def _across(b: _Builder, arm: int, axis: Sequence[float]) -> Array:
-    """The tool pointing down with its fingers closing across ``axis`` (the
-    way round nearer the base's yaw), and how far above a bodkin on ``axis``
-    the tool then holds it: between the fingertips, 2 mm from their ends."""
+    """The tool pointing down with its fingers closing across ``axis``."""
     m, cell = b.cell.model, b.cell
     d = mujoco.MjData(m)
     d.qpos[cell.qpos_index(arm)] = b.r.home
@@ -455,18 +453,15 @@ def _across(b: _Builder, arm: int, axis: Sequence[float]) -> Array:
     j = m.joint(cell.prefixes[arm] + b.r.finger_joints[0]).id
     world = d.xmat[m.jnt_bodyid[j]].reshape(3, 3) @ m.jnt_axis[j]
     local = d.site(cell.site(arm)).xmat.reshape(3, 3).T @ world
-    heading = math.degrees(math.atan2(axis[1], axis[0]))
-    yaw = heading + 90.0 - math.degrees(math.atan2(-local[1], local[0]))
-    base = cell.bases[arm].yaw_deg
-    return tool_rotation(min((yaw + n * 180.0 for n in range(-3, 4)), key=lambda y: abs(y - base)))
+    fingers = math.degrees(math.atan2(-local[1], local[0]))  # the tool's y points up-down
+    return tool_rotation(across_yaw(axis, fingers, cell.bases[arm].yaw_deg))
 
 
 def _grips(b: _Builder, tool: Bodkin, push: Push) -> tuple[Array, Array, Array]:
     """The first arm's tool turned across the bodkin, and its points at the
-    push's start and end: above the grip, between the fingertips 2 mm from
-    their ends."""
+    push's start and end, above the grip (:func:`~knotloom.robots.bodkin.holding_height`)."""
     rot = _across(b, 0, tool.axis)
-    hold = np.array([0.0, 0.0, max(0.0, b.cell.floor_mm(rot) - FINGERTIP_CLEAR_MM - 2.0)])
+    hold = np.array([0.0, 0.0, holding_height(b.cell.floor_mm(rot) - FINGERTIP_CLEAR_MM)])
     return rot, np.asarray(push.grip_start) + hold, np.asarray(push.grip_end) + hold
 
 

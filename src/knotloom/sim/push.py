@@ -17,13 +17,13 @@ arms; its contacts with the string are judged as an arm's are.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import mujoco
 import numpy as np
 
 from knotloom.errors import KnotInputError
+from knotloom.robots.bodkin import across_yaw, holding_height
 from knotloom.sim.arms import LIFT_MM, ArmScene, bodkin_push, eye_vertex
 from knotloom.sim.control import Arm, Driver
 from knotloom.sim.scene import MM, SPEED_MM_S
@@ -95,17 +95,13 @@ class Carrier:
 
 
 def _across(arm: Arm, axis: Array) -> float:
-    """The tool yaw (degrees) whose fingers close across ``axis``, the nearest
-    to the arm's base yaw."""
-    heading = math.degrees(math.atan2(axis[1], axis[0]))
-    yaw = heading + 90.0 - arm.phi_reach[0]
-    return min((yaw + k * 180.0 for k in range(-3, 4)), key=lambda y: abs(y - arm.base_yaw))
+    """The tool yaw (degrees) whose fingers close across ``axis``."""
+    return across_yaw(axis, arm.phi_reach[0], arm.base_yaw)
 
 
 def fingertips(arm: Arm) -> Array:
-    """The tool above the bodkin it holds: between the fingertips, 2 mm from
-    their ends (the fingers kept off the table and the strands on it)."""
-    return np.array([0.0, 0.0, max(0.0, arm.reach_past - 2.0)])
+    """The tool above the bodkin it holds (:func:`~knotloom.robots.bodkin.holding_height`)."""
+    return np.array([0.0, 0.0, holding_height(arm.reach_past)])
 
 
 def _seconds(a: Array, b: Array) -> float:
