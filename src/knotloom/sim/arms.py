@@ -196,8 +196,8 @@ def arm_scene(
     if undo is None:
         base = scene(plan, "tie", hands=False, with_bodkin=True)
         board: Mapping[str, Any] = plan
-        if base.bodkin is not None:  # the first arm pushes the bodkin along its run-up
-            push = bodkin_push(base)
+        push: Push | None = bodkin_push(base) if base.bodkin is not None else None
+        if push is not None:  # the first arm pushes the bodkin along its run-up
             way = [list(push.grip_start), list(push.grip_end)]
             board = {
                 **plan,
@@ -206,6 +206,7 @@ def arm_scene(
     else:
         base = scene(plan, "untangle", undo, hands=False)
         board = {**plan, "fixtures": [], "phases": untangle_phases(base, r.arms)}
+        push = None
     placed, _ = place(board, r, bases)
     names = prefixes(r)
     spec = mujoco.MjSpec.from_string(base.xml)
@@ -225,8 +226,8 @@ def arm_scene(
         e.active = False
     if undo is not None:
         _with_rod(spec, names)
-    elif base.bodkin is not None:
-        _with_bodkin(spec, names, base, bodkin_push(base))
+    elif push is not None:
+        _with_bodkin(spec, names, base, push)
     model = spec.compile()
     xml = spec.to_xml()
     rope_bodies = set(model.flex_vertbodyid.tolist())
@@ -234,7 +235,7 @@ def arm_scene(
         if int(model.jnt_bodyid[j]) in rope_bodies:
             model.dof_damping[model.jnt_dofadr[j]] = DAMPING
     cell = workcell(board, r, placed)
-    why = no_bodkin(plan) if undo is None else ""
+    why = no_bodkin(plan) if undo is None and base.bodkin is None else ""
     return ArmScene(base, r, tuple(placed), names, model, xml, cell, tip, why)
 
 

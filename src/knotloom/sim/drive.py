@@ -44,9 +44,9 @@ import numpy as np
 from knotloom.errors import KnotInputError
 from knotloom.mjlog import mujoco_warnings
 from knotloom.sim import run as _run
-from knotloom.sim.arms import LIFT_MM, ROD_LENGTH_MM, ROD_REACH_MM, ArmScene, bodkin_push, rod_push
+from knotloom.sim.arms import LIFT_MM, ROD_LENGTH_MM, ROD_REACH_MM, ArmScene, rod_push
 from knotloom.sim.control import Arm, Driver, View, min_jerk, posts, travel_yaw
-from knotloom.sim.push import Carrier, bodkin_pass, fingertips, withdraw
+from knotloom.sim.push import Carrier, bodkin_pass, withdraw
 from knotloom.sim.run import Contact, FrameSink, Simulation
 from knotloom.sim.scene import MM, Move
 
@@ -248,8 +248,7 @@ def _tie(drv: Driver, a: ArmScene, yaw: Yaw, restore: bool) -> None:
     # Lemma 3: let go and retreat home, then judge
     drv.release_and_retreat(arm, "final")
     if bodkin is not None:
-        back = np.asarray(bodkin_push(s).grip_start) + fingertips(drv.arms[0])
-        withdraw(drv, drv.arms[0], bodkin, back, "final")
+        withdraw(drv, drv.arms[0], bodkin, "final")
     drv.hold("final:settle", 1.0)
 
 

@@ -26,7 +26,7 @@ from knotloom.errors import KnotInputError
 from knotloom.robots.bodkin import across_yaw, holding_height
 from knotloom.sim.arms import LIFT_MM, ArmScene, bodkin_push, eye_vertex
 from knotloom.sim.control import Arm, Driver
-from knotloom.sim.scene import MM, SPEED_MM_S
+from knotloom.sim.scene import MM, move_seconds
 
 __all__ = ["Carrier", "bodkin_pass", "fingertips", "withdraw"]
 
@@ -45,6 +45,7 @@ class Carrier:
         self.arm: Arm | None = None
         self.pos = np.zeros(3)
         self.quat = np.array([1.0, 0.0, 0.0, 0.0])
+        self.run_up = np.zeros(3)  # the holding tool where the push starts, and withdrawal ends
         drv.tool_geom = int(m.geom("bodkin").id)
         drv.on_step.append(self.follow)
 
@@ -105,7 +106,7 @@ def fingertips(arm: Arm) -> Array:
 
 
 def _seconds(a: Array, b: Array) -> float:
-    return max(0.8, float(np.linalg.norm(np.asarray(b) - np.asarray(a))) / SPEED_MM_S)
+    return move_seconds(float(np.linalg.norm(np.asarray(b) - np.asarray(a))))
 
 
 def bodkin_pass(
@@ -132,6 +133,7 @@ def bodkin_pass(
         )
     drv.start_at([pusher.q, *homes[1:]])
     bodkin = Carrier(drv)
+    bodkin.run_up = start
     bodkin.take(pusher)
     bodkin.thread(push.reach_mm)
     drv.events.append(
@@ -160,8 +162,8 @@ def bodkin_pass(
     return taker, bodkin
 
 
-def withdraw(drv: Driver, arm: Arm, bodkin: Carrier, start: Array, label: str) -> None:
-    """``arm`` draws the bodkin back out along its run-up to ``start`` (taking
+def withdraw(drv: Driver, arm: Arm, bodkin: Carrier, label: str) -> None:
+    """``arm`` draws the bodkin back out to where its push started (taking
     it where it rests if it does not hold it), lifts it and goes home with
     it; ``label`` names the move."""
     if bodkin.arm is not arm:
@@ -176,7 +178,7 @@ def withdraw(drv: Driver, arm: Arm, bodkin: Carrier, start: Array, label: str) -
         drv.d.ctrl[arm.grip] = arm.closed
         drv.hold(label + ":close", 0.25)
         bodkin.take(arm)
-    here = arm.tool_mm()
+    here, start = arm.tool_mm(), bodkin.run_up
     drv.straight(arm, start, _seconds(here, start), label + ":withdraw")
     drv.straight(arm, start + np.array([0.0, 0.0, LIFT_MM]), 0.6, label + ":lift")
     drv.go_home(arm, label)  # the bodkin still in the hand

@@ -77,6 +77,7 @@ __all__ = [
     "chord_resample",
     "lead_vertices",
     "mjcf",
+    "move_seconds",
     "scene",
 ]
 
@@ -328,12 +329,17 @@ def _tying(
     return start, moves, (("tip", len(start) - 1),)
 
 
+def move_seconds(length_mm: float) -> float:
+    """How long a hand takes to carry the tip ``length_mm`` at its mean speed."""
+    return max(0.8, length_mm / SPEED_MM_S)
+
+
 def _drive(kind: MoveKind, way: Sequence[np.ndarray], start: np.ndarray, note: str) -> Move:
     """The tip through ``way`` from ``start`` at the hand's mean speed."""
     length = float(np.linalg.norm(np.diff(np.vstack([start, *way]), axis=0), axis=1).sum())
     return Move(
         kind,
-        max(0.8, length / SPEED_MM_S),
+        move_seconds(length),
         (("tip", tuple(_p(p) for p in way)),),
         frozenset({"tip"}),
         note=note,
