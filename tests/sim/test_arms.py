@@ -100,6 +100,22 @@ def test_an_arm_untangles_the_trefoil_with_the_rod_as_its_tool(
     assert not any(m.body(i).name.startswith("pin") for i in range(m.nbody))
 
 
+def test_the_puller_lifts_the_cord_before_it_pulls(trefoil_dir: Path) -> None:
+    # along the table the fingers run into the knot's strands in the pull's way
+    from knotloom.sim.arms import PULL_RISE, untangle_phases
+    from knotloom.sim.scene import scene
+
+    plan = json.loads((trefoil_dir / "plan.json").read_text())
+    undo = json.loads((trefoil_dir / "untangle.json").read_text())
+    s = scene(plan, "untangle", undo, hands=False)
+    pull = next(ph for ph in untangle_phases(s, 2) if ph["kind"] == "pull")
+    grasp, lifted, end = pull["waypoints"]
+    assert pull["arm"] == 1 and lifted[:2] == grasp[:2]
+    assert lifted[2] - grasp[2] == pytest.approx(PULL_RISE * s.diameter_mm)
+    line = next(mv for mv in s.moves if mv.kind == "pull").paths[0][1][-1]
+    assert end[2] == pytest.approx(line[2] + PULL_RISE * s.diameter_mm)
+
+
 ISSUES_KNOTS = [
     (r, k) for r in ("scara", "panda-pair") for k in ("3_1", "4_1", "7_1", "double-coin")
 ]

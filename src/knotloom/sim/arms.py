@@ -54,6 +54,7 @@ __all__ = [
     "ARMATURE",
     "GRASP_SOLREF",
     "LIFT_MM",
+    "PULL_RISE",
     "ROD_GRIP_MM",
     "ROD_LENGTH_MM",
     "ROD_RADIUS_MM",
@@ -67,6 +68,7 @@ __all__ = [
     "eye_vertex",
     "joint_addresses",
     "open_fingers",
+    "pull_rise",
     "rod_push",
     "servos",
     "untangle_phases",
@@ -82,6 +84,11 @@ ROD_GRIP_MM = 20.0  # how much of the rod is between the fingers
 ROD_RADIUS_MM = PIN_RADIUS_MM
 ROD_REACH_MM = ROD_LENGTH_MM - ROD_GRIP_MM  # the rod's tip below the tool that holds it
 LIFT_MM = 50.0  # how far a tool rises after letting go, and waits above a grasp or a push
+# Cord diameters the puller lifts the cord it holds before it pulls, so that its
+# fingertips pass over strands lying two deep with a cord to spare. Pulled along
+# the table, the fingers ran into the knot's strands lying in the pull's way and
+# dragged them along (11 of 35 untanglings up to 8 crossings).
+PULL_RISE = 3.0
 
 
 @dataclass(frozen=True)
@@ -314,11 +321,16 @@ def rod_push(pin: Sequence[float]) -> np.ndarray:
     return np.array([x, y, max(ROD_RADIUS_MM + 1.0, z - PIN_LENGTH_MM / 2) + ROD_REACH_MM])
 
 
+def pull_rise(s: Scene) -> np.ndarray:
+    """How far up the puller lifts the cord it holds before each pull (mm)."""
+    return np.array([0.0, 0.0, PULL_RISE * s.diameter_mm])
+
+
 def untangle_phases(s: Scene, arms: int) -> list[dict[str, Any]]:
     """What the arms must reach to untangle ``s``, as plan phases (with the
     ``arm`` that works each): the rod's tool points in each cell and above
-    it (the first arm), and each pull's line from its grasp (the second arm
-    of a pair)."""
+    it (the first arm), and each pull's line from its grasp, lifted by
+    :func:`pull_rise` (the second arm of a pair)."""
     start = np.asarray(s.start, dtype=float)
     vertex = dict(s.grasp_vertex)
     out: list[dict[str, Any]] = []
@@ -330,9 +342,10 @@ def untangle_phases(s: Scene, arms: int) -> list[dict[str, Any]]:
                 pts += [(tool + np.array([0.0, 0.0, LIFT_MM])).tolist(), tool.tolist()]
             out.append({"kind": "push", "waypoints": pts, "arm": 0})
         elif mv.kind == "pull":
-            at = start[vertex[mv.paths[0][0]]].tolist()
-            end = list(mv.paths[0][1][-1])
-            out.append({"kind": "pull", "waypoints": [at, end], "arm": arms - 1})
+            at = np.asarray(start[vertex[mv.paths[0][0]]], dtype=float)
+            rise = pull_rise(s)
+            line = [at, at + rise, np.asarray(mv.paths[0][1][-1], dtype=float) + rise]
+            out.append({"kind": "pull", "waypoints": [p.tolist() for p in line], "arm": arms - 1})
     return out
 
 

@@ -22,9 +22,10 @@ lead trails behind the fingers or swings aside instead, measured on 3_1.)
 
 Untangling: the arm holds the untangling rod (paper §4) as a tool and pushes
 it along the plan's vectors, one cell after the other; the rod stays in the
-last cell, standing in the board as a pin, while the string is grasped and
-pulled (by the second arm of a pair, whose first goes home meanwhile), then
-the rod's arm takes it out.
+last cell, standing in the board as a pin, while the string is grasped,
+lifted so that the fingers pass over the knot's strands, and pulled (by the
+second arm of a pair, whose first goes home meanwhile), then the rod's arm
+takes it out.
 
 At the end every arm lets go and retreats home (and the first draws the
 bodkin back out), and only then is the string judged (by the judge of
@@ -44,7 +45,14 @@ import numpy as np
 from knotloom.errors import KnotInputError
 from knotloom.mjlog import mujoco_warnings
 from knotloom.sim import run as _run
-from knotloom.sim.arms import LIFT_MM, ROD_LENGTH_MM, ROD_REACH_MM, ArmScene, rod_push
+from knotloom.sim.arms import (
+    LIFT_MM,
+    ROD_LENGTH_MM,
+    ROD_REACH_MM,
+    ArmScene,
+    pull_rise,
+    rod_push,
+)
 from knotloom.sim.control import Arm, Driver, View, min_jerk, posts, travel_yaw
 from knotloom.sim.push import Carrier, bodkin_pass, withdraw
 from knotloom.sim.run import Contact, FrameSink, Simulation
@@ -314,7 +322,9 @@ def _untangle(drv: Driver, a: ArmScene) -> None:
             if not drv.grasp(puller, vertex, "grasp", at_posts):
                 break
         elif mv.kind == "pull":
-            end = _way(mv) + puller.offset
+            rise = pull_rise(s)  # the fingers pass over the knot's strands, not into them
+            drv.straight(puller, puller.tool_mm() + rise, 0.5, "pull:rise")
+            end = _way(mv) + puller.offset + rise
             route = _run._route(puller.tool_mm(), end)
             drv.move_tool(puller, _timed(route), mv.duration_s, "pull", stall=puller)
         elif mv.kind == "lift":  # the rod comes out
