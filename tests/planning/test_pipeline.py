@@ -212,3 +212,15 @@ def test_plan_of_a_big_diagram_lays_out_at_most_the_budget_and_says_what_it_skip
         "34 more not laid out (the budget of 2 layouts)"
     )
     assert cut.verified
+
+
+@pytest.mark.parametrize(("knot", "n"), [("7_3", 2), ("8_5", 2), ("8_9", 3)])
+def test_a_run_up_blocked_for_a_bodkin_is_planned_from_the_next_candidate_as_good(
+    knot: str, n: int
+) -> None:
+    from knotloom.robots.bodkin import no_bodkin
+
+    p = plan(read_knot(knot))
+    assert p.chosen_by.startswith(f"candidate {n}: every weaving sequence straight, and its")
+    assert "(candidate 1's not: the string laid before the mouth lies" in p.chosen_by
+    assert no_bodkin(p.to_json()) == "" and p.verified and p.motion.regrasps == 1

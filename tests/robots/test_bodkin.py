@@ -10,7 +10,14 @@ import numpy as np
 import pytest
 
 from knotloom import plan, read_knot
-from knotloom.robots.bodkin import CLEAR_MM, STUB_MM, Bodkin, bodkin, no_bodkin
+from knotloom.robots.bodkin import (
+    CLEAR_MM,
+    STUB_MM,
+    Bodkin,
+    blocked_run_up,
+    bodkin,
+    no_bodkin,
+)
 
 
 @pytest.fixture(scope="module")
@@ -47,11 +54,23 @@ def test_a_pass_that_is_no_straight_line_has_none(trefoil: dict[str, Any]) -> No
     assert bodkin(bent) is None and "no straight, level line" in no_bodkin(bent)
 
 
-def test_a_run_up_the_string_lies_along_has_none() -> None:
-    # 7_3's string comes to its first line along the line itself
+def test_a_run_up_the_string_lies_along_has_none(monkeypatch: pytest.MonkeyPatch) -> None:
+    # 7_3's first candidate: its string comes to its first line along the line itself
+    from knotloom.planning import pipeline
+
+    monkeypatch.setattr(pipeline, "BODKIN_TRIES", 0)  # the planner may not mend it
     p = plan(read_knot("7_3")).to_json()
     assert bodkin(p) is None
     assert no_bodkin(p).startswith("the string laid before the mouth lies 0.0 mm")
+    assert blocked_run_up(p) == no_bodkin(p)
+
+
+def test_only_a_straight_level_first_pass_has_a_run_up_to_block(trefoil: dict[str, Any]) -> None:
+    bent = copy.deepcopy(trefoil)
+    weave = next(ph for ph in bent["phases"] if ph["kind"] == "weave")
+    weave["waypoints"][1][2] += 5.0  # not level: no bodkin, whatever its run-up
+    assert no_bodkin(bent) and not blocked_run_up(bent)
+    assert not blocked_run_up(trefoil)
 
 
 def test_a_rod_in_the_run_up_has_none(trefoil: dict[str, Any]) -> None:

@@ -35,9 +35,11 @@ from knotloom.layout.types import DIAMETER_MM, PITCH_MM, Layout, Method, WeftLin
 from knotloom.planning.fixtures import Fixtures, fixtures
 from knotloom.planning.motion import MotionPlan, motion
 from knotloom.planning.shape import MAX_SLOPE, Shape, heights
+from knotloom.robots.bodkin import blocked_run_up, no_bodkin
 from knotloom.verify.verdict import Verification, verify_curve
 
 __all__ = [
+    "BODKIN_TRIES",
     "LAYOUT_BUDGET",
     "Configuration",
     "Plan",
@@ -56,6 +58,13 @@ __all__ = [
 #: 2 minutes without finding one. A count, not a timer, so a plan does not
 #: depend on how busy the machine is; the plan's chosen_by says what was skipped.
 LAYOUT_BUDGET = 64
+
+#: The most candidates after the chosen one looked at when the chosen one's
+#: first weft pass would be one for a bodkin but for what stands in its run-up
+#: (:func:`~knotloom.robots.bodkin.blocked_run_up`): the first of as many
+#: re-grasps whose run-up is clear is planned instead (7_3, 8_5 and 8_9 find
+#: one within two).
+BODKIN_TRIES = 8
 
 
 @dataclass(frozen=True)
@@ -124,14 +133,54 @@ class Plan:
 
     def to_json(self) -> dict[str, object]:
         lay, shp, fix = self.layout, self.shape, self.fixtures
-        pts = fix.array
-        string_code = lay.weave.code
-        user = string_code.user_json
+        board = self.board_json()
         return {
             "schema": schema.PLAN,
             "knot": self.knot.name or str(self.knot),
             "chosen_by": self.chosen_by,
             "weave": self.weave.to_json() | {"realisable": self.realisable.to_json()},
+            "string": board["string"],
+            "weft_lines": board["weft_lines"],
+            "layout": lay.to_json(),
+            "shape": {
+                "clearance_mm": shp.clearance_mm,
+                "separation_mm": shp.separation_mm,
+                "vertical_gap_mm": round(shp.vertical_gap_mm, 3),
+                "max_slope": shp.max_slope,
+                "height_mm": round(shp.height_mm, 3),
+            },
+            "fixtures": board["fixtures"],
+            "fixture_summary": {
+                "rods": fix.rods,
+                "supports": fix.supports,
+                "table_mm": [round(v, 1) for v in fix.table_area],
+                "min_clearance_mm": round(fix.min_clearance_mm, 3),
+                "weft_straight": fix.weft_straight,
+            },
+            "phases": board["phases"],
+            "regrasps": self.motion.regrasps,
+            "regrasp_counts": {
+                "plan": self.motion.regrasps,
+                "weaving_sequences": self.weave.regrasps,
+                "naive": self.motion.naive_regrasps,
+                "one_by_one": self.motion.one_by_one_regrasps,
+            },
+            "gripper_clear": self.motion.clear,
+            "one_layout": self.one_layout,
+            "configurations": [c.to_json() for c in self.configurations],
+            "verification": self.verification.to_json(),
+            "layout_verification": self.layout_verification.to_json(),
+        }
+
+    def board_json(self) -> dict[str, object]:
+        """The part of :meth:`to_json` that says what lies on the board and how
+        the hands go: ``string``, ``weft_lines``, ``fixtures`` and ``phases``
+        (cheap: no clearances measured)."""
+        lay, shp, fix = self.layout, self.shape, self.fixtures
+        pts = fix.array
+        string_code = lay.weave.code
+        user = string_code.user_json
+        return {
             "string": {
                 "code": [[user(c), "+" if o else "-"] for c, o in string_code.entries()],
                 "points": _points(pts),
@@ -151,35 +200,8 @@ class Plan:
                 }
                 for k, line in enumerate(lay.weft_lines)
             ],
-            "layout": lay.to_json(),
-            "shape": {
-                "clearance_mm": shp.clearance_mm,
-                "separation_mm": shp.separation_mm,
-                "vertical_gap_mm": round(shp.vertical_gap_mm, 3),
-                "max_slope": shp.max_slope,
-                "height_mm": round(shp.height_mm, 3),
-            },
             "fixtures": [f.to_json() for f in fix.items],
-            "fixture_summary": {
-                "rods": fix.rods,
-                "supports": fix.supports,
-                "table_mm": [round(v, 1) for v in fix.table_area],
-                "min_clearance_mm": round(fix.min_clearance_mm, 3),
-                "weft_straight": fix.weft_straight,
-            },
             "phases": [ph.to_json(user) for ph in self.motion.phases],
-            "regrasps": self.motion.regrasps,
-            "regrasp_counts": {
-                "plan": self.motion.regrasps,
-                "weaving_sequences": self.weave.regrasps,
-                "naive": self.motion.naive_regrasps,
-                "one_by_one": self.motion.one_by_one_regrasps,
-            },
-            "gripper_clear": self.motion.clear,
-            "one_layout": self.one_layout,
-            "configurations": [c.to_json() for c in self.configurations],
-            "verification": self.verification.to_json(),
-            "layout_verification": self.layout_verification.to_json(),
         }
 
     def _pass(self, line: WeftLine) -> dict[str, object]:
@@ -238,7 +260,10 @@ def plan(
 ) -> Plan:
     """Plan the knot: the cut and end are searched unless ``end`` is given
     (then the code is cut as written); with ``lead_out_share`` the tip is led
-    on past its last crossing (:func:`~knotloom.layout.lead.lead_out`).
+    on past its last crossing (:func:`~knotloom.layout.lead.lead_out`). Where
+    the string laid before the first weft pass, or a fixture, stands in the
+    way of a bodkin pushed along that line, the next candidate as good whose
+    run-up is clear is planned instead (:data:`BODKIN_TRIES`).
 
     A closed knot's code, searched, is planned by the diagram it draws: as the
     table's knot when it draws that knot's diagram, else run and turned as
@@ -255,38 +280,53 @@ def plan(
     pd, _ = expected_pd(signed, closed=not open_string)
     # every cut and end: the layout's and WEAVE's
     ranked = candidates(signed, open_string, by_diagram=by_diagram)
-    chosen, layout, chosen_by = choose_layout(
+    tried, chosen, layout, chosen_by = _choose(
         signed, open_string, method, end, pitch, diameter, found=ranked if end is None else None
     )
-    if lead_out_share:
-        layout = lead_out(layout, lead_out_share)
-    shape = heights(layout, clearance_mm, max_slope)
-    fix = fixtures(shape)
 
-    def check(curve: np.ndarray) -> Verification:
-        return verify_curve(curve, pd, code=layout.weave.code, exact=exact)
+    def planned(w: Weave, lay: Layout, why: str) -> Plan:
+        if lead_out_share:
+            lay = lead_out(lay, lead_out_share)
+        shape = heights(lay, clearance_mm, max_slope)
+        fix = fixtures(shape)
 
-    configurations = []
-    for i, made in enumerate(layout.passable):
-        if not made and method == "orthogonal":
-            alt = lay_out(chosen, method, pitch, diameter, closed=not open_string, priority=i)
-            alt = lead_out(alt, lead_out_share) if lead_out_share else alt
-            if alt.straight[i]:
-                alt_fix = fixtures(heights(alt, clearance_mm, max_slope))
-                configurations.append(Configuration(i + 1, alt_fix, check(alt_fix.array)))
-    return Plan(
-        code,
-        chosen,
-        layout,
-        shape,
-        fix,
-        motion(fix),
-        check(fix.array),
-        check(shape.array),
-        tuple(configurations),
-        chosen_by,
-        realisable(signed, open_string, ranked),
-    )
+        def check(curve: np.ndarray) -> Verification:
+            return verify_curve(curve, pd, code=lay.weave.code, exact=exact)
+
+        configurations = []
+        for i, made in enumerate(lay.passable):
+            if not made and method == "orthogonal":
+                alt = lay_out(w, method, pitch, diameter, closed=not open_string, priority=i)
+                alt = lead_out(alt, lead_out_share) if lead_out_share else alt
+                if alt.straight[i]:
+                    alt_fix = fixtures(heights(alt, clearance_mm, max_slope))
+                    configurations.append(Configuration(i + 1, alt_fix, check(alt_fix.array)))
+        return Plan(
+            code, w, lay, shape, fix, motion(fix), check(fix.array), check(shape.array),
+            tuple(configurations), why, realisable(signed, open_string, ranked),
+        )  # fmt: skip
+
+    first = planned(chosen, layout, chosen_by)
+    if end is not None or not all(layout.passable):
+        return first
+    why_not = blocked_run_up(first.board_json())
+    if not why_not:
+        return first
+    # a candidate as good whose first pass's run-up is clear for a bodkin (issue
+    # 10: an arm's fingers cannot take the tip under a held strand)
+    for n, w in islice(enumerate(ranked[tried:], start=tried + 1), BODKIN_TRIES):
+        if w.regrasps != chosen.regrasps:
+            continue
+        lay = lay_out(w, method, pitch, diameter, closed=not open_string)
+        if not all(lay.passable) or (signed.crossings >= 3 and lay.segments > lay.bound):
+            continue
+        alt = planned(w, lay, "")
+        kept = alt.motion.regrasps == first.motion.regrasps and alt.verified
+        if kept and not no_bodkin(alt.board_json()):
+            why = f"candidate {n}: {chosen_by.split(': ', 1)[1]}, and its first pass one a "
+            why += f"bodkin can make (candidate {tried}'s not: {why_not})"
+            return dataclasses.replace(alt, chosen_by=why)
+    return first
 
 
 def choose_layout(
@@ -303,6 +343,18 @@ def choose_layout(
     (the paper's bound, for k >= 3), else the candidate that keeps the bound
     with the most sequences made (``found``: the candidates, when already
     made)."""
+    return _choose(code, open_string, method, end, pitch, diameter, found)[1:]
+
+
+def _choose(
+    code: Code,
+    open_string: bool,
+    method: Method,
+    end: End | None,
+    pitch: float,
+    diameter: float,
+    found: Sequence[Weave] | None = None,
+) -> tuple[int, Weave, Layout, str]:
     best: tuple[tuple[bool, int, int, int], Weave, Layout] | None = None
     found = candidates(code, open_string, end) if found is None else found
     budget = LAYOUT_BUDGET  # read when called, so a test can lower it
@@ -312,7 +364,7 @@ def choose_layout(
         if all(layout.passable) and not over:
             bent = sum(x.kind == "polyline" for x in layout.weft_lines)
             how = f"one pass, {bent} of them a polyline" if bent else "straight"
-            return w, layout, f"candidate {tried}: every weaving sequence {how}"
+            return tried, w, layout, f"candidate {tried}: every weaving sequence {how}"
         score = (over, -sum(layout.passable), w.regrasps, tried)
         if best is None or score < best[0]:
             best = (score, w, layout)
@@ -320,4 +372,4 @@ def choose_layout(
     why = f"most weaving sequences made by one pass of {min(len(found), budget)} candidates"
     if len(found) > budget:
         why += f", {len(found) - budget} more not laid out (the budget of {budget} layouts)"
-    return best[1], best[2], why
+    return best[0][3], best[1], best[2], why

@@ -48,6 +48,7 @@ __all__ = [
     "Bodkin",
     "Push",
     "across_yaw",
+    "blocked_run_up",
     "bodkin",
     "holding_height",
     "no_bodkin",
@@ -141,7 +142,15 @@ def no_bodkin(plan: Mapping[str, Any]) -> str:
     return _made(plan)[1]
 
 
-def _made(plan: Mapping[str, Any]) -> tuple[Bodkin | None, str]:
+def blocked_run_up(plan: Mapping[str, Any]) -> str:
+    """What stands in the run-up of ``plan``'s first pass when that pass is
+    otherwise one for a bodkin (empty when it is not, or nothing does): the
+    one reason another layout of the same cut may mend."""
+    b, _ = _made(plan, run_up=False)
+    return "" if b is None else _run_up(plan, b)
+
+
+def _made(plan: Mapping[str, Any], run_up: bool = True) -> tuple[Bodkin | None, str]:
     phases = list(plan["phases"])
     kinds = [p["kind"] for p in phases]
     if "weave" not in kinds or kinds.index("weave") == 0:
@@ -156,7 +165,7 @@ def _made(plan: Mapping[str, Any]) -> tuple[Bodkin | None, str]:
     d = way[1] - way[0]
     u = d / np.linalg.norm(d)
     b = Bodkin(_p(u), _p(line["start"]), _p(way[-1]), _p(before["waypoints"][0]))
-    blocked = _run_up(plan, b)
+    blocked = _run_up(plan, b) if run_up else ""
     return (None, blocked) if blocked else (b, "")
 
 
