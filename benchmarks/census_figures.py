@@ -65,6 +65,8 @@ def figures() -> str:
     m_over = Counter((b, m) for b, m, _ in regrasps if m > b)
     extra = sum(g > m for _, m, g in regrasps)
     raised = sum(int(r["raised_warp"]) > 0 for r in ok)
+    bodkin = sum(not r["no_bodkin"] for r in ok)
+    blocked = sum("run-up" in r["no_bodkin"] for r in ok)
     over = ", ".join(f"{count:,} from {b} to {m}" for (b, m), count in m_over.most_common(3))
     over = f" ({over})" if over else ""
     lines = [
@@ -86,6 +88,9 @@ def figures() -> str:
         f"best-m candidates made every sequence by one pass. {extra:,} plans re-grasp "
         f"more than their m; {raised:,} raise warp strands laid over first (Lemma 2 "
         "failing), which costs no re-grasp.",
+        f"- {bodkin:,} with a first weft pass an arm's bodkin can make; of the other "
+        f"{len(ok) - bodkin:,}, {blocked:,} because something stands in its run-up, the "
+        "rest because that pass is a polyline or not level (`no_bodkin`).",
         f"- `knotloom census --plan` took {wall}.",
     ]
     return "\n".join(lines)

@@ -112,6 +112,12 @@ def test_a_plan_that_raises_is_a_row_and_the_census_goes_on(
         assert not row.error and row.verified and row.m_plan >= 1
 
 
+def test_a_plan_row_says_why_a_bodkin_cannot_make_the_first_pass() -> None:
+    rows = census.plan_rows([table.lookup(name) for name in ("3_1", "8_19")])
+    assert rows[0].no_bodkin == ""
+    assert "no straight, level line" in rows[1].no_bodkin  # 8_19's first pass is a polyline
+
+
 def test_the_simulation_batch_runs_with_arms_and_counts_their_grasps(
     capsys: pytest.CaptureFixture[str],
 ) -> None:

@@ -32,6 +32,7 @@ from knotloom.knots.notation import read_knot
 from knotloom.knots.weave import ENDS
 from knotloom.planning.pipeline import plan
 from knotloom.planning.untangle import untangle
+from knotloom.robots.bodkin import no_bodkin
 
 __all__ = [
     "COLUMNS",
@@ -248,6 +249,7 @@ class PlanRow:
     gauss_match: bool
     chirality: str
     verified: bool  # every curve of the plan (polyline, wrapped, per-pass) verifies
+    no_bodkin: str  # why an arm's bodkin cannot make the first weft pass ("": it can)
     plan_seconds: float
     error: str = ""
 
@@ -312,6 +314,7 @@ def plan_rows(knots: Sequence[table.TableKnot]) -> list[PlanRow]:
                 gauss_match=bool(v.gauss_match),
                 chirality=v.chirality,
                 verified=p.verified,
+                no_bodkin=no_bodkin(p.board_json()),
                 plan_seconds=round(time.perf_counter() - start, 4),
             )
         )
