@@ -283,6 +283,7 @@ def plan(
     tried, chosen, layout, chosen_by = _choose(
         signed, open_string, method, end, pitch, diameter, found=ranked if end is None else None
     )
+    real = realisable(signed, open_string, ranked)
 
     def planned(w: Weave, lay: Layout, why: str) -> Plan:
         if lead_out_share:
@@ -303,7 +304,7 @@ def plan(
                     configurations.append(Configuration(i + 1, alt_fix, check(alt_fix.array)))
         return Plan(
             code, w, lay, shape, fix, motion(fix), check(fix.array), check(shape.array),
-            tuple(configurations), why, realisable(signed, open_string, ranked),
+            tuple(configurations), why, real,
         )  # fmt: skip
 
     first = planned(chosen, layout, chosen_by)
