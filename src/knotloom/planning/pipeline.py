@@ -280,7 +280,7 @@ def plan(
     pd, _ = expected_pd(signed, closed=not open_string)
     # every cut and end: the layout's and WEAVE's
     ranked = candidates(signed, open_string, by_diagram=by_diagram)
-    tried, chosen, layout, chosen_by = _choose(
+    tried, chosen, layout, chosen_by = choose_layout(
         signed, open_string, method, end, pitch, diameter, found=ranked if end is None else None
     )
     real = realisable(signed, open_string, ranked)
@@ -338,24 +338,12 @@ def choose_layout(
     pitch: float,
     diameter: float,
     found: Sequence[Weave] | None = None,
-) -> tuple[Weave, Layout, str]:
+) -> tuple[int, Weave, Layout, str]:
     """The first candidate with every weaving sequence made by one pass
     (straight, or a polyline past its own trail) in at most 3k - 2 segments
     (the paper's bound, for k >= 3), else the candidate that keeps the bound
     with the most sequences made (``found``: the candidates, when already
-    made)."""
-    return _choose(code, open_string, method, end, pitch, diameter, found)[1:]
-
-
-def _choose(
-    code: Code,
-    open_string: bool,
-    method: Method,
-    end: End | None,
-    pitch: float,
-    diameter: float,
-    found: Sequence[Weave] | None = None,
-) -> tuple[int, Weave, Layout, str]:
+    made): its rank among them (from 1), it, its layout and why."""
     best: tuple[tuple[bool, int, int, int], Weave, Layout] | None = None
     found = candidates(code, open_string, end) if found is None else found
     budget = LAYOUT_BUDGET  # read when called, so a test can lower it
