@@ -61,9 +61,10 @@ LAYOUT_BUDGET = 64
 
 #: The most candidates after the chosen one looked at when the chosen one's
 #: first weft pass would be one for a bodkin but for what stands in its run-up
-#: (:func:`~knotloom.robots.bodkin.blocked_run_up`): the first of as many
-#: re-grasps whose run-up is clear is planned instead (7_3, 8_5 and 8_9 find
-#: one within two).
+#: (:func:`~knotloom.robots.bodkin.blocked_run_up`): the first as good (as
+#: many re-grasps, as many sequences straight and weft lines straight in 3D)
+#: whose run-up is clear is planned instead (7_3, 8_5 and 8_9 find one
+#: within two).
 BODKIN_TRIES = 8
 
 
@@ -321,8 +322,11 @@ def plan(
         lay = lay_out(w, method, pitch, diameter, closed=not open_string)
         if not all(lay.passable) or (signed.crossings >= 3 and lay.segments > lay.bound):
             continue
+        if sum(lay.straight) < sum(layout.straight):
+            continue  # as good: no sequence a polyline that was straight
         alt = planned(w, lay, "")
         kept = alt.motion.regrasps == first.motion.regrasps and alt.verified
+        kept &= len(alt.shape.straight_lines) >= len(first.shape.straight_lines)
         if kept and not no_bodkin(alt.board_json()):
             why = f"candidate {n}: {chosen_by.split(': ', 1)[1]}, and its first pass one a "
             why += f"bodkin can make (candidate {tried}'s not: {why_not})"
