@@ -320,7 +320,7 @@ def plan(
         if w.regrasps != chosen.regrasps:
             continue
         lay = lay_out(w, method, pitch, diameter, closed=not open_string)
-        if not all(lay.passable) or (signed.crossings >= 3 and lay.segments > lay.bound):
+        if not all(lay.passable) or _over_bound(signed, lay):
             continue
         if sum(lay.straight) < sum(layout.straight):
             continue  # as good: no sequence a polyline that was straight
@@ -353,7 +353,7 @@ def choose_layout(
     budget = LAYOUT_BUDGET  # read when called, so a test can lower it
     for tried, w in enumerate(islice(found, budget), start=1):  # woven as tried
         layout = lay_out(w, method, pitch, diameter, closed=not open_string)
-        over = code.crossings >= 3 and layout.segments > layout.bound
+        over = _over_bound(code, layout)
         if all(layout.passable) and not over:
             bent = sum(x.kind == "polyline" for x in layout.weft_lines)
             how = f"one pass, {bent} of them a polyline" if bent else "straight"
@@ -366,3 +366,8 @@ def choose_layout(
     if len(found) > budget:
         why += f", {len(found) - budget} more not laid out (the budget of {budget} layouts)"
     return best[0][3], best[1], best[2], why
+
+
+def _over_bound(code: Code, layout: Layout) -> bool:
+    """More segments than the paper's 3k - 2 (which holds from k = 3)."""
+    return code.crossings >= 3 and layout.segments > layout.bound
