@@ -484,6 +484,18 @@ class Driver:
         self.open_and_lift(arm, label, 0.6)
         self.go_home(arm, label)
 
+    def take_tool(self, arm: Arm, at: Array, seconds: float, label: str, what: str) -> bool:
+        """The open hand over a resting tool whose grip is at ``at`` (mm), down,
+        close; False (with ``failure`` set) if ``at`` is out of reach."""
+        if not self.over(arm, at, seconds, label):
+            self.failure = f"{arm.who} cannot reach the {what} at {at.round(1).tolist()} mm"
+            return False
+        self.d.ctrl[arm.grip] = arm.opened
+        self.straight(arm, at, 0.6, label + ":descend")
+        self.d.ctrl[arm.grip] = arm.closed
+        self.hold(label + ":close", 0.25)
+        return True
+
     def over(self, arm: Arm, p: Array, seconds: float, label: str) -> bool:
         """In joint space to the tool ``LIFT_MM`` above ``p``; False if out of reach."""
         q_from = arm.q

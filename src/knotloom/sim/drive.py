@@ -348,13 +348,8 @@ def _untangle(drv: Driver, a: ArmScene) -> None:
 
 def _take_rod(drv: Driver, arm: Arm, at: Array, carried: list[Arm | None]) -> bool:
     """The open hand over the rod standing at tool point ``at``, down, close."""
-    if not drv.over(arm, at, 1.0, "rod"):
-        drv.failure = f"{arm.who} cannot reach the rod at {at.round(1).tolist()} mm"
+    if not drv.take_tool(arm, at, 1.0, "rod", "rod"):
         return False
-    drv.d.ctrl[arm.grip] = arm.opened
-    drv.straight(arm, at, 0.6, "rod:descend")
-    drv.d.ctrl[arm.grip] = arm.closed
-    drv.hold("rod:close", 0.25)
     carried[0] = arm
     drv.events.append(f"{arm.who} took the rod at t = {drv.d.time:.2f} s")
     return True

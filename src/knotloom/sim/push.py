@@ -170,13 +170,8 @@ def withdraw(drv: Driver, arm: Arm, bodkin: Carrier, label: str) -> None:
         grip = drv.d.mocap_pos[bodkin.body] / MM + fingertips(arm)
         assert drv.a.scene.bodkin is not None
         arm.set_yaw(_across(arm, np.asarray(drv.a.scene.bodkin.axis)))
-        if not drv.over(arm, grip, 1.2, label + ":bodkin"):
-            drv.failure = f"{arm.who} cannot reach the bodkin at {grip.round(1).tolist()} mm"
+        if not drv.take_tool(arm, grip, 1.2, label + ":bodkin", "bodkin"):
             return
-        drv.d.ctrl[arm.grip] = arm.opened
-        drv.straight(arm, grip, 0.6, label + ":descend")
-        drv.d.ctrl[arm.grip] = arm.closed
-        drv.hold(label + ":close", 0.25)
         bodkin.take(arm)
     here, start = arm.tool_mm(), bodkin.run_up
     drv.straight(arm, start, _seconds(here, start), label + ":withdraw")
