@@ -152,11 +152,11 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--lead-out",
         type=_share,
-        default=0.0,
+        default=LEAD_OUT_SHARE,
         metavar="SHARE",
         help="lead the tip on past its last crossing, to SHARE of the string's length, for a "
-        f"cord that springs back when let go (0, the default: one pitch; {LEAD_OUT_SHARE:g} "
-        "is measured in the README)",
+        f"cord that springs back when let go (default {LEAD_OUT_SHARE:g}, measured in the "
+        "README; 0: one pitch)",
     )
     p.set_defaults(run=_plan)
 
@@ -639,7 +639,8 @@ def _plan_text(result: Plan, out: Path, files: Sequence[str], title: str) -> str
                 else "(3k-2 bounds 3 crossings or more), "
             )
             + f"{lay.bends} bends, grid {lay.grid[0]} x {lay.grid[1]} at {lay.pitch:g} mm, "
-            f"string {lay.length_mm:.0f} mm, clearance {lay.min_clearance_mm:.0f} mm",
+            f"string {lay.length_mm:.0f} mm (lead-out {lay.lead_out_mm:.0f}), "
+            f"clearance {lay.min_clearance_mm:.0f} mm",
             f"shape: {result.shape.height_mm:.1f} mm high; at every crossing the centrelines "
             f"are {result.shape.separation_mm:g} mm apart or more"
             + "".join(

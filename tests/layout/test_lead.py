@@ -54,8 +54,10 @@ def test_a_strand_ahead_stops_the_lead_out_short_of_it() -> None:
 
 
 def test_plans_carry_the_lead_out_they_are_asked_for_and_still_verify() -> None:
-    assert plan(read_knot("6_3")).layout.lead_out_mm == pytest.approx(30.0)  # off by default
-    p = plan(read_knot("6_3"), lead_out_share=LEAD_OUT_SHARE)
+    grid = plan(read_knot("6_3"), lead_out_share=0).layout
+    assert grid.lead_out_mm == pytest.approx(30.0)
+    p = plan(read_knot("6_3"))  # led out by default
+    assert p.layout.lead_out_mm == pytest.approx(LEAD_OUT_SHARE * grid.length_mm)
     assert p.layout.lead_out_mm > 3 * p.layout.pitch  # 6% of a 1.86 m string, against 1 pitch
     assert p.to_json()["layout"]["lead_out_mm"] == pytest.approx(p.layout.lead_out_mm, abs=1e-3)
     assert p.verified

@@ -187,9 +187,12 @@ def test_the_pinboard_pdf_draws_each_crossing_over_and_under_as_planned(
         for page in pdf.pages:
             words |= {w["text"] for w in page.extract_words()}
             runs = _pdf_string_runs(page, 72 / 25.4)
+            # an interior corner of a drawn piece is a corner of the plan's string (a
+            # page with none, such as one the tip's lead-out alone reaches, cannot be placed)
+            corner = next((r[1] for r in runs if len(r) > 2), None)
+            if corner is None:
+                continue
             drawn = np.vstack(runs)
-            # an interior corner of a drawn piece is a corner of the plan's string
-            corner = next(r[1] for r in runs if len(r) > 2)
             fits = [
                 corner - q
                 for q in pts

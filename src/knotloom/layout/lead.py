@@ -10,12 +10,14 @@ far as that stays a pitch (or the lead-out's own length, if shorter) clear
 of the rest of the string. (In MuJoCo a panda-pair's pass left 6_3's 1.85 m
 string 3.6% long, and it drew the tip back 66 mm once let go.)
 
-Plans leave it out unless asked (``knotloom plan --lead-out SHARE``): over
-the 35 knots up to 8 crossings, a panda-pair tied 5 more with a lead-out of
-6% (6_3, 8_2, 8_9, 8_14 and 8_17, whose tips had sprung back through their
-last crossing) and 7 fewer (the farther end left the arm behind its target,
-or the longer tail passed the rope through itself while threading), and
-untangled 2 fewer: 22 and 31 of 35, against 23 and 33 without.
+Plans lead out by default (``knotloom plan --lead-out SHARE``; 0 keeps the
+grid's pitch). Over the 35 knots up to 8 crossings, with the bodkin and the
+lifted pull, a panda-pair tied 32 of 35 with a lead-out of 6% against 27
+without (6_3, 7_3, 7_4, 7_6 and 8_15 more), and the mocap hands 33 against
+32 (7_3); they untangled 33 and 34, against 34 and 34 (8_19's longer pull
+is out of the pair's reach). Measured first, before the bodkin, it had cost
+the pair 7 ties (the farther end left the arm behind its target, or the
+longer tail passed the rope through itself while threading).
 
 >>> from knotloom.knots import read_knot, weave
 >>> from knotloom.layout.methods import lay_out

@@ -29,7 +29,7 @@ from knotloom.knots.diagram import realise
 from knotloom.knots.notation import read_knot
 from knotloom.knots.realisable import Realisable, candidates, realisable
 from knotloom.knots.weave import End, Weave
-from knotloom.layout.lead import lead_out
+from knotloom.layout.lead import LEAD_OUT_SHARE, lead_out
 from knotloom.layout.methods import lay_out
 from knotloom.layout.types import DIAMETER_MM, PITCH_MM, Layout, Method, WeftLine
 from knotloom.planning.fixtures import Fixtures, fixtures
@@ -257,11 +257,12 @@ def plan(
     diameter: float = DIAMETER_MM,
     clearance_mm: float | None = None,
     max_slope: float = MAX_SLOPE,
-    lead_out_share: float = 0.0,
+    lead_out_share: float = LEAD_OUT_SHARE,
 ) -> Plan:
     """Plan the knot: the cut and end are searched unless ``end`` is given
-    (then the code is cut as written); with ``lead_out_share`` the tip is led
-    on past its last crossing (:func:`~knotloom.layout.lead.lead_out`). Where
+    (then the code is cut as written); the tip is led on past its last
+    crossing, to ``lead_out_share`` of the string (0: one pitch, as the grid
+    ends it; :func:`~knotloom.layout.lead.lead_out`). Where
     the string laid before the first weft pass, or a fixture, stands in the
     way of a bodkin pushed along that line, the next candidate as good whose
     run-up is clear is planned instead (:data:`BODKIN_TRIES`).

@@ -24,7 +24,7 @@ pulls along the plan's line.
 >>> [m.kind for m in s.moves]
 ['settle', 'thread', 'regrasp', 'weave', 'settle']
 >>> s.vertices, round(s.spacing_mm, 2)
-(136, 8.98)
+(141, 8.96)
 """
 
 from __future__ import annotations
