@@ -1,11 +1,12 @@
-"""Remake the README's pictures of arms at work: the panda-pair ties the
-double coin in MuJoCo, seen close from the pusher's side, and untangles
-7_5; frames at the moments that matter are put side by side with what
-happens in each.
+"""Remake the README's pictures of simulated runs: the mocap hands tie and
+untangle the double coin; the panda-pair ties it, seen close from the
+pusher's side, and untangles 7_5. Frames at the moments that matter are put
+side by side with what happens in each.
 
     PYTHONPATH=src python docs/arm_frames.py
 
-Writes ``docs/sim/double-coin-panda-pair-bodkin.png``,
+Writes ``docs/sim/double-coin-tie.png``, ``docs/sim/double-coin-untangle.png``,
+``docs/sim/double-coin-panda-pair-bodkin.png``,
 ``docs/sim/7_5-panda-pair-untangle.png`` (a minute or two each) and the
 pair's reach map, ``docs/double-coin/reach-panda-pair.png``.
 """
@@ -28,6 +29,8 @@ from PIL import Image, ImageDraw, ImageFont
 from knotloom import plan, read_knot, untangle
 from knotloom.sim.arms import arm_scene
 from knotloom.sim.drive import simulate_arms
+from knotloom.sim.run import simulate
+from knotloom.sim.scene import scene
 
 DOCS = Path(__file__).resolve().parent
 VIEW = (0.55, 200.0, -35.0)  # from behind the run-up, above it
@@ -36,7 +39,9 @@ SIZE = (640, 480)
 
 
 def main() -> None:
-    plan_json = plan(read_knot("double-coin")).to_json()
+    p = plan(read_knot("double-coin"))
+    plan_json = p.to_json()
+    _mocap(plan_json, untangle(p.fixtures.array, diameter=p.layout.diameter).to_json())
     frames, result = _run(plan_json, None, VIEW)
     print("tie:", "success" if result.success else result.failure)
     _sheet(frames, _moments(result.events, frames[-1][0]), "double-coin-panda-pair-bodkin.png")
@@ -52,6 +57,39 @@ def main() -> None:
     frames, result = _run(p.to_json(), undo, UNTANGLE_VIEW)
     print("untangle:", "success" if result.success else result.failure)
     _sheet(frames, _pull_moments(result.events, frames[-1][0]), "7_5-panda-pair-untangle.png")
+
+
+def _mocap(plan_json: dict[str, Any], undo: dict[str, Any]) -> None:
+    """The mocap hands' tie and untangling, each at the ends of its moves."""
+    said = {
+        "tie": {
+            "settle": "the warp on its fixtures, the weft part clear",
+            "thread": "the tip threaded under the line's first crossing",
+            "weave": "the straight weft pass",
+        },
+        "untangle": {
+            "settle": "the fixtures taken away: a loose knot",
+            "push": "pins in the cells, the rod's vectors",
+            "pull": "the pull along the rod's direction",
+        },
+    }
+    for mode, given in (("tie", None), ("untangle", undo)):
+        s = scene(plan_json, mode, given)
+        frames: list[tuple[float, np.ndarray]] = []
+        keep = frames.append
+        result = simulate(
+            s, on_frame=lambda t, img, keep=keep: keep((t, img.copy())), fps=4.0, frame_size=SIZE
+        )
+        print(mode + ":", "success" if result.success else result.failure)
+        ends = np.cumsum([m.duration_s for m in s.moves])
+        moments = [  # a pass or a pull halfway, anything else as it ends
+            (float(t - m.duration_s / 2 if m.kind in ("weave", "pull") else t), said[mode][m.kind])
+            for t, m in zip(ends, s.moves, strict=True)
+            if m.kind in said[mode]
+        ]
+        verdict = "the verdict: " + (result.final_knot.split(" or ")[0] + " verified"
+                                     if result.success else "failed")  # fmt: skip
+        _sheet(frames, [*moments[:3], (frames[-1][0], verdict)], f"double-coin-{mode}.png")
 
 
 def _run(
