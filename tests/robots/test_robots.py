@@ -138,3 +138,23 @@ def test_bad_base_and_wrong_count_are_exit_2(planned: Path) -> None:
         main(["trajectory", str(planned), "--robot", "scara", "--base", "1,2"])
     assert caught.value.code == 2
     assert main(["trajectory", str(planned), "--robot", "panda-pair", "--base", "0,0,0"]) == 2
+
+
+def test_a_pair_stands_its_puller_beside_a_pull_longer_than_one_arms_reach() -> None:
+    # 8_19's untangling with the lead-out: the rod's cells on the board, then a
+    # pull of 1.2 m, which no base facing the middle of the two reaches
+    board = {
+        "fixtures": [],
+        "phases": [
+            {"kind": "push", "waypoints": [[135, 165, 100], [135, 165, 50]], "arm": 0},
+            {"kind": "pull", "waypoints": [[235, 30, 2], [235, 30, 14], [1381, 394, 16]], "arm": 1},
+        ],
+    }
+    r = robot("panda-pair")
+    (rod, puller), margin = place(board, r)
+    assert margin >= 1.0
+    pull = np.array([[235.0, 30.0], [1381.0, 394.0]])
+    along = (pull[1] - pull[0]) / np.linalg.norm(pull[1] - pull[0])
+    to_puller = np.array([puller.x_mm, puller.y_mm]) - pull.mean(axis=0)
+    assert abs(float(to_puller @ along)) < 1.0  # beside the pull's middle
+    assert np.hypot(rod.x_mm - 135.0, rod.y_mm - 165.0) < 700.0  # the rod's arm by the board

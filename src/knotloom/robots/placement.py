@@ -7,8 +7,11 @@ within :data:`REACH_MM` of it, and *with margin* when every joint then stays
 its limits. Placement tries bases facing the board's centre from each side
 at the robot's distances (``Robot.reach_mm``), then from the corners, and
 keeps the first that works;
-a pair of arms stands on opposite sides of the board. A user's bases are
-checked the same way. Which arm works which phase: :func:`assignments`.
+a pair of arms stands on opposite sides of the board. Where a pair's arms
+work apart (the untangling rod on the board, a pull longer than one arm's
+reach), each then also faces the middle of its own points, from either side
+of the longest line they make. A user's bases are checked the same way.
+Which arm works which phase: :func:`assignments`.
 
 >>> assignments([{"kind": "weave"}, {"kind": "regrasp"}, {"kind": "weave"}], 2)
 [(0,), (0, 1), (1,)]
@@ -189,21 +192,50 @@ def _problem(
 
 
 def _candidates(plan: Mapping[str, Any], r: Robot) -> list[tuple[Base, ...]]:
-    pts = np.array([w for ph in plan.get("phases", []) for w in ph["waypoints"]], dtype=float)
-    pts = pts.reshape(-1, 3)
-    cx, cy = ((pts.min(0) + pts.max(0)) / 2)[:2] if len(pts) else (0.0, 0.0)
-    out: list[tuple[Base, ...]] = []
-    # the four sides first, then the diagonals between them (a long pull's line)
+    phases = plan.get("phases", [])
+    # the four sides first, then the diagonals between them (a long pull's
+    # line); a pair stands on opposite sides, so half the yaws make its pairs
     sides = ((0.0, 90.0, 180.0, 270.0), (45.0, 135.0, 225.0, 315.0))
-    for yaws in sides:
-        for d, yaw in itertools.product(r.reach_mm, yaws):
-            t = math.radians(yaw)
-            one = Base(cx - d * math.cos(t), cy - d * math.sin(t), yaw)
-            if r.arms == 1:
-                out.append((one,))
-            elif yaw < 180.0:
-                other = Base(cx + d * math.cos(t), cy + d * math.sin(t), yaw + 180.0)
-                out.append((one, other))
+    pair = 2 if r.arms == 2 else 4
+    out = [b for yaws in sides for b in _around(r, [_centre(phases)] * r.arms, yaws[:pair])]
+    own = [_arm_xy(phases, arm, r.arms) for arm in range(r.arms)]
+    centres = [(xy.min(0) + xy.max(0)) / 2 for xy in own]
+    if r.arms == 2 and np.linalg.norm(centres[1] - centres[0]) > 1.0:
+        # arms with phases of their own (the rod's pushes, a pull longer than
+        # one arm's reach): each faces the middle of its own points, from
+        # either side of the longest line they make (the pull's)
+        xy = max(own, key=lambda p: float(np.ptp(p, axis=0).max()))
+        axis = np.linalg.svd(xy - xy.mean(0))[2][0]
+        along = math.degrees(math.atan2(axis[1], axis[0]))
+        out += _around(r, centres, (along - 90.0, along + 90.0))
+    return out
+
+
+def _centre(phases: Sequence[Mapping[str, Any]]) -> Array:
+    """The middle of the box round every waypoint of ``phases``."""
+    xy = _arm_xy(phases, 0, 1)
+    return (xy.min(0) + xy.max(0)) / 2 if len(xy) else np.zeros(2)
+
+
+def _arm_xy(phases: Sequence[Mapping[str, Any]], arm: int, arms: int) -> Array:
+    """The waypoints (x, y) of the phases ``arm`` of ``arms`` works."""
+    who = assignments(phases, arms)
+    pts = [w for ph, by in zip(phases, who, strict=True) if arm in by for w in ph["waypoints"]]
+    return np.asarray(pts, dtype=float).reshape(-1, 3)[:, :2]
+
+
+def _around(r: Robot, centres: Sequence[Array], yaws: Sequence[float]) -> list[tuple[Base, ...]]:
+    """Bases at ``r``'s distances from ``centres`` (one per arm), the first
+    arm facing its centre along each of ``yaws`` (degrees), a pair's second
+    facing its own from the opposite side."""
+    out: list[tuple[Base, ...]] = []
+    (ax, ay), (bx, by) = (map(float, c) for c in (centres[0], centres[-1]))
+    for d, yaw in itertools.product(r.reach_mm, yaws):
+        t = math.radians(yaw)
+        dx, dy = d * math.cos(t), d * math.sin(t)
+        one = Base(ax - dx, ay - dy, yaw % 360.0)
+        other = Base(bx + dx, by + dy, (yaw + 180.0) % 360.0)
+        out.append((one,) if r.arms == 1 else (one, other))
     return out
 
 
