@@ -30,7 +30,7 @@ from knotloom.geometry import arc_lengths, point_at_arc, segment_distances
 from knotloom.knots.identify import identify
 from knotloom.mjlog import mujoco_warnings
 from knotloom.sim.passes import PassWatch, Planned, vertical_gaps
-from knotloom.sim.scene import DAMPING, MM, Mode, Point, Rope, Scene
+from knotloom.sim.scene import DAMPING, MM, PULL_SPEED_MM_S, Mode, Move, Point, Rope, Scene
 from knotloom.verify.projection import curve_code, curve_pd
 from knotloom.verify.verdict import verify_curve
 
@@ -264,8 +264,11 @@ def _simulate(
     total = sum(max(1, round(mv.duration_s / dt)) for mv in scene.moves)
     bar = tqdm(total=total, unit="step", disable=not progress, leave=False, file=sys.stderr)
     wall = time.perf_counter()
+    moves = list(scene.moves)
+    stalled_pull: Move | None = None
     try:
-        for move in scene.moves:
+        while moves:
+            move = moves.pop(0)
             bar.set_description(move.kind)
             for name, e in eq.items():
                 on = name in move.grips
@@ -315,6 +318,14 @@ def _simulate(
             if failure:
                 break
             handovers += move.kind in ("regrasp", "grasp")
+            if move.kind == "pull" and stalled:
+                stalled_pull = move
+            elif move.kind == "lift" and stalled_pull is not None:
+                # the pins held the pulled string taut; with them out, pull on
+                moves.insert(0, _pull_on(stalled_pull, d, hands))
+                total += round(moves[0].duration_s / dt)
+                bar.total = total
+                stalled_pull = None
     except KeyboardInterrupt:
         interrupted = True
         failure = f"interrupted at t = {d.time:.2f} s"
@@ -330,6 +341,16 @@ def _simulate(
     )  # fmt: skip
     return dataclasses.replace(
         result, regrasps_planned=planned_regrasps(scene), regrasps_executed=handovers
+    )
+
+
+def _pull_on(pull: Move, d: Any, hands: Mapping[str, int]) -> Move:
+    """The rest of a pull that stopped taut, from where its hand stands."""
+    ((name, way),) = pull.paths
+    here = np.asarray(d.mocap_pos[hands[name]]) / MM
+    left = float(np.linalg.norm(np.asarray(way[-1]) - here))
+    return dataclasses.replace(
+        pull, duration_s=max(2.0, left / PULL_SPEED_MM_S), note=f"{pull.note}, the pins out"
     )
 
 
