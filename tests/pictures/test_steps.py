@@ -187,6 +187,7 @@ def test_the_pinboard_pdf_draws_each_crossing_over_and_under_as_planned(
         for page in pdf.pages:
             words |= {w["text"] for w in page.extract_words()}
             runs = _pdf_string_runs(page, 72 / 25.4)
+            assert runs, f"{name}: page {page.page_number} has no string on it"
             # an interior corner of a drawn piece is a corner of the plan's string (a
             # page with none, such as one the tip's lead-out alone reaches, cannot be placed)
             corner = next((r[1] for r in runs if len(r) > 2), None)

@@ -140,3 +140,13 @@ def test_the_arms_tie_the_issues_knots(tmp_path: Path, robot: str, knot: str) ->
     j = _sim(tmp_path)
     assert j["success"] and j["regrasps_planned"] == j["regrasps_executed"] == 1
     assert max(c["depth_mm"] for c in j["arm_contacts"]) <= 2.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("knot", ["8_19", "8_20"])
+def test_the_pair_untangles_a_pull_longer_than_one_arms_reach(tmp_path: Path, knot: str) -> None:
+    # 1.2 and 1.27 m pulls: the puller stands beside the pull, the rod's arm by the board
+    assert main(["plan", knot, "--out", str(tmp_path)]) == 0
+    assert main(["simulate", str(tmp_path), "--robot", "panda-pair", "--untangle"]) == 0
+    j = _sim(tmp_path, "untangle")
+    assert j["success"] and j["final_knot"] == "0_1"

@@ -169,6 +169,17 @@ def test_the_issues_knots_tie_and_untangle(name: str) -> None:
         schema.validate(json.loads(json.dumps(r.to_json())))
 
 
+@pytest.mark.slow
+def test_a_pull_that_stops_taut_pulls_on_once_the_pins_are_out() -> None:
+    # 8_19's one pull wraps the string taut round its five pins with the tail
+    # still through the cells: it ended as 3_1 until the hand pulled on
+    plan_json, undo_json = _files("8_19")
+    r = simulate(scene(plan_json, "untangle", undo_json))
+    assert r.success and r.final_knot == "0_1", r.failure
+    assert any("direction stopped" in e for e in r.events)
+    assert any("pulled on" in e and "the pins out" in e for e in r.events)
+
+
 # --- issue 14: no schema before use, and nothing written outside DIR
 
 

@@ -323,6 +323,7 @@ def _simulate(
             elif move.kind == "lift" and stalled_pull is not None:
                 # the pins held the pulled string taut; with them out, pull on
                 moves.insert(0, _pull_on(stalled_pull, d, hands))
+                stalls.append(f"{stalled_pull.note}: pulled on at t = {d.time:.2f} s, the pins out")
                 total += round(moves[0].duration_s / dt)
                 bar.total = total
                 stalled_pull = None
@@ -350,7 +351,7 @@ def _pull_on(pull: Move, d: Any, hands: Mapping[str, int]) -> Move:
     here = np.asarray(d.mocap_pos[hands[name]]) / MM
     left = float(np.linalg.norm(np.asarray(way[-1]) - here))
     return dataclasses.replace(
-        pull, duration_s=max(2.0, left / PULL_SPEED_MM_S), note=f"{pull.note}, the pins out"
+        pull, duration_s=max(2.0, left / PULL_SPEED_MM_S), note=f"{pull.note}, again"
     )
 
 
