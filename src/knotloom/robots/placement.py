@@ -199,8 +199,10 @@ def _candidates(plan: Mapping[str, Any], r: Robot) -> list[tuple[Base, ...]]:
     pair = 2 if r.arms == 2 else 4
     out = [b for yaws in sides for b in _around(r, [_centre(phases)] * r.arms, yaws[:pair])]
     own = [_arm_xy(phases, arm, r.arms) for arm in range(r.arms)]
+    if r.arms != 2 or not all(len(xy) for xy in own):
+        return out
     centres = [(xy.min(0) + xy.max(0)) / 2 for xy in own]
-    if r.arms == 2 and np.linalg.norm(centres[1] - centres[0]) > 1.0:
+    if np.linalg.norm(centres[1] - centres[0]) > 1.0:
         # arms with phases of their own (the rod's pushes, a pull longer than
         # one arm's reach): each faces the middle of its own points, from
         # either side of the longest line they make (the pull's)
