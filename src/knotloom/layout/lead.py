@@ -14,8 +14,9 @@ Plans lead out by default (``knotloom plan --lead-out SHARE``; 0 keeps the
 grid's pitch). Over the 35 knots up to 8 crossings, with the bodkin and the
 lifted pull, a panda-pair tied 32 of 35 with a lead-out of 6% against 27
 without (6_3, 7_3, 7_4, 7_6 and 8_15 more), and the mocap hands 33 against
-32 (7_3); they untangled 33 and 34, against 34 and 34 (8_19's longer pull
-is out of the pair's reach). Measured first, before the bodkin, it had cost
+32 (7_3); they untangled 33 and 34, against 34 and 34 (until placement
+stood the puller beside 8_19's longer pull; both untangle 35 now). Measured
+first, before the bodkin, it had cost
 the pair 7 ties (the farther end left the arm behind its target, or the
 longer tail passed the rope through itself while threading).
 
