@@ -133,3 +133,37 @@ def test_a_turn_too_tight_for_the_rod_is_refused() -> None:
     p = plan(read_knot("3_1"))
     with pytest.raises(ValueError, match="too sharp or too short"):
         fixtures(p.shape, rod_diameter=40.0)
+
+
+@pytest.mark.parametrize("name", ["double-coin", "6_1", "8_4", "9_42"])
+def test_a_hold_down_staples_each_lowered_strand_under_its_weft(name: str) -> None:
+    """With hold-downs, each strand a weft line passes over that lies on the
+    table and is laid before any pass gets one staple: at the crossing, its
+    bar across the strand and one play above it, below the weft by more than
+    a diameter. A stapled strand cannot ride up, so its neighbours may rise
+    and every held strand the bare plan kept level on its hooks stays level;
+    the gripper paths still clear everything."""
+    held, bare = plan(read_knot(name), hold_downs=True), plan(read_knot(name))
+    assert not bare.shape.stapled and not bare.fixtures.hold_downs
+    assert set(held.shape.level_holds) >= set(bare.shape.level_holds)
+    staples = [f for f in held.fixtures.items if f.kind == "hold-down"]
+    lay, pts = held.layout, held.shape.array
+    first = min(line.first for line in lay.weft_lines)
+    lowered = [u for u in lay.passed_over if u < first and pts[u][2] <= lay.diameter / 2 + 1e-6]
+    assert sorted(f.vertex for f in staples) == sorted(lowered) == sorted(held.shape.stapled)
+    assert staples
+    code, index = lay.weave.code, lay.passage_index
+    over = {label: index[p] for p, (label, o) in enumerate(code.entries()) if o}
+    under = {index[p]: label for p, (label, o) in enumerate(code.entries()) if not o}
+    for f in staples:
+        u = f.vertex
+        assert (f.x, f.y) == pytest.approx(tuple(pts[u][:2]))
+        strand = pts[u + 1][:2] - pts[u - 1][:2]
+        bar = np.subtract(*f.legs()[::-1])
+        assert abs(float(bar @ strand)) < 1e-6 * np.linalg.norm(strand)  # across it
+        # both legs clear the strand; the bar's underside clears its top
+        assert np.linalg.norm(bar) / 2 - f.wire / 2 > lay.diameter / 2
+        assert f.height - f.wire > lay.diameter
+        assert pts[over[under[u]]][2] - lay.diameter / 2 > f.height + lay.diameter
+    assert held.motion.clear and held.verified
+    assert held.to_json()["fixture_summary"]["hold_downs"] == len(staples)

@@ -1,4 +1,5 @@
-"""Fixtures: rods inside the turns of the string, supports under raised strands.
+"""Fixtures: rods inside the turns of the string, supports under raised strands,
+and hold-downs over lowered ones.
 
 A string under tension takes the shortest path in its homotopy class. With a
 vertical rod on the inside of every turn, that path is made of straight
@@ -14,11 +15,23 @@ the crossing's height where the shape keeps it level between them
 hook on its lower side let it sag on a chord to the next rod, to one
 diameter above the weft in simulation (4 of 12 mm planned).
 
+A *hold-down* (a staple, as a pinboard's U-pin) holds a strand on the table
+where a weft line passes over it, its bar across the strand at the crossing:
+the shed's lowered strand, as a loom's heddles pull theirs down. Nothing
+else holds such a strand down, and between two raised neighbours a taut
+string rides on their chord: the double coin's, planned on the table, stood
+10 mm up in simulation, and the weft planned 12.25 mm above it passed 3.9 mm
+above it. The shape says which strands are stapled (``Shape.stapled``, when
+asked for: :func:`~knotloom.planning.shape.heights`).
+
 >>> from knotloom.knots.notation import read_knot
 >>> from knotloom.planning.pipeline import plan
 >>> f = fixtures(plan(read_knot("double-coin")).shape)
->>> f.rods, f.supports
-(11, 6)
+>>> f.rods, f.supports, f.hold_downs
+(11, 6, 0)
+>>> f = plan(read_knot("double-coin"), hold_downs=True).fixtures
+>>> [(h.x, h.y, h.heading, h.height) for h in f.items if h.kind == "hold-down"]
+[(120.0, 90.0, 90.0, 5.8), (120.0, 150.0, 90.0, 5.8)]
 """
 
 from __future__ import annotations
@@ -35,13 +48,24 @@ from knotloom.knots.realisable import passes_under
 from knotloom.layout.types import ROD_DIAMETER_MM
 from knotloom.planning.shape import Shape
 
-__all__ = ["ARC_STEPS", "ROD_HEADROOM", "Fixture", "FixtureKind", "Fixtures", "fixtures"]
+__all__ = [
+    "ARC_STEPS",
+    "HOLD_DOWN_WIRE_MM",
+    "ROD_HEADROOM",
+    "Fixture",
+    "FixtureKind",
+    "Fixtures",
+    "fixtures",
+]
 
-FixtureKind = Literal["rod", "support"]
-"""A rod inside a turn, or a support holding a raised strand."""
+FixtureKind = Literal["rod", "support", "hold-down"]
+"""A rod inside a turn, a support holding a raised strand, or a hold-down
+holding a lowered one on the table."""
 
 ARC_STEPS = 8  # points per quarter turn of an arc
 ROD_HEADROOM = 3.0  # a rod's top stands this many string diameters above the string
+HOLD_DOWN_WIRE_MM = 1.5  # a hold-down's wire: its two legs and the bar across the strand
+_HOLD_DOWN_PLAY_MM = 0.3  # between the strand on the table and the bar, either side of the legs
 
 
 @dataclass(frozen=True)
@@ -53,7 +77,11 @@ class Fixture:
     wrap slide down it. ``walls``: a support's hook has a wall either side of
     its notch, so the strand laid on it cannot slide off sideways; a support
     under a polyline pass's own stretch has none, since the hand draws that
-    stretch along it, in line under its tension, and walls would catch it."""
+    stretch along it, in line under its tension, and walls would catch it.
+    A hold-down's ``radius`` reaches to the outsides of its legs, its
+    ``height`` is the top of its bar, its bar runs along ``heading``
+    (degrees from +x, across the strand it holds), and ``wire`` is the
+    thickness of its legs and bar."""
 
     kind: FixtureKind
     x: float
@@ -63,6 +91,16 @@ class Fixture:
     vertex: int  # the layout vertex it serves
     collar: float = 0.0
     walls: bool = True
+    heading: float = 0.0
+    wire: float = 0.0
+
+    def legs(self) -> tuple[tuple[float, float], tuple[float, float]]:
+        """Where a hold-down's two legs stand, either side of its strand (its bar
+        runs between them)."""
+        t = np.radians(self.heading)
+        off = (self.radius - self.wire / 2) * np.array([np.cos(t), np.sin(t)])
+        a, b = np.array([self.x, self.y]) - off, np.array([self.x, self.y]) + off
+        return (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
 
     def to_json(self) -> dict[str, object]:
         out: dict[str, object] = {
@@ -74,6 +112,9 @@ class Fixture:
         }
         if self.kind == "rod":
             out["collar"] = round(self.collar, 3)
+        elif self.kind == "hold-down":
+            out["heading"] = round(self.heading, 3)
+            out["wire"] = self.wire
         elif not self.walls:
             out["walls"] = False
         return out
@@ -99,6 +140,10 @@ class Fixtures:
     @property
     def supports(self) -> int:
         return sum(1 for f in self.items if f.kind == "support")
+
+    @property
+    def hold_downs(self) -> int:
+        return sum(1 for f in self.items if f.kind == "hold-down")
 
     @property
     def array(self) -> np.ndarray:
@@ -152,7 +197,8 @@ class Fixtures:
 
 
 def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
-    """Rods in every turn, supports under raised strands, and the wrapped path."""
+    """Rods in every turn, supports under raised strands, a hold-down over each
+    strand the shape staples (``Shape.stapled``), and the wrapped path."""
     lay = shape.layout
     pts = shape.array
     rod_r = rod_diameter / 2
@@ -201,6 +247,7 @@ def fixtures(shape: Shape, rod_diameter: float = ROD_DIAMETER_MM) -> Fixtures:
         for x, y, z in hooks
     ]
     items += _supports(shape, rod_r, skip=set(held))
+    items += _hold_downs(shape)
     return Fixtures(
         shape,
         tuple(items),
@@ -334,4 +381,23 @@ def _supports(shape: Shape, rod_r: float, skip: set[int]) -> list[Fixture]:
         z = pts[v][2] + t * (low[2] - pts[v][2])
         hook = float(z - lay.diameter / 2)
         out.append(Fixture("support", float(x), float(y), rod_r, hook, v, walls=v not in drawn))
+    return out
+
+
+def _hold_downs(shape: Shape) -> list[Fixture]:
+    """A hold-down across each strand the shape staples to the table: its bar
+    across the strand at the crossing, one wire's play above the strand."""
+    lay = shape.layout
+    pts = shape.array
+    wire = HOLD_DOWN_WIRE_MM
+    reach = lay.diameter / 2 + _HOLD_DOWN_PLAY_MM + wire
+    top = round(lay.diameter + _HOLD_DOWN_PLAY_MM + wire, 3)
+    out = []
+    for u in shape.stapled:
+        d = pts[u + 1][:2] - pts[u - 1][:2]  # the strand's heading; the bar across it
+        heading = float(np.degrees(np.arctan2(d[1], d[0])) + 90.0) % 180.0
+        x, y = pts[u][:2]
+        out.append(
+            Fixture("hold-down", float(x), float(y), reach, top, u, heading=heading, wire=wire)
+        )
     return out

@@ -154,6 +154,7 @@ class Plan:
             "fixture_summary": {
                 "rods": fix.rods,
                 "supports": fix.supports,
+                "hold_downs": fix.hold_downs,
                 "table_mm": [round(v, 1) for v in fix.table_area],
                 "min_clearance_mm": round(fix.min_clearance_mm, 3),
                 "weft_straight": fix.weft_straight,
@@ -258,11 +259,14 @@ def plan(
     clearance_mm: float | None = None,
     max_slope: float = MAX_SLOPE,
     lead_out_share: float = LEAD_OUT_SHARE,
+    hold_downs: bool = False,
 ) -> Plan:
     """Plan the knot: the cut and end are searched unless ``end`` is given
     (then the code is cut as written); the tip is led on past its last
     crossing, to ``lead_out_share`` of the string (0: one pitch, as the grid
-    ends it; :func:`~knotloom.layout.lead.lead_out`). Where
+    ends it; :func:`~knotloom.layout.lead.lead_out`); with ``hold_downs``, a
+    staple holds each lowered strand of the first weft passes' sheds on the
+    table (:mod:`~knotloom.planning.fixtures`). Where
     the string laid before the first weft pass, or a fixture, stands in the
     way of a bodkin pushed along that line, the next candidate as good whose
     run-up is clear is planned instead (:data:`BODKIN_TRIES`).
@@ -290,7 +294,7 @@ def plan(
     def planned(w: Weave, lay: Layout, why: str) -> Plan:
         if lead_out_share:
             lay = lead_out(lay, lead_out_share)
-        shape = heights(lay, clearance_mm, max_slope)
+        shape = heights(lay, clearance_mm, max_slope, hold_downs)
         fix = fixtures(shape)
 
         def check(curve: np.ndarray) -> Verification:
@@ -302,7 +306,7 @@ def plan(
                 alt = lay_out(w, method, pitch, diameter, closed=not open_string, priority=i)
                 alt = lead_out(alt, lead_out_share) if lead_out_share else alt
                 if alt.straight[i]:
-                    alt_fix = fixtures(heights(alt, clearance_mm, max_slope))
+                    alt_fix = fixtures(heights(alt, clearance_mm, max_slope, hold_downs))
                     configurations.append(Configuration(i + 1, alt_fix, check(alt_fix.array)))
         return Plan(
             code, w, lay, shape, fix, motion(fix), check(fix.array), check(shape.array),

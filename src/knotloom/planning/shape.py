@@ -14,7 +14,10 @@ clears its under-strand. Then each over-strand off the weft lines that a
 weft line passes under is kept level on its two hooks, half a pitch either side of the crossing,
 climbing only beyond them, where the lines kept allow it and where that
 lifts no strand the weft passes over above the chord it had (raised
-neighbours draw such a strand up, and in simulation it rode over the weft).
+neighbours draw such a strand up, and in simulation it rode over the weft),
+unless that strand is stapled to the table (``hold_downs``: the strands a
+weft line passes over that lie on the table, laid before any pass, off the
+weft lines, which a hold-down then holds there).
 Subject to that, the string is as low as it can be: the highest point
 first, then the sum of heights.
 
@@ -60,6 +63,8 @@ class Shape:
     polyline_lines: tuple[int, ...] = ()
     # the held over-strands (layout vertices, Layout.held) level between their hooks
     level_holds: tuple[int, ...] = ()
+    # the strands a weft line passes over that a hold-down keeps on the table
+    stapled: tuple[int, ...] = ()
 
     def why_not_straight(self, line: int) -> str:
         """Why weft line ``line`` is not straight in 3D ("" when it is)."""
@@ -125,10 +130,15 @@ class Shape:
 
 
 def heights(
-    layout: Layout, clearance_mm: float | None = None, max_slope: float = MAX_SLOPE
+    layout: Layout,
+    clearance_mm: float | None = None,
+    max_slope: float = MAX_SLOPE,
+    hold_downs: bool = False,
 ) -> Shape:
     """Solve for the heights. Each weft line, the first (made last) first, is
-    kept level if it can be, else straight and sloping, else given up."""
+    kept level if it can be, else straight and sloping, else given up; then,
+    with ``hold_downs``, the lowered strands are stapled where they lie, and
+    each held over-strand kept level on its hooks where it can be."""
     clearance = 1.5 * layout.diameter if clearance_mm is None else clearance_mm
     gap = (layout.diameter + clearance) * float(np.sqrt(1 + 2 * max_slope**2))
     level: list[int] = []
@@ -153,12 +163,14 @@ def heights(
     if z is None:  # no line can be straight: heights for the crossings alone
         z = _solve(layout, gap, max_slope, [], [])
     holds: list[int] = []
+    stapled = _lowered(layout, z) if hold_downs and z is not None else []
     # raising a strand's neighbours lifts it where the weft passes over it, as
-    # its chord: in simulation those strands rode up over the weft
-    low = {} if z is None else _chords(layout, z)
+    # its chord (in simulation those strands rode up over the weft), unless it
+    # is stapled down
+    low = {} if z is None else _chords(layout, z, skip=set(stapled))
     for v, on_line in layout.held.items():
         if z is not None and not on_line:
-            tried = _solve(layout, gap, max_slope, level, lines, bent, [*holds, v], low)
+            tried = _solve(layout, gap, max_slope, level, lines, bent, [*holds, v], low, stapled)
             if tried is not None:
                 z = tried
                 holds.append(v)
@@ -184,17 +196,29 @@ def heights(
         needed,
         tuple(bent),
         tuple(holds),
+        tuple(stapled),
     )
 
 
-def _chords(layout: Layout, z: np.ndarray) -> dict[int, tuple[float, float]]:
-    """For each strand a weft line passes over (its layout vertex u), the
-    weight w of its neighbour u - 1 in the chord between them, and the chord's
-    height there at heights ``z``."""
+def _lowered(layout: Layout, z: np.ndarray) -> list[int]:
+    """The strands a weft line passes over (their layout vertices) that lie on
+    the table at heights ``z``, laid before any weft pass and off the weft
+    lines: a pass must go over a hold-down's bar, never under it."""
+    first = min((line.first for line in layout.weft_lines), default=0)
+    radius = layout.diameter / 2
+    return [u for u in layout.passed_over if 0 < u < first and z[u] <= radius + 1e-6]
+
+
+def _chords(
+    layout: Layout, z: np.ndarray, skip: set[int] | frozenset[int] = frozenset()
+) -> dict[int, tuple[float, float]]:
+    """For each strand a weft line passes over (its layout vertex u) but those
+    in ``skip``, the weight w of its neighbour u - 1 in the chord between
+    them, and the chord's height there at heights ``z``."""
     lengths = np.linalg.norm(np.diff(layout.array, axis=0), axis=1)
     out = {}
     for u in layout.passed_over:
-        if 0 < u < len(z) - 1:
+        if 0 < u < len(z) - 1 and u not in skip:
             w = float(lengths[u] / (lengths[u - 1] + lengths[u]))
             out[u] = (w, float(w * z[u - 1] + (1 - w) * z[u + 1]))
     return out
@@ -228,6 +252,7 @@ def _solve(
     bent: Sequence[int] = (),
     holds: Sequence[int] = (),
     low: Mapping[int, tuple[float, float]] | None = None,
+    stapled: Sequence[int] = (),
 ) -> np.ndarray | None:
     xy = layout.array
     m = len(xy)
@@ -250,6 +275,7 @@ def _solve(
         rows.append(({i + 1: 1.0, i: -1.0}, -max_slope * run_, max_slope * run_))
     for u, (w, chord) in (low or {}).items():  # its chord no higher than this
         rows.append(({u - 1: w, u + 1: 1.0 - w}, -INF, chord + 1e-6))
+    rows.extend(({u: 1.0}, -INF, radius) for u in stapled)  # on the table, under its staple
     rows.extend(({i: 1.0, top: -1.0}, -INF, 0.0) for i in range(m))
     rows.append(({0: 1.0}, radius, radius))  # the fixed end lies on the table
     run = arc_lengths(xy)
