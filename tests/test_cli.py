@@ -15,6 +15,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from knotloom.cli import main
+from knotloom.errors import KnotInputError
 from strategies import curve_files, hostile_texts
 
 
@@ -191,6 +192,35 @@ def test_plan_writes_plan_and_svg(capsys: pytest.CaptureFixture[str], tmp_path: 
     line = data["weft_lines"][0]
     assert line["crossings"] == [5, 8, 3, 7, 1]
     assert line["end"] == data["string"]["points"][-1]
+
+
+def test_plan_with_hold_downs_writes_them_and_draws_them(
+    capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    from knotloom import schema
+
+    code, text, err = run(
+        capsys, "plan", "double-coin", "--hold-downs", "--pictures", "all", "--out", str(tmp_path)
+    )
+    assert code == 0 and not err
+    assert "11 rods, 6 supports, 2 hold-downs on" in text
+    data = json.loads((tmp_path / "plan.json").read_text())
+    staples = [f for f in data["fixtures"] if f["kind"] == "hold-down"]
+    assert len(staples) == data["fixture_summary"]["hold_downs"] == 2
+    assert all(set(f) == {"kind", "x", "y", "radius", "height", "heading", "wire"} for f in staples)
+    del staples[0]["heading"]  # a hold-down must say which way its bar runs
+    with pytest.raises(KnotInputError):
+        schema.validate(data, expected=schema.PLAN)
+    # drawn brass in the step panels, and keyed on the pinboard template
+    assert "#b8860b" in (tmp_path / "steps" / "02-warp-1.svg").read_text()
+    assert "hold-down" in (tmp_path / "steps" / "01-layout.svg").read_text()
+
+
+def test_census_hold_downs_without_plan_or_simulate_is_one_line_and_exit_2(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    code, _, err = run(capsys, "census", "--hold-downs")
+    assert code == 2 and err.strip() == "knotloom: error: --hold-downs needs --plan or --simulate"
 
 
 def test_verify_a_plan_and_a_wrong_knot(capsys: pytest.CaptureFixture[str], tmp_path: Path) -> None:

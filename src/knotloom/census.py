@@ -279,13 +279,14 @@ class PlanRow:
 PLAN_COLUMNS = tuple(f.name for f in dataclasses.fields(PlanRow) if f.name != "name")
 
 
-def plan_rows(knots: Sequence[table.TableKnot]) -> list[PlanRow]:
-    """Plan and verify each knot; a failure is recorded in its row, not raised."""
+def plan_rows(knots: Sequence[table.TableKnot], hold_downs: bool = False) -> list[PlanRow]:
+    """Plan and verify each knot (``hold_downs``: as ``plan --hold-downs``); a
+    failure is recorded in its row, not raised."""
     rows = []
     for knot in knots:
         start = time.perf_counter()
         try:
-            p = plan(read_knot(knot.name))
+            p = plan(read_knot(knot.name), hold_downs=hold_downs)
         except Exception as error:  # a census reports every failure and goes on
             seconds = round(time.perf_counter() - start, 4)
             rows.append(PlanRow.failed(knot, error, seconds))
@@ -542,17 +543,18 @@ def _at_pass(run: Any, plan_json: Mapping[str, Any]) -> str:
     return " ".join(cells)
 
 
-def sim_rows(knots: Sequence[Any], robot: str = "none") -> list[SimRow]:
-    """Plan each table knot, then tie it and untangle it in simulation, from the
-    plan's own JSON objects (the files a robot would read), with the mocap
-    hands or ``robot``'s arms (placed as ``knotloom trajectory`` places them)."""
+def sim_rows(knots: Sequence[Any], robot: str = "none", hold_downs: bool = False) -> list[SimRow]:
+    """Plan each table knot (``hold_downs``: as ``plan --hold-downs``), then tie
+    it and untangle it in simulation, from the plan's own JSON objects (the
+    files a robot would read), with the mocap hands or ``robot``'s arms
+    (placed as ``knotloom trajectory`` places them)."""
     from knotloom.sim.run import simulate  # MuJoCo: only the simulation batch needs it
     from knotloom.sim.scene import Mode, scene
 
     rows = []
     for knot in knots:
         try:
-            p = plan(read_knot(knot.name))
+            p = plan(read_knot(knot.name), hold_downs=hold_downs)
             plan_json = p.to_json()
             undo_json = untangle(p.fixtures.array, diameter=p.layout.diameter).to_json()
         except Exception as error:  # one knot's failure is a row, not the end of the batch

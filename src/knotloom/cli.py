@@ -158,6 +158,13 @@ def _build_parser() -> argparse.ArgumentParser:
         f"cord that springs back when let go (default {LEAD_OUT_SHARE:g}, measured in the "
         "README; 0: one pitch)",
     )
+    p.add_argument(
+        "--hold-downs",
+        action="store_true",
+        help="staple each strand the first weft passes go over to the table, so that it "
+        "lies where the plan says when the tip goes over it (measured with the mocap hands; "
+        "the arms avoid them, not yet measured)",
+    )
     p.set_defaults(run=_plan)
 
     p = sub.add_parser("untangle", help="plan the pulls that untie a loose knot")
@@ -325,6 +332,11 @@ def _build_parser() -> argparse.ArgumentParser:
         default="none",
         choices=("none", "scara", "panda", "panda-pair"),
         help="with --simulate: the mocap hands (none) or these arms hold the string",
+    )
+    p.add_argument(
+        "--hold-downs",
+        action="store_true",
+        help="with --plan or --simulate: plan as plan --hold-downs does",
     )
     p.add_argument(
         "--out",
@@ -596,6 +608,7 @@ def _plan(args: argparse.Namespace) -> int:
             diameter=args.diameter,
             max_slope=args.max_slope,
             lead_out_share=args.lead_out,
+            hold_downs=args.hold_downs,
         )
         _stage("planning the untangling")
         undo = untangle(result.fixtures.array, diameter=args.diameter)
@@ -650,7 +663,13 @@ def _plan_text(result: Plan, out: Path, files: Sequence[str], title: str) -> str
             f"{verdict}: {v.invariant} ({v.chirality}), Gauss code "
             f"{'matches' if v.gauss_match else 'differs'}",
             f"fixtures: {plural(result.fixtures.rods, 'rod')}, "
-            f"{plural(result.fixtures.supports, 'support')} on "
+            f"{plural(result.fixtures.supports, 'support')}"
+            + (
+                f", {plural(result.fixtures.hold_downs, 'hold-down')}"
+                if result.fixtures.hold_downs
+                else ""
+            )
+            + " on "
             f"{result.fixtures.table_area[0]:.0f} x {result.fixtures.table_area[1]:.0f} mm; "
             f"re-grasps {result.motion.regrasps} (naive {result.motion.naive_regrasps}, "
             f"one crossing at a time {result.motion.one_by_one_regrasps}); "
@@ -875,6 +894,8 @@ def _census(args: argparse.Namespace) -> None:
         raise KnotInputError("--jobs must be at least 1")
     if args.robot != "none" and not args.simulate:
         raise KnotInputError("--robot needs --simulate")
+    if args.hold_downs and not (args.plan or args.simulate):
+        raise KnotInputError("--hold-downs needs --plan or --simulate")
     if args.scheduler and args.engine == "process":
         raise KnotInputError("--scheduler needs --engine ray or dask")
     from knotloom.batch.engines import cpus
@@ -911,12 +932,16 @@ def _census(args: argparse.Namespace) -> None:
     tuples = [r.as_tuple() for r in rows]
     plans: list[census.PlanRow] = []
     if args.plan:
-        plans = batch("plan", 25, census.plan_rows)
+        plans = batch("plan", 25, functools.partial(census.plan_rows, hold_downs=args.hold_downs))
         columns += census.PLAN_COLUMNS
         tuples = [t + p.as_tuple() for t, p in zip(tuples, plans, strict=True)]
     sims: list[SimRow] = []
     if args.simulate:
-        sims = batch("simulate", 4, functools.partial(census.sim_rows, robot=args.robot))
+        sims = batch(
+            "simulate",
+            4,
+            functools.partial(census.sim_rows, robot=args.robot, hold_downs=args.hold_downs),
+        )
         columns += census.SIM_COLUMNS[1:]
         tuples = [t + dataclasses.astuple(s)[1:] for t, s in zip(tuples, sims, strict=True)]
     if out is not None:
