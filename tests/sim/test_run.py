@@ -169,6 +169,31 @@ def test_the_issues_knots_tie_and_untangle(name: str) -> None:
         schema.validate(json.loads(json.dumps(r.to_json())))
 
 
+def test_hold_downs_keep_the_shed_where_the_weft_goes_over() -> None:
+    """The double coin's weft goes over two strands laid on the table between
+    raised ones; unheld, the taut string lifts the first into its chord and
+    the tip passes it at a third of the planned gap. Stapled down, both keep
+    80 % of it as the tip passes, and the knot still ties."""
+    shares = {}
+    for held in (False, True):
+        p = plan(read_knot("double-coin"), hold_downs=held)
+        plan_json = p.to_json()
+        s = scene(plan_json, "tie")
+        assert ('name="holddown' in s.xml) == held
+        r = simulate(s)
+        assert r.success, r.failure
+        removed = plan_json["weave"]["removal_order"]
+        over = {str(label) for label, sign in removed if sign == "+"}
+        shares[held] = [
+            c.at_pass_mm / c.planned_mm
+            for c in r.crossings
+            if str(c.label) in over and c.at_pass_mm is not None
+        ]
+        assert len(shares[held]) == 2
+    assert min(shares[False]) < 0.5
+    assert min(shares[True]) >= 0.8
+
+
 @pytest.mark.slow
 def test_a_pull_that_stops_taut_pulls_on_once_the_pins_are_out() -> None:
     # 8_19's one pull wraps the string taut round its five pins with the tail
@@ -197,6 +222,9 @@ def _hostile(plan_json: dict, undo_json: dict, case: str) -> tuple[str, str, lis
         rod["height"] = 1e999
     elif case == "rod_radius_1e300":
         rod["radius"] = 1e300
+    elif case == "hold_down_no_taller_than_its_wire":  # MuJoCo's error ran over two lines
+        staple = {"kind": "hold-down", "radius": 4.0, "height": 0.75, "heading": 0.0, "wire": 1.5}
+        p["fixtures"].append(staple | {"x": rod["x"], "y": rod["y"]})
     elif case == "diameter_as_a_string":
         p["string"]["diameter"] = "4"
     elif case == "waypoint_at_1e12_mm":
@@ -222,6 +250,7 @@ CASES = [
     "infinite_rod_height",
     "rod_height_1e999",
     "rod_radius_1e300",
+    "hold_down_no_taller_than_its_wire",
     "diameter_as_a_string",
     "waypoint_at_1e12_mm",
     "plan_string_of_10_5_points",

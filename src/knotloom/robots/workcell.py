@@ -161,7 +161,7 @@ def _fixture_geoms(spec: mujoco.MjSpec, fixtures: Sequence[Mapping[str, Any]]) -
             g = spec.worldbody.add_geom(
                 name=f"rod{k}", type=mujoco.mjtGeom.mjGEOM_CYLINDER, size=[rad, h / 2, 0]
             )
-        elif f.get("kind") == "support":
+        elif f.get("kind") in ("support", "hold-down"):  # a hold-down as the box round it
             g = spec.worldbody.add_geom(
                 name=f"support{k}", type=mujoco.mjtGeom.mjGEOM_BOX, size=[rad, rad, h / 2]
             )

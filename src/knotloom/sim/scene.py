@@ -181,8 +181,9 @@ def scene(
     except KnotInputError:
         raise
     except (KeyError, TypeError, ValueError, IndexError, StopIteration, ArithmeticError) as error:
+        said = " ".join(str(error).split())  # MuJoCo's compiler errors run over lines
         raise KnotInputError(
-            f"the plan files are malformed ({type(error).__name__}: {error})"
+            f"the plan files are malformed ({type(error).__name__}: {said})"
         ) from None
 
 
@@ -598,6 +599,8 @@ def mjcf(
                      pos=_nums((x, y, collar - 0.5 * MM)), rgba=".55 .6 .68 1")  # fmt: skip
         elif f["kind"] == "support":
             _hook(world, k, f, diameter_mm)
+        elif f["kind"] == "hold-down":
+            _staple(world, k, f)
     flex = _sub(world, "flexcomp", name="rope", type="grid", dim="1", count=f"{n} 1 1",
                 spacing=f"{spacing_mm * MM:.8g} 0.01 0.01",
                 pos=_nums((s1[0] + length / 2, s1[1], s1[2]), ".8g"), radius=f"{r:.5g}",
@@ -645,6 +648,24 @@ def _hook(world: ET.Element, k: int, f: Mapping[str, Any], diameter_mm: float) -
         _sub(world, "geom", name=f"support{k}_wall{(side + 1) // 2}", type="box",
              size=_nums((rad, wall, d / 2)), pos=_nums((x - s * off, y + c * off, h + d / 2)),
              euler=turn, rgba=".16 .62 .56 1")  # fmt: skip
+
+
+def _staple(world: ET.Element, k: int, f: Mapping[str, Any]) -> None:
+    """A hold-down as a staple: two legs from the table, ``f["wire"]`` thick,
+    either side of the strand, and the bar between their tops along
+    ``f["heading"]`` (degrees), its top at the planned height."""
+    x, y, reach, top, wire = (f[key] * MM for key in ("x", "y", "radius", "height", "wire"))
+    heading = math.radians(float(f["heading"]))
+    u = np.array([math.cos(heading), math.sin(heading)])
+    legs = [np.array([x, y]) + side * (reach - wire / 2) * u for side in (-1, 1)]
+    bar = top - wire / 2
+    if bar <= wire / 2:
+        raise KnotInputError(f"plan.json: fixture {k}, a hold-down, is no taller than its wire")
+    _sub(world, "geom", name=f"holddown{k}", type="capsule", size=f"{wire / 2:.5g}",
+         fromto=_nums((*legs[0], bar, *legs[1], bar)), rgba=".78 .63 .2 1")  # fmt: skip
+    for n, leg in enumerate(legs):
+        _sub(world, "geom", name=f"holddown{k}_leg{n}", type="cylinder", size=f"{wire / 2:.5g}",
+             fromto=_nums((*leg, 0.0, *leg, bar)), rgba=".78 .63 .2 1")  # fmt: skip
 
 
 def _sub(parent: ET.Element, tag: str, **attributes: str) -> ET.Element:
