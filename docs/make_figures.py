@@ -2,10 +2,11 @@
 
     python docs/make_figures.py [--check]
 
-Plans the double coin, 7_1, 8_19 and 6_1 as KnotInfo writes it (``--end
-right``) with ``--pictures all`` into a temporary directory, as a user would,
-and copies the pictures the README shows into ``docs/double-coin/``,
-``docs/7_1/``, ``docs/8_19/``, ``docs/6_1-right/`` and ``docs/*-layout.svg``. With
+Plans the double coin (bare and ``--hold-downs``), 7_1, 8_19 and 6_1 as
+KnotInfo writes it (``--end right``) with ``--pictures all`` into a temporary
+directory, as a user would, and copies the pictures the README shows into
+``docs/double-coin/``, ``docs/double-coin-hold-downs/``, ``docs/7_1/``,
+``docs/8_19/``, ``docs/6_1-right/`` and ``docs/*-layout.svg``. With
 ``--check`` it copies nothing and fails if an SVG there differs from what the
 plans draw now (the PNGs, matplotlib's, differ from one version to the next).
 """
@@ -26,8 +27,12 @@ SHOWN = {
     "7_1": ["03-weft-1.svg", "04-untangle-1-rod.svg", "view3d.png"],
     "8_19": ["03-weft-1.svg"],
     "6_1-right": ["03-weft-1.svg"],
+    "double-coin-hold-downs": ["02-warp-1.svg", "view3d.png"],
 }  # fmt: skip
-PLAN = {"6_1-right": ["6_1", "--end", "right"]}  # what to plan, where not the name alone
+PLAN = {  # what to plan, where not the name alone
+    "6_1-right": ["6_1", "--end", "right"],
+    "double-coin-hold-downs": ["double-coin", "--hold-downs"],
+}
 
 
 def main() -> None:

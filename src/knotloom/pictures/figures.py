@@ -19,7 +19,7 @@ import numpy as np
 from matplotlib.figure import Figure
 
 from knotloom.files import atomic_path
-from knotloom.pictures.svg import ROD, STRING, SUPPORT, WEFT
+from knotloom.pictures.svg import HOLD_DOWN, ROD, STRING, SUPPORT, WEFT
 from knotloom.planning.fixtures import Fixtures
 
 __all__ = ["FrameWriter", "draw_fixtures", "view3d", "write_centreline"]
@@ -32,9 +32,15 @@ if TYPE_CHECKING:
 
 
 def draw_fixtures(ax: plt.Axes, fix: Fixtures) -> None:
+    """Rods and supports beneath the string, hold-downs (a staple's bar) over it."""
     for f in fix.items:
         if f.kind == "rod":
             ax.add_patch(plt.Circle((f.x, f.y), f.radius, color=ROD, zorder=1.5))
+        elif f.kind == "hold-down":
+            (ax_, ay), (bx, by) = f.legs()
+            width = 2 * f.wire * 72 / 25.4  # points, at the 1:1 scale of the pinboard
+            ax.plot([ax_, bx], [ay, by], color=HOLD_DOWN, lw=width, solid_capstyle="round",
+                    zorder=3)  # fmt: skip
         else:
             ax.add_patch(
                 plt.Rectangle(
@@ -57,6 +63,11 @@ def view3d(fix: Fixtures, title: str = "") -> Figure:
         span = fix.between(line.first, line.last)
         ax.plot(span[:, 0], span[:, 1], span[:, 2], color=WEFT, lw=5, alpha=0.6)
     for f in fix.items:
+        if f.kind == "hold-down":  # the staple: up one leg, across, down the other
+            (ax_, ay), (bx, by) = f.legs()
+            ax.plot([ax_, ax_, bx, bx], [ay, ay, by, by], [0, f.height, f.height, 0],
+                    color=HOLD_DOWN, lw=2)  # fmt: skip
+            continue
         color = ROD if f.kind == "rod" else SUPPORT
         ax.plot([f.x, f.x], [f.y, f.y], [0, f.height], color=color, lw=4 if f.kind == "rod" else 3)
     ax.set_xlabel("x (mm)")

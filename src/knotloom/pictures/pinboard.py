@@ -51,6 +51,11 @@ def pinboard_pages(fix: Fixtures, moves: MotionPlan, title: str) -> Iterator[Fig
         + "; ".join(f"{n} {SAYS[ph.kind]}" for n, ph in enumerate(moves.phases, 1))
         + ". The string breaks where it passes under; each support is marked with its height."
     )
+    if fix.hold_downs:
+        key += (
+            " A brass bar is a hold-down: pin a staple across the strand there once it is "
+            "laid, before the weft passes over it."
+        )
     cord = float(np.linalg.norm(np.diff(pts, axis=0), axis=1).sum())
     key += f" Cut {cord + 100:.0f} mm of cord: the path in 3D is {cord:.0f} mm, and 100 mm to hold."
     key = textwrap.fill(key, 140)

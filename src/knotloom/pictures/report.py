@@ -8,7 +8,7 @@ from collections.abc import Mapping
 
 import numpy as np
 
-from knotloom.pictures.svg import ROD, STRING, SUPPORT, WEFT
+from knotloom.pictures.svg import HOLD_DOWN, ROD, STRING, SUPPORT, WEFT
 from knotloom.pictures.words import SAYS
 from knotloom.planning.fixtures import Fixtures
 from knotloom.planning.motion import MotionPlan
@@ -32,15 +32,22 @@ def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: Mapping[s
             line={"color": STRING, "width": 8},
         )
     ]
-    for kind, color in (("rod", ROD), ("support", SUPPORT)):
+    for kind, color in (("rod", ROD), ("support", SUPPORT), ("hold-down", HOLD_DOWN)):
         xs: list[float | None] = []
         ys: list[float | None] = []
         zs: list[float | None] = []
         for f in fix.items:
-            if f.kind == kind:
+            if f.kind == kind == "hold-down":  # the staple: a leg, the bar, a leg
+                (ax, ay), (bx, by) = f.legs()
+                xs += [ax, ax, bx, bx, None]
+                ys += [ay, ay, by, by, None]
+                zs += [0.0, f.height, f.height, 0.0, None]
+            elif f.kind == kind:
                 xs += [f.x, f.x, None]
                 ys += [f.y, f.y, None]
                 zs += [0.0, f.height, None]
+        if kind == "hold-down" and not xs:
+            continue
         traces.append(
             go.Scatter3d(
                 x=xs,

@@ -24,7 +24,16 @@ import numpy as np
 
 from knotloom.files import plural
 from knotloom.pictures.canvas import Canvas
-from knotloom.pictures.svg import CELL, CENTRED, ROD, STRING, SUPPORT, WEFT, label_crossings
+from knotloom.pictures.svg import (
+    CELL,
+    CENTRED,
+    HOLD_DOWN,
+    ROD,
+    STRING,
+    SUPPORT,
+    WEFT,
+    label_crossings,
+)
 from knotloom.planning.fixtures import Fixtures
 from knotloom.planning.motion import MotionPlan
 from knotloom.planning.untangle import Untangle
@@ -59,8 +68,14 @@ def _fixtures(canvas: Canvas, fix: Fixtures) -> None:
     for f in fix.items:
         if f.kind == "rod":
             canvas.circle((f.x, f.y), f.radius, fill=ROD)
-        else:
+        elif f.kind == "support":
             canvas.square((f.x, f.y), f.radius, SUPPORT)
+
+
+def _hold_downs(canvas: Canvas, fix: Fixtures) -> None:
+    for f in fix.items:
+        if f.kind == "hold-down":
+            canvas.polyline(f.legs(), HOLD_DOWN, 2 * f.wire)
 
 
 def _board(fix: Fixtures, title: str, laid_upto: int = -1) -> Canvas:
@@ -72,7 +87,13 @@ def _board(fix: Fixtures, title: str, laid_upto: int = -1) -> Canvas:
     passages = fix.passage_points()
     under = {i for i, over in zip(passages, lay.weave.code.over, strict=True) if not over}
     width = max(lay.diameter, lay.pitch / 10)
+    # a hold-down is over its strand and under the weft that passes over it: on
+    # top while that weft is yet to come (dashed), else beneath it
+    if laid_upto < 0:
+        _hold_downs(canvas, fix)
     canvas.string(pts, under, STRING, width, dashed_from=laid_upto)
+    if laid_upto >= 0:
+        _hold_downs(canvas, fix)
     label_crossings(canvas, pts, passages, lay)
     _ends(canvas, pts, lay.pitch)
     return canvas
@@ -83,8 +104,9 @@ def step_panels(fix: Fixtures, moves: MotionPlan, undo: Untangle | None = None) 
     lay = fix.shape.layout
     pts = fix.array
     width = max(lay.diameter, lay.pitch / 10)
-    rods, supports = plural(fix.rods, "rod"), plural(fix.supports, "support")
-    canvas = _board(fix, f"1. Layout and fixtures: {rods}, {supports}")
+    counted = [plural(fix.rods, "rod"), plural(fix.supports, "support")]
+    counted += [plural(fix.hold_downs, "hold-down")] if fix.hold_downs else []
+    canvas = _board(fix, f"1. Layout and fixtures: {', '.join(counted)}")
     for line in lay.weft_lines:  # a polyline line bends round its corner rods
         canvas.polyline(fix.between(line.first, line.last), WEFT, width * 3, opacity=0.3)
     out = [StepPanel("01-layout", canvas.svg())]

@@ -19,6 +19,7 @@ from knotloom.pictures.canvas import Canvas
 __all__ = [
     "CELL",
     "CENTRED",
+    "HOLD_DOWN",
     "ROD",
     "STRING",
     "SUPPORT",
@@ -34,6 +35,7 @@ STRING = "#1b2a41"
 CELL = "#5c7c8a"
 ROD = "#8d99ae"
 SUPPORT = "#2a9d8f"
+HOLD_DOWN = "#b8860b"  # a brass staple
 CENTRED = {"dominant-baseline": "central"}
 
 
