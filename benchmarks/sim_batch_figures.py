@@ -9,9 +9,10 @@ files. Either way it prints the tables and rewrites the README between
 :mod:`readme`), so the figures there are the rows' and cannot go stale; the
 same for ``sim-at-pass``: over the mocap batch's weft crossings, the
 simulated separation when the tip went through each (``tie_at_pass``) as a
-share of the planned one.
+share of the planned one, and the same over ``sim-none-hold-downs.csv``, the
+mocap batch of plans with hold-downs (``--run --hold-downs``).
 
-    PYTHONPATH=src python benchmarks/sim_batch_figures.py [--run] [--jobs 2]
+    PYTHONPATH=src python benchmarks/sim_batch_figures.py [--run [--hold-downs]] [--jobs 2]
 """
 
 from __future__ import annotations
@@ -29,22 +30,29 @@ from readme import rewrite
 
 RESULTS = Path(__file__).resolve().parent / "results"
 HOLDERS = {"none": "mocap hands (`--robot none`)", "scara": "scara", "panda-pair": "panda-pair"}
+NAMED = HOLDERS | {"none-hold-downs": "mocap hands, plans with hold-downs (`plan --hold-downs`)"}
 FOUR = {"3_1": "3_1", "4_1": "4_1", "7_1": "7_1", "8_18": "double coin"}
+HELD = "-hold-downs"  # the rows of plans with hold-downs (``plan --hold-downs``)
 
 
-def run(robot: str, max_crossings: int, jobs: int) -> None:
-    out = RESULTS / f"sim-{robot}.csv"
+def run(robot: str, max_crossings: int, jobs: int, hold_downs: bool = False) -> None:
+    out = RESULTS / f"sim-{robot}{HELD if hold_downs else ''}.csv"
     cmd = [sys.executable, "-m", "knotloom", "census", "--simulate", "--robot", robot]
     cmd += ["--max-crossings", str(max_crossings), "--jobs", str(jobs), "--out", str(out)]
+    cmd += ["--hold-downs"] if hold_downs else []
     print("+", " ".join(cmd), flush=True)
     subprocess.run(cmd, check=True, env=os.environ | {"MUJOCO_GL": "egl"})
 
 
-def run_knots(robot: str, names: list[str], keep_others: bool = False) -> None:
+def run_knots(
+    robot: str, names: list[str], keep_others: bool = False, hold_downs: bool = False
+) -> None:
     """Only these knots (a batch too long for the time at hand), in this
     process; with ``keep_others`` their rows replace theirs in the batch's
     file and every other row stays (only for a change that leaves the other
-    knots' plans and bases as they were: check that first)."""
+    knots' plans and bases as they were: check that first). ``hold_downs``
+    plans them as ``plan --hold-downs`` and keeps the rows in
+    ``sim-R-hold-downs.csv``."""
     import dataclasses
 
     from knotloom import census
@@ -53,8 +61,8 @@ def run_knots(robot: str, names: list[str], keep_others: bool = False) -> None:
 
     os.environ.setdefault("MUJOCO_GL", "egl")
     print(f"+ census.sim_rows({names}, robot={robot!r})", flush=True)
-    got = census.sim_rows([table.knot(n) for n in names], robot=robot)
-    out = RESULTS / f"sim-{robot}.csv"
+    got = census.sim_rows([table.knot(n) for n in names], robot=robot, hold_downs=hold_downs)
+    out = RESULTS / f"sim-{robot}{HELD if hold_downs else ''}.csv"
     if not keep_others:
         write_rows(out, census.SIM_COLUMNS, [dataclasses.astuple(r) for r in got])
         return
@@ -76,7 +84,7 @@ def tables(batches: dict[str, list[dict[str, str]]]) -> str:
         untangled = sum(r["untangle_success"] == "True" for r in got)
         n = len(got)
         scope = "" if n > len(FOUR) else " (only the four knots above)"
-        lines.append(f"| {HOLDERS[robot]}{scope} | {tied} of {n} | {untangled} of {n} |")
+        lines.append(f"| {NAMED[robot]}{scope} | {tied} of {n} | {untangled} of {n} |")
     failed = [
         f"| {robot} | {r['name']} | {run} | {r[f'{run}_grasps']} | "
         + r[f"{run}_failure"].replace("|", "/")
@@ -115,12 +123,61 @@ def four(batches: dict[str, list[dict[str, str]]]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def at_pass(got: list[dict[str, str]]) -> str:
-    """The shed as the tip went through it: over every weft crossing of the
-    batch, the simulated separation at the pass over the planned one, its
-    distribution where the weft goes under a held strand and where it goes
-    over a laid one, the ten lowest below 50 % of it and how many more are
-    below 50 % and 80 %."""
+def at_pass(batches: dict[str, list[dict[str, str]]]) -> str:
+    """The shed as the tip went through it: over every weft crossing of each
+    batch (its plans named by the key: "" for the default ones), the simulated
+    separation at the pass over the planned one, its distribution where the
+    weft goes under a held strand and where it goes over a laid one; then, for
+    the first batch, the ten lowest below 50 % of it and how many more are
+    below 50 % and 80 %, and the crossings never passed."""
+    lines = [
+        "| plans | the weft goes | crossings passed | knots | min | lower quartile | median "
+        "| upper quartile | max | at least 80 % |",
+        "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
+    ]
+    tails: list[str] = []
+    for plans, got in batches.items():
+        shares, missed = _shares(got)
+        for side, what in (("under", "under a held strand"), ("over", "over a laid strand")):
+            values = sorted(v for v, _, _ in shares[side])
+            if not values:
+                continue
+            knots = len({name for _, name, _ in shares[side]})
+            lines.append(
+                f"| {plans or 'default'} | {what} | {len(values)} | {knots} | "
+                + " | ".join(
+                    f"{100 * q:.0f} %" for q in np.quantile(values, (0, 0.25, 0.5, 0.75, 1))
+                )
+                + f" | {sum(v >= 0.8 for v in values)} of {len(values)} |"
+            )
+        low = sorted((v, name, label, side) for side in shares for v, name, label in shares[side])
+        half = [
+            f"{name} {label} ({side}): {100 * v:.0f} %" for v, name, label, side in low if v < 0.5
+        ]
+        between = sum(0.5 <= v < 0.8 for v, *_ in low)
+        who = f"{plans or 'default'} plans"
+        if half:
+            more = f"; {len(half) - 10} more below 50 %" if len(half) > 10 else ""
+            tails.append(
+                f"Lowest, {who}: " + "; ".join(half[:10]) + f"{more}; {between} more below 80 %."
+            )
+        else:
+            under = [
+                f"{name} {label} ({side}): {100 * v:.0f} %"
+                for v, name, label, side in low
+                if v < 0.8
+            ]
+            tails.append(f"Lowest, {who}: none below 50 %; below 80 %: " + "; ".join(under) + ".")
+        if missed:
+            tails.append(f"Never passed, {who} (the tie stopped first): " + "; ".join(missed) + ".")
+    if len(lines) == 2:
+        return "no `tie_at_pass` in the rows: run the batch with `--run`\n"
+    return "\n".join([*lines, "", *"\n\n".join(tails).split("\n")]) + "\n"
+
+
+def _shares(got: list[dict[str, str]]) -> tuple[dict[str, list[tuple[float, str, str]]], list[str]]:
+    """Each weft crossing's simulated share of its planned gap as the tip passed,
+    by the side the weft goes, and the crossings the tip never passed."""
     shares: dict[str, list[tuple[float, str, str]]] = {"under": [], "over": []}
     missed: list[str] = []
     for r in got:
@@ -131,33 +188,7 @@ def at_pass(got: list[dict[str, str]]) -> str:
                 missed.append(f"{r['name']} crossing {label}")
             else:
                 shares[side].append((float(at) / float(planned), r["name"], label))
-    if not any(shares.values()):
-        return "no `tie_at_pass` in the rows: run the batch with `--run`\n"
-
-    lines = [
-        "| the weft goes | crossings passed | knots | min | lower quartile | median "
-        "| upper quartile | max | at least 80 % |",
-        "| --- | --- | --- | --- | --- | --- | --- | --- | --- |",
-    ]
-    for side, what in (("under", "under a held strand"), ("over", "over a laid strand")):
-        values = sorted(v for v, _, _ in shares[side])
-        if not values:
-            continue
-        knots = len({name for _, name, _ in shares[side]})
-        lines.append(
-            f"| {what} | {len(values)} | {knots} | "
-            + " | ".join(f"{100 * q:.0f} %" for q in np.quantile(values, (0, 0.25, 0.5, 0.75, 1)))
-            + f" | {sum(v >= 0.8 for v in values)} of {len(values)} |"
-        )
-    low = sorted((v, name, label, side) for side in shares for v, name, label in shares[side])
-    half = [f"{name} {label} ({side}): {100 * v:.0f} %" for v, name, label, side in low if v < 0.5]
-    between = sum(0.5 <= v < 0.8 for v, *_ in low)
-    if half:
-        more = f"; {len(half) - 10} more below 50 %" if len(half) > 10 else ""
-        lines += ["", "Lowest: " + "; ".join(half[:10]) + f"{more}; {between} more below 80 %."]
-    if missed:
-        lines += ["", "Never passed (the tie stopped first): " + "; ".join(missed) + "."]
-    return "\n".join(lines) + "\n"
+    return shares, missed
 
 
 def main() -> None:
@@ -170,20 +201,28 @@ def main() -> None:
     parser.add_argument(
         "--keep-others", action="store_true", help="with --knots: replace only their rows"
     )
+    parser.add_argument(
+        "--hold-downs", action="store_true", help="with --run: plan with hold-downs (mocap only)"
+    )
     args = parser.parse_args()
     if args.run:
         RESULTS.mkdir(exist_ok=True)
-        for robot in args.robot or HOLDERS:
+        for robot in ["none"] if args.hold_downs else args.robot or HOLDERS:
             if args.knots:
-                run_knots(robot, args.knots.split(","), args.keep_others)
+                run_knots(robot, args.knots.split(","), args.keep_others, args.hold_downs)
             else:
-                run(robot, args.max_crossings, args.jobs)
+                run(robot, args.max_crossings, args.jobs, args.hold_downs)
     batches = {robot: rows(robot) for robot in HOLDERS if (RESULTS / f"sim-{robot}.csv").exists()}
     if not batches:
         sys.exit("no batch rows in benchmarks/results: run with --run first")
-    texts = [("sim-four", four(batches)), ("sim-batch", tables(batches))]
+    stapled = f"none{HELD}"
+    held = {stapled: rows(stapled)} if (RESULTS / f"sim-{stapled}.csv").exists() else {}
+    texts = [("sim-four", four(batches)), ("sim-batch", tables(batches | held))]
     if "none" in batches:
-        texts.append(("sim-at-pass", at_pass(batches["none"])))
+        shed = {"": batches["none"]}
+        if held:
+            shed["with hold-downs"] = held[stapled]
+        texts.append(("sim-at-pass", at_pass(shed)))
     for name, text in texts:
         print(text)
         rewrite(name, text, "sim_batch_figures.py")
