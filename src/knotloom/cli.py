@@ -161,9 +161,9 @@ def _build_parser() -> argparse.ArgumentParser:
     p.add_argument(
         "--hold-downs",
         action="store_true",
-        help="staple each strand the first weft passes go over to the table, so that it "
-        "lies where the plan says when the tip goes over it (measured with the mocap hands; "
-        "the arms avoid them, not yet measured)",
+        help="staple to the table each strand laid before the first weft pass that a pass "
+        "goes over, so that it lies where the plan says when the tip goes over it (measured "
+        "with the mocap hands; the arms avoid them, not yet measured)",
     )
     p.set_defaults(run=_plan)
 

@@ -265,8 +265,8 @@ def plan(
     (then the code is cut as written); the tip is led on past its last
     crossing, to ``lead_out_share`` of the string (0: one pitch, as the grid
     ends it; :func:`~knotloom.layout.lead.lead_out`); with ``hold_downs``, a
-    staple holds each lowered strand of the first weft passes' sheds on the
-    table (:mod:`~knotloom.planning.fixtures`). Where
+    staple holds on the table each strand laid before the first weft pass
+    that a pass goes over (:mod:`~knotloom.planning.fixtures`). Where
     the string laid before the first weft pass, or a fixture, stands in the
     way of a bodkin pushed along that line, the next candidate as good whose
     run-up is clear is planned instead (:data:`BODKIN_TRIES`).
