@@ -1,8 +1,8 @@
 """Planning: from a knot to a verified plan a robot or a person can carry out.
 
 :func:`plan` (:mod:`~knotloom.planning.pipeline`) runs the stages: the cut and
-end, the layout, the heights (:mod:`~knotloom.planning.shape`), the rods and
-supports (:mod:`~knotloom.planning.fixtures`), the gripper's phases
+end, the layout, the heights (:mod:`~knotloom.planning.shape`), the rods,
+supports and hold-downs (:mod:`~knotloom.planning.fixtures`), the gripper's phases
 (:mod:`~knotloom.planning.motion`) and the verification. :func:`untangle`
 (:mod:`~knotloom.planning.untangle`) plans the pulls that undo a loose knot.
 """
