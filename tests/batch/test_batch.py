@@ -1,6 +1,7 @@
 from __future__ import annotations
 
 import dataclasses
+import functools
 import importlib.util
 import json
 import tempfile
@@ -24,6 +25,10 @@ class Row:
 
 def _square(chunk: Sequence[int]) -> list[Row]:
     return [Row(str(x), x * x / 2) for x in chunk]
+
+
+def _power(chunk: Sequence[int], exponent: int) -> list[Row]:
+    return [Row(str(x), float(x**exponent)) for x in chunk]
 
 
 def test_a_run_reads_finished_parts_back_and_runs_only_the_rest(tmp_path: Path) -> None:
@@ -64,6 +69,11 @@ def test_an_engine_gives_the_process_pools_rows_or_says_what_it_needs(engine: st
         return
     rows = census.census(max_crossings=9, chunk=20, jobs=2, engine=engine)
     assert rows == census.census(max_crossings=9, chunk=20)
+    # the census gives its plan and simulation work as functools.partial
+    # objects, which ray.remote refused until each task applied them
+    chunks = [[i, i + 1] for i in range(0, 6, 2)]
+    work = functools.partial(_power, exponent=3)
+    assert run(work, chunks, jobs=2, engine=engine) == run(work, chunks)
 
 
 @settings(max_examples=40, deadline=None)

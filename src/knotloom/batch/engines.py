@@ -190,8 +190,9 @@ def _ray(
         for signum, handler in handlers.items():
             signal.signal(signum, handler)
     try:
-        remote = ray.remote(num_cpus=1)(work)
-        pending = {remote.remote(chunk): i for i, chunk in chunks.items()}
+        # a task is a function, not the functools.partial a census may be given
+        remote = ray.remote(num_cpus=1)(_apply)
+        pending = {remote.remote(work, chunk): i for i, chunk in chunks.items()}
         while pending:
             ready, _ = ray.wait(list(pending), num_returns=1)
             for ref in ready:
@@ -199,6 +200,10 @@ def _ray(
     finally:
         if started:
             ray.shutdown()
+
+
+def _apply(work: Work, chunk: Sequence[Any]) -> list[Any]:
+    return work(chunk)
 
 
 def _handlers() -> dict[int, Any]:
