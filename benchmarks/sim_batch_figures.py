@@ -169,7 +169,11 @@ def at_pass(batches: dict[str, list[dict[str, str]]]) -> str:
             ]
             tails.append(f"Lowest, {who}: none below 50 %; below 80 %: " + "; ".join(under) + ".")
         if missed:
-            tails.append(f"Never passed, {who} (the tie stopped first): " + "; ".join(missed) + ".")
+            tails.append(
+                f"Never seen passed, {who} (the tie stopped first, or the tip went by unseen): "
+                + "; ".join(missed)
+                + "."
+            )
     if len(lines) == 2:
         return "no `tie_at_pass` in the rows: run the batch with `--run`\n"
     return "\n".join([*lines, "", *"\n\n".join(tails).split("\n")]) + "\n"
