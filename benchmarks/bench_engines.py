@@ -1,7 +1,7 @@
 """``census --plan`` over a seeded sample of 14- and 15-crossing knots on each
 engine, side by side: wall time, knots per second, plans verified.
 
-    python benchmarks/bench_engines.py [--sample 20000] [--engines process,ray] [--readme]
+    python benchmarks/bench_engines.py [--sample 5000] [--engines process,ray] [--readme]
 
 Each engine runs the same command a user would, ``knotloom census
 --min-crossings 14 --max-crossings 15 --sample N --plan --jobs 2 --engine E``,
@@ -23,7 +23,7 @@ from readme import rewrite
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--sample", type=int, default=20000)
+    parser.add_argument("--sample", type=int, default=5000)
     parser.add_argument("--engines", default="process,ray")
     parser.add_argument("--jobs", type=int, default=2)
     parser.add_argument("--readme", action="store_true", help="rewrite the README's block")
