@@ -1042,6 +1042,12 @@ def _simulation(args: argparse.Namespace, plan_json: Any, undo_json: Any, mode: 
         print(f"knotloom: error: {error}", file=sys.stderr)
         return 1
     print(_sim_text(result, directory, files))
+    short = _shed_short(result)
+    if mode == "tie" and short and not any(f["kind"] == "hold-down" for f in plan_json["fixtures"]):
+        print(
+            f"under 80 % of the plan as the tip went through: crossing {', '.join(short)}; "
+            "knotloom plan --hold-downs staples the strands a pass goes over to the table"
+        )
     for line in notes:
         print(line)
     if result.interrupted:
@@ -1092,6 +1098,16 @@ def _closed_loop(
 
     loop = untangle_closed_loop(plan_json, noise_mm=args.noise, seed=args.seed, run=run)
     return shown[-1], loop.result, loop.notes
+
+
+def _shed_short(result: Simulation) -> list[str]:
+    """The crossings that kept less than 80 % of their planned gap as the tip
+    passed, each with what it kept."""
+    return [
+        f"{c.label} ({c.at_pass_mm:.1f} mm)"
+        for c in result.crossings
+        if c.at_pass_mm is not None and c.at_pass_mm < 0.8 * c.planned_mm
+    ]
 
 
 def _sim_text(result: Simulation, directory: Path, files: Sequence[str]) -> str:

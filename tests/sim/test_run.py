@@ -169,25 +169,32 @@ def test_the_issues_knots_tie_and_untangle(name: str) -> None:
         schema.validate(json.loads(json.dumps(r.to_json())))
 
 
-def test_hold_downs_keep_the_shed_where_the_weft_goes_over() -> None:
+def test_hold_downs_keep_the_shed_where_the_weft_goes_over(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
     """The double coin's weft goes over two strands laid on the table between
     raised ones; unheld, the taut string lifts the first into its chord and
-    the tip passes it at a third of the planned gap. Stapled down, both keep
-    80 % of it as the tip passes, and the knot still ties."""
+    the tip passes it at a third of the planned gap, and ``simulate`` says
+    what would hold it. Stapled down, both keep 80 % of it as the tip
+    passes, and the knot still ties."""
     shares = {}
     for held in (False, True):
-        p = plan(read_knot("double-coin"), hold_downs=held)
-        plan_json = p.to_json()
-        s = scene(plan_json, "tie")
-        assert ('name="holddown' in s.xml) == held
-        r = simulate(s)
-        assert r.success, r.failure
+        out = tmp_path / f"held-{held}"
+        assert main(["plan", "double-coin", *(["--hold-downs"] * held), "--out", str(out)]) == 0
+        capsys.readouterr()
+        assert main(["simulate", str(out)]) == 0
+        said = capsys.readouterr().out
+        assert ("plan --hold-downs staples" in said) != held
+        assert ('name="holddown' in (out / "scene-tie.xml").read_text()) == held
+        plan_json = json.loads((out / "plan.json").read_text())
+        r = json.loads((out / "sim-tie.json").read_text())
+        assert r["success"], r["failure"]
         removed = plan_json["weave"]["removal_order"]
         over = {str(label) for label, sign in removed if sign == "+"}
         shares[held] = [
-            c.at_pass_mm / c.planned_mm
-            for c in r.crossings
-            if str(c.label) in over and c.at_pass_mm is not None
+            c["at_pass_mm"] / c["planned_mm"]
+            for c in r["crossings"]
+            if str(c["label"]) in over and c["at_pass_mm"] is not None
         ]
         assert len(shares[held]) == 2
     assert min(shares[False]) < 0.5
