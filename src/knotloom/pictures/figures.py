@@ -62,14 +62,10 @@ def view3d(fix: Fixtures, title: str = "") -> Figure:
     for line in fix.shape.layout.weft_lines:  # a polyline line bends round its corner rods
         span = fix.between(line.first, line.last)
         ax.plot(span[:, 0], span[:, 1], span[:, 2], color=WEFT, lw=5, alpha=0.6)
+    colors = {"rod": (ROD, 4), "support": (SUPPORT, 3), "hold-down": (HOLD_DOWN, 2)}
     for f in fix.items:
-        if f.kind == "hold-down":  # the staple: up one leg, across, down the other
-            (ax_, ay), (bx, by) = f.legs()
-            ax.plot([ax_, ax_, bx, bx], [ay, ay, by, by], [0, f.height, f.height, 0],
-                    color=HOLD_DOWN, lw=2)  # fmt: skip
-            continue
-        color = ROD if f.kind == "rod" else SUPPORT
-        ax.plot([f.x, f.x], [f.y, f.y], [0, f.height], color=color, lw=4 if f.kind == "rod" else 3)
+        color, width = colors[f.kind]
+        ax.plot(*np.transpose(f.outline()), color=color, lw=width)
     ax.set_xlabel("x (mm)")
     ax.set_ylabel("y (mm)")
     ax.set_zlabel("z (mm)")

@@ -37,15 +37,11 @@ def report_html(fix: Fixtures, moves: MotionPlan, title: str, summary: Mapping[s
         ys: list[float | None] = []
         zs: list[float | None] = []
         for f in fix.items:
-            if f.kind == kind == "hold-down":  # the staple: a leg, the bar, a leg
-                (ax, ay), (bx, by) = f.legs()
-                xs += [ax, ax, bx, bx, None]
-                ys += [ay, ay, by, by, None]
-                zs += [0.0, f.height, f.height, 0.0, None]
-            elif f.kind == kind:
-                xs += [f.x, f.x, None]
-                ys += [f.y, f.y, None]
-                zs += [0.0, f.height, None]
+            if f.kind == kind:  # a post, or a staple's legs and bar; None breaks the line
+                for x, y, z in [*f.outline(), (None, None, None)]:
+                    xs.append(x)
+                    ys.append(y)
+                    zs.append(z)
         if kind == "hold-down" and not xs:
             continue
         traces.append(

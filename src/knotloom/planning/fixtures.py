@@ -102,6 +102,14 @@ class Fixture:
         a, b = np.array([self.x, self.y]) - off, np.array([self.x, self.y]) + off
         return (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
 
+    def outline(self) -> list[tuple[float, float, float]]:
+        """The fixture drawn as a line in 3D: a post from the table to its top,
+        or a hold-down's legs and bar."""
+        if self.kind != "hold-down":
+            return [(self.x, self.y, 0.0), (self.x, self.y, self.height)]
+        (ax, ay), (bx, by) = self.legs()
+        return [(ax, ay, 0.0), (ax, ay, self.height), (bx, by, self.height), (bx, by, 0.0)]
+
     def to_json(self) -> dict[str, object]:
         out: dict[str, object] = {
             "kind": self.kind,

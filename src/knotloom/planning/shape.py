@@ -167,7 +167,8 @@ def heights(
     # raising a strand's neighbours lifts it where the weft passes over it, as
     # its chord (in simulation those strands rode up over the weft), unless it
     # is stapled down
-    low = {} if z is None else _chords(layout, z, skip=set(stapled))
+    low = {} if z is None else _chords(layout, z)
+    low = {u: chord for u, chord in low.items() if u not in stapled}
     for v, on_line in layout.held.items():
         if z is not None and not on_line:
             tried = _solve(layout, gap, max_slope, level, lines, bent, [*holds, v], low, stapled)
@@ -209,16 +210,14 @@ def _lowered(layout: Layout, z: np.ndarray) -> list[int]:
     return [u for u in layout.passed_over if 0 < u < first and z[u] <= radius + 1e-6]
 
 
-def _chords(
-    layout: Layout, z: np.ndarray, skip: set[int] | frozenset[int] = frozenset()
-) -> dict[int, tuple[float, float]]:
-    """For each strand a weft line passes over (its layout vertex u) but those
-    in ``skip``, the weight w of its neighbour u - 1 in the chord between
-    them, and the chord's height there at heights ``z``."""
+def _chords(layout: Layout, z: np.ndarray) -> dict[int, tuple[float, float]]:
+    """For each strand a weft line passes over (its layout vertex u), the
+    weight w of its neighbour u - 1 in the chord between them, and the chord's
+    height there at heights ``z``."""
     lengths = np.linalg.norm(np.diff(layout.array, axis=0), axis=1)
     out = {}
     for u in layout.passed_over:
-        if 0 < u < len(z) - 1 and u not in skip:
+        if 0 < u < len(z) - 1:
             w = float(lengths[u] / (lengths[u - 1] + lengths[u]))
             out[u] = (w, float(w * z[u - 1] + (1 - w) * z[u + 1]))
     return out
