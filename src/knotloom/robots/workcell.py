@@ -2,7 +2,8 @@
 
 The board's origin is the world's: plan coordinates (mm) are world
 coordinates, z = 0 is the table top. Rods are cylinders, supports boxes, as
-the simulator builds them from ``plan.json``'s ``fixtures``. Each arm is
+the simulator builds them from ``plan.json``'s ``fixtures``, and a hold-down
+is the box round its staple. Each arm is
 attached at its :class:`Base` with a name prefix (``arm/``, or ``left/`` and
 ``right/`` for a pair), so joint ``j1`` of a lone SCARA is ``arm/j1`` in the
 scene.
@@ -97,7 +98,8 @@ def prefixes(r: Robot) -> tuple[str, ...]:
 @dataclass(frozen=True, eq=False)
 class Workcell:
     """The compiled scene: ``model`` has the table (geom ``table``), fixtures
-    (``rod<k>``, ``support<k>``, numbered as in ``plan.json``) and the arms."""
+    (``rod<k>``, ``support<k>``, ``holddown<k>``, numbered as in ``plan.json``)
+    and the arms."""
 
     robot: Robot
     bases: tuple[Base, ...]
@@ -163,7 +165,9 @@ def _fixture_geoms(spec: mujoco.MjSpec, fixtures: Sequence[Mapping[str, Any]]) -
             )
         elif f.get("kind") in ("support", "hold-down"):  # a hold-down as the box round it
             g = spec.worldbody.add_geom(
-                name=f"support{k}", type=mujoco.mjtGeom.mjGEOM_BOX, size=[rad, rad, h / 2]
+                name=f"{str(f['kind']).replace('-', '')}{k}",
+                type=mujoco.mjtGeom.mjGEOM_BOX,
+                size=[rad, rad, h / 2],
             )
         else:
             continue

@@ -247,7 +247,7 @@ class Driver:
         self.fixture_geoms = {
             g
             for g in range(m.ngeom)
-            if (m.geom(g).name or "").startswith(("rod", "support", "table"))
+            if (m.geom(g).name or "").startswith(("rod", "support", "holddown", "table"))
         }
         self._force = np.zeros(6)
         self.worst = Overlap(0.0, 0.0, (0.0, 0.0, 0.0), "start", None)
