@@ -154,3 +154,14 @@ def test_a_relay_lets_go_and_goes_home_before_the_other_arm_grasps(
     assert t.margins().min() > 5.0
     hand_over = [(p.kind, p.arm) for p in handed.phases if p.plan_phase == k]
     assert hand_over != kinds  # the default is the hand-over, both hands on at once
+
+
+def test_a_hand_over_beside_a_tall_rod_is_placed_at_another_tilt() -> None:
+    # the double coin with hold-downs: its rod at (143, 113) stands 34.5 mm
+    # tall, and at the default tilt the taking hand meets it from every base
+    from knotloom.knots import read_knot
+    from knotloom.planning.pipeline import plan
+
+    value = plan(read_knot("double-coin"), hold_downs=True).to_json()
+    bases, margin = place(value, robot("panda-pair"))
+    assert len(bases) == 2 and margin >= 1.0

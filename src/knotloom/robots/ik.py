@@ -15,6 +15,7 @@ supports and the other arm. The other arm and the fingers are frozen.
 
 from __future__ import annotations
 
+import itertools
 import math
 import time
 from dataclasses import dataclass
@@ -34,6 +35,7 @@ __all__ = [
     "TOLERANCE_MM",
     "PathSolution",
     "Solver",
+    "handover_options",
     "handover_rotations",
     "rotation_angle",
     "slerp",
@@ -49,6 +51,7 @@ MAX_ITERATIONS = 200
 TOLERANCE_MM = 0.05
 _ROT_TOL = 1e-3  # rad
 HANDOVER_TILTS_DEG = (40.0, 35.0, 45.0, 30.0)  # tried in turn; the first is the default
+_FLIPS = ((False, False), (True, False), (False, True), (True, True))
 
 
 def tool_rotation(yaw_deg: float) -> Array:
@@ -117,6 +120,19 @@ def handover_rotations(
         base = tool_rotation(yaw + turn + (180.0 if flip else 0.0))
         out.append(_axis_rotation(across, sign * math.radians(tilt_deg)) @ base)
     return out[0], out[1]
+
+
+def handover_options(
+    release_mm: Array, grasp_mm: Array, holder_yaw_deg: float, taker_yaw_deg: float
+) -> list[tuple[Array, Array]]:
+    """The hand-over orientations to try, in turn (the holder's, the taker's):
+    each tilt of :data:`HANDOVER_TILTS_DEG`, each way round of each hand, the
+    default first. The placement tries them as the trajectory does, so a
+    hand-over one tilt blocks (a tall rod beside the grasp) is not given up."""
+    return [
+        handover_rotations(release_mm, grasp_mm, holder_yaw_deg, taker_yaw_deg, tilt, flips)
+        for tilt, flips in itertools.product(HANDOVER_TILTS_DEG, _FLIPS)
+    ]
 
 
 @dataclass(frozen=True, eq=False)

@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 
 from knotloom.errors import Unreachable
 from knotloom.geometry import densify
-from knotloom.robots.ik import PathSolution, Solver, handover_rotations
+from knotloom.robots.ik import PathSolution, Solver, handover_options
 from knotloom.robots.model import Robot
 from knotloom.robots.workcell import Base, Workcell, workcell
 
@@ -84,13 +84,13 @@ def assignments(phases: Sequence[Mapping[str, Any]], arms: int) -> list[tuple[in
     return out
 
 
-_Path = tuple[int, Array, Array, list[Array | None]]
+_Path = tuple[int, Array, list[tuple[Array, Array | None]]]
 
 
 def _arm_points(phases: Sequence[Mapping[str, Any]], cell: Workcell) -> list[list[_Path]]:
-    """For each arm, (phase index, tool points, the plan's points they work,
-    the tool orientations to try, or None for straight down) of the paths it
-    must reach."""
+    """For each arm, (phase index, the plan's points, and the ways to work
+    them in turn: tool points and tool orientations, None for straight down)
+    of the paths it must reach."""
     bases = cell.bases
     arms = len(bases)
     out: list[list[_Path]] = [[] for _ in range(arms)]
@@ -99,14 +99,15 @@ def _arm_points(phases: Sequence[Mapping[str, Any]], cell: Workcell) -> list[lis
         if len(who) == 2:  # a hand-over: the holder at the first point, the taker at the last,
             # their hands leaning apart as the trajectory has them
             yaws = bases[who[0]].yaw_deg, bases[who[1]].yaw_deg
-            ways = [handover_rotations(pts[0], pts[-1], *yaws, flips=(f, f)) for f in (False, True)]
-            keep = cell.tool_points(pts[:1], [w[0] for w in ways])
-            take = cell.tool_points(pts[-1:], [w[1] for w in ways])
-            out[who[0]].append((k, keep, pts[:1], [w[0][None] for w in ways]))
-            out[who[1]].append((k, take, pts[-1:], [w[1][None] for w in ways]))
+            ways = handover_options(pts[0], pts[-1], *yaws)
+            for arm, at, hand in ((who[0], pts[:1], 0), (who[1], pts[-1:], 1)):
+                opts: list[tuple[Array, Array | None]] = [
+                    (cell.tool_points(at, [w[hand]]), w[hand][None]) for w in ways
+                ]
+                out[arm].append((k, at, opts))
         else:
             dense = densify(pts, CHECK_STEP_MM) if len(pts) > 1 else pts
-            out[who[0]].append((k, cell.tool_points(dense), dense, [None]))
+            out[who[0]].append((k, dense, [(cell.tool_points(dense), None)]))
     return out
 
 
@@ -153,9 +154,9 @@ def _check_arm(
     base = cell.bases[arm]
     side = "the" if r.arms == 1 else f"the {cell.prefixes[arm].rstrip('/')}"
     arm_text = f"{side} {r.arm} arm at {base.text()}"
-    for k, pts, asked, options in paths:
+    for k, asked, options in paths:
         first = ""
-        for rots in options:  # the first orientation that works
+        for pts, rots in options:  # the first orientation that works
             sol = solver.solve(pts, qpos, rotations=rots)
             problem = _problem(r, sol, asked, idx, f"{phase_label(k, phases[k])}", arm_text)
             if not problem:

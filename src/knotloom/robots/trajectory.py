@@ -48,9 +48,8 @@ from knotloom.errors import Unreachable
 from knotloom.robots.bodkin import LEAD_MM, Bodkin, Push, across_yaw, bodkin, holding_height
 from knotloom.robots.bodkin import RADIUS_MM as BODKIN_RADIUS_MM
 from knotloom.robots.ik import (
-    HANDOVER_TILTS_DEG,
     Solver,
-    handover_rotations,
+    handover_options,
     rotation_angle,
     slerp,
     tool_rotation,
@@ -97,7 +96,6 @@ ABOVE_MM = 30.0  # approach and retreat pass this high over the tallest fixture
 GRIP_S = 0.5  # closing or opening the fingers
 HANDOVER_BACK_MM = 120.0  # a leaning hand comes and goes this far along its own axis
 TURN_MM_PER_RAD = 100.0  # a turn of the tool counts as this much travel (timing, IK steps)
-_FLIPS = ((False, False), (True, False), (False, True), (True, True))
 _CORNER = math.radians(20)  # a turn sharper than this stops the tool
 
 
@@ -386,18 +384,16 @@ class _Builder:
         """Plan phase ``k``, a ``regrasp``, by a pair: the holder (``arms[0]``,
         holding when ``held``) goes to the release point, the taker comes to the
         new grasp and closes, the holder lets go and leaves. The hands lean away
-        from each other (:func:`~knotloom.robots.ik.handover_rotations`) by the
-        first tilt of :data:`~knotloom.robots.ik.HANDOVER_TILTS_DEG` (and way
-        round of each hand) that keeps every joint the placement's margin from
-        its limits, or else the one that keeps most."""
+        from each other by the first of
+        :func:`~knotloom.robots.ik.handover_options` that keeps every joint the
+        placement's margin from its limits, or else the one that keeps most."""
         old, new = arms
         saved = self._state()
         first: Unreachable | None = None
         best: tuple[float, tuple[Any, ...]] | None = None
         yaws = self.cell.bases[old].yaw_deg, self.cell.bases[new].yaw_deg
         need = np.where(self.r.prismatic, MARGIN_MM, MARGIN_DEG)
-        for tilt, flips in itertools.product(HANDOVER_TILTS_DEG, _FLIPS):
-            keep, take = handover_rotations(pts[0], pts[-1], *yaws, tilt, flips)
+        for keep, take in handover_options(pts[0], pts[-1], *yaws):
             try:
                 if held:
                     self.path("follow", old, k, self.cell.tool_points(pts[:1], [keep]), [keep])
