@@ -70,3 +70,28 @@ def test_waypoint_margins_agree_with_the_trajectory(planned: Path) -> None:
     assert joints.shape == (len(wp), r.dofs) and (arm == 0).all()
     assert gap.max() < 1.0  # every waypoint is passed within 1 mm
     assert joints.min() >= t.margins().min() - 1e-3  # the samples are rounded to 1e-6
+
+
+def test_the_reach_map_draws_each_hold_down_as_its_bar() -> None:
+    from matplotlib.colors import to_hex
+
+    from knotloom.knots import read_knot
+    from knotloom.pictures.reach import reach_map
+    from knotloom.pictures.svg import HOLD_DOWN
+    from knotloom.planning.pipeline import plan
+    from knotloom.robots.placement import place
+    from knotloom.robots.trajectory import trajectory
+
+    value = plan(read_knot("double-coin"), hold_downs=True).to_json()
+    staples = [f for f in value["fixtures"] if f["kind"] == "hold-down"]
+    r = robot("scara")
+    bases, _ = place(value, r)
+    fig = reach_map(value, trajectory(value, r, bases)).figure
+    bars = [
+        line
+        for ax in fig.axes
+        for line in ax.get_lines()
+        if to_hex(line.get_color()) == HOLD_DOWN and len(line.get_xdata()) == 2
+    ]
+    assert staples and len(bars) == 2 * len(staples)  # in the work cell and on the board
+    assert "hold-downs" in [t.get_text() for t in fig.legends[0].get_texts()]

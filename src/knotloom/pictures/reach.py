@@ -30,6 +30,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Rectangle
 
+from knotloom.pictures.svg import HOLD_DOWN
+from knotloom.planning.fixtures import Fixture
 from knotloom.robots.placement import MARGIN_DEG, MARGIN_MM
 from knotloom.robots.reach import ReachArea, reach_area, waypoint_margins
 from knotloom.robots.workcell import workcell
@@ -66,6 +68,12 @@ def _draw_cell(
         x, y, rad = float(f["x"]), float(f["y"]), float(f["radius"])
         if f.get("kind") == "rod":
             ax.add_patch(Circle((x, y), rad, color=_FIXTURE, zorder=3))
+        elif f.get("kind") == "hold-down":  # a staple's bar, over the string it holds
+            legs = Fixture(
+                "hold-down", x, y, rad, float(f["height"]), -1,
+                heading=float(f["heading"]), wire=float(f["wire"]),
+            ).legs()  # fmt: skip
+            ax.plot(*zip(*legs, strict=True), color=HOLD_DOWN, lw=2.0, zorder=4.5)
         else:
             ax.add_patch(Rectangle((x - rad, y - rad), 2 * rad, 2 * rad, color=_FIXTURE, zorder=3))
     pts = np.asarray(plan.get("string", {}).get("points", []), dtype=float).reshape(-1, 3)
@@ -188,6 +196,11 @@ def reach_map(plan: Mapping[str, Any], t: Trajectory) -> ReachMap:
             else []
         ),
         Line2D([], [], ls="", marker="o", color=_FIXTURE, label="rods and supports"),
+        *(
+            [Line2D([], [], color=HOLD_DOWN, lw=2.0, label="hold-downs")]
+            if any(f.get("kind") == "hold-down" for f in plan.get("fixtures", []))
+            else []
+        ),
         Line2D([], [], ls="", marker="s", color="grey", mec="black", label="base (arrow: its x)"),
         Line2D(
             [], [], ls="", marker="o", ms=10, mfc="none", mec="#e4572e",
