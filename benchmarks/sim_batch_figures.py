@@ -86,7 +86,8 @@ def tables(batches: dict[str, list[dict[str, str]]]) -> str:
         scope = "" if n > len(FOUR) else " (only the four knots above)"
         lines.append(f"| {NAMED[robot]}{scope} | {tied} of {n} | {untangled} of {n} |")
     failed = [
-        f"| {robot} | {r['name']} | {run} | {r[f'{run}_grasps']} | "
+        f"| {robot.replace(HELD, ', plans with hold-downs')} | {r['name']} | {run} | "
+        + f"{r[f'{run}_grasps']} | "
         + r[f"{run}_failure"].replace("|", "/")
         + " |"
         for robot, got in batches.items()

@@ -101,8 +101,12 @@ def _arm_points(phases: Sequence[Mapping[str, Any]], cell: Workcell) -> list[lis
             yaws = bases[who[0]].yaw_deg, bases[who[1]].yaw_deg
             ways = handover_options(pts[0], pts[-1], *yaws)
             for arm, at, hand in ((who[0], pts[:1], 0), (who[1], pts[-1:], 1)):
+                rots: list[Array] = []
+                for w in ways:  # each hand's own orientations, once each
+                    if not any(np.allclose(w[hand], rot) for rot in rots):
+                        rots.append(w[hand])
                 opts: list[tuple[Array, Array | None]] = [
-                    (cell.tool_points(at, [w[hand]]), w[hand][None]) for w in ways
+                    (cell.tool_points(at, [rot]), rot[None]) for rot in rots
                 ]
                 out[arm].append((k, at, opts))
         else:
