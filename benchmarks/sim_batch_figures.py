@@ -10,7 +10,8 @@ files. Either way it prints the tables and rewrites the README between
 same for ``sim-at-pass``: over the mocap batch's weft crossings, the
 simulated separation when the tip went through each (``tie_at_pass``) as a
 share of the planned one, and the same over ``sim-none-hold-downs.csv``, the
-mocap batch of plans with hold-downs (``--run --hold-downs``).
+mocap batch of plans with hold-downs (``--run --hold-downs``; with
+``--robot R`` a holder's, into ``sim-R-hold-downs.csv``).
 
     PYTHONPATH=src python benchmarks/sim_batch_figures.py [--run [--hold-downs]] [--jobs 2]
 """
@@ -30,9 +31,13 @@ from readme import rewrite
 
 RESULTS = Path(__file__).resolve().parent / "results"
 HOLDERS = {"none": "mocap hands (`--robot none`)", "scara": "scara", "panda-pair": "panda-pair"}
-NAMED = HOLDERS | {"none-hold-downs": "mocap hands, plans with hold-downs (`plan --hold-downs`)"}
+NAMED = HOLDERS | {
+    "none-hold-downs": "mocap hands, plans with hold-downs (`plan --hold-downs`)",
+    "panda-pair-hold-downs": "panda-pair, plans with hold-downs",
+}
 FOUR = {"3_1": "3_1", "4_1": "4_1", "7_1": "7_1", "8_18": "double coin"}
 HELD = "-hold-downs"  # the rows of plans with hold-downs (``plan --hold-downs``)
+SHORT = {"none": "mocap hands", "scara": "scara", "panda-pair": "panda-pair"}
 
 
 def run(robot: str, max_crossings: int, jobs: int, hold_downs: bool = False) -> None:
@@ -67,7 +72,7 @@ def run_knots(
         write_rows(out, census.SIM_COLUMNS, [dataclasses.astuple(r) for r in got])
         return
     new = {r.name: {k: str(v) for k, v in dataclasses.asdict(r).items()} for r in got}
-    old = rows(robot)  # the batch's own columns, the census's among them, stay
+    old = rows(out.stem.removeprefix("sim-"))  # the batch's own columns, the census's too
     kept = [r | new.get(r["name"], {}) for r in old]
     write_rows(out, list(old[0]), [list(r.values()) for r in kept])
 
@@ -83,7 +88,7 @@ def tables(batches: dict[str, list[dict[str, str]]]) -> str:
         tied = sum(r["tie_success"] == "True" for r in got)
         untangled = sum(r["untangle_success"] == "True" for r in got)
         n = len(got)
-        scope = "" if n > len(FOUR) else " (only the four knots above)"
+        scope = _scope([r["name"] for r in got], len(batches.get("none", got)))
         lines.append(f"| {NAMED[robot]}{scope} | {tied} of {n} | {untangled} of {n} |")
     failed = [
         f"| {robot.replace(HELD, ', plans with hold-downs')} | {r['name']} | {run} | "
@@ -100,6 +105,16 @@ def tables(batches: dict[str, list[dict[str, str]]]) -> str:
         lines += ["| holder | knot | run | grasps executed / planned | what failed |"]
         lines += ["| --- | --- | --- | --- | --- |", *failed]
     return "\n".join(lines) + "\n"
+
+
+def _scope(names: list[str], whole: int) -> str:
+    """What part of the batch these rows are, when not all of it."""
+    if len(names) >= whole:
+        return ""
+    if set(names) <= set(FOUR):
+        return " (only the four knots above)"
+    most = max(int(n.split("_")[0]) for n in names)
+    return f" (only the {len(names)} knots up to {most} crossings)"
 
 
 def four(batches: dict[str, list[dict[str, str]]]) -> str:
@@ -132,8 +147,8 @@ def at_pass(batches: dict[str, list[dict[str, str]]]) -> str:
     the first batch, the ten lowest below 50 % of it and how many more are
     below 50 % and 80 %, and the crossings never passed."""
     lines = [
-        "| plans | the weft goes | crossings passed | knots | min | lower quartile | median "
-        "| upper quartile | max | at least 80 % |",
+        "| holder, plans | the weft goes | crossings passed | knots | min | lower quartile "
+        "| median | upper quartile | max | at least 80 % |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |",
     ]
     tails: list[str] = []
@@ -145,7 +160,7 @@ def at_pass(batches: dict[str, list[dict[str, str]]]) -> str:
                 continue
             knots = len({name for _, name, _ in shares[side]})
             lines.append(
-                f"| {plans or 'default'} | {what} | {len(values)} | {knots} | "
+                f"| {plans} | {what} | {len(values)} | {knots} | "
                 + " | ".join(
                     f"{100 * q:.0f} %" for q in np.quantile(values, (0, 0.25, 0.5, 0.75, 1))
                 )
@@ -156,7 +171,7 @@ def at_pass(batches: dict[str, list[dict[str, str]]]) -> str:
             f"{name} {label} ({side}): {100 * v:.0f} %" for v, name, label, side in low if v < 0.5
         ]
         between = sum(0.5 <= v < 0.8 for v, *_ in low)
-        who = f"{plans or 'default'} plans"
+        who = plans
         if half:
             more = f"; {len(half) - 10} more below 50 %" if len(half) > 10 else ""
             tails.append(
@@ -207,12 +222,12 @@ def main() -> None:
         "--keep-others", action="store_true", help="with --knots: replace only their rows"
     )
     parser.add_argument(
-        "--hold-downs", action="store_true", help="with --run: plan with hold-downs (mocap only)"
+        "--hold-downs", action="store_true", help="with --run: plan with hold-downs"
     )
     args = parser.parse_args()
     if args.run:
         RESULTS.mkdir(exist_ok=True)
-        for robot in ["none"] if args.hold_downs else args.robot or HOLDERS:
+        for robot in args.robot or (["none"] if args.hold_downs else HOLDERS):
             if args.knots:
                 run_knots(robot, args.knots.split(","), args.keep_others, args.hold_downs)
             else:
@@ -220,13 +235,22 @@ def main() -> None:
     batches = {robot: rows(robot) for robot in HOLDERS if (RESULTS / f"sim-{robot}.csv").exists()}
     if not batches:
         sys.exit("no batch rows in benchmarks/results: run with --run first")
-    stapled = f"none{HELD}"
-    held = {stapled: rows(stapled)} if (RESULTS / f"sim-{stapled}.csv").exists() else {}
+    held = {
+        f"{robot}{HELD}": rows(f"{robot}{HELD}")
+        for robot in HOLDERS
+        if (RESULTS / f"sim-{robot}{HELD}.csv").exists()
+    }
     texts = [("sim-four", four(batches)), ("sim-batch", tables(batches | held))]
-    if "none" in batches:
-        shed = {"": batches["none"]}
-        if held:
-            shed["with hold-downs"] = held[stapled]
+    shed = {
+        f"{SHORT[robot]}, {plans}": got
+        for robot in ("none", "panda-pair")
+        for plans, got in (
+            ("default plans", batches.get(robot)),
+            ("plans with hold-downs", held.get(f"{robot}{HELD}")),
+        )
+        if got
+    }
+    if shed:
         texts.append(("sim-at-pass", at_pass(shed)))
     for name, text in texts:
         print(text)
