@@ -141,11 +141,11 @@ def four(batches: dict[str, list[dict[str, str]]]) -> str:
 
 def at_pass(batches: dict[str, list[dict[str, str]]]) -> str:
     """The shed as the tip went through it: over every weft crossing of each
-    batch (its plans named by the key: "" for the default ones), the simulated
+    batch (named by its key: the holder and its plans), the simulated
     separation at the pass over the planned one, its distribution where the
     weft goes under a held strand and where it goes over a laid one; then, for
-    the first batch, the ten lowest below 50 % of it and how many more are
-    below 50 % and 80 %, and the crossings never passed."""
+    each batch, the ten lowest below 50 % of it and how many more are below
+    50 % and 80 %, and the crossings never passed."""
     lines = [
         "| holder, plans | the weft goes | crossings passed | knots | min | lower quartile "
         "| median | upper quartile | max | at least 80 % |",
