@@ -33,6 +33,7 @@ __all__ = [
     "point_segment_distances",
     "segment_distances",
     "segment_distances_2d",
+    "staple_legs",
 ]
 
 Array = NDArray[np.float64]
@@ -354,3 +355,19 @@ def _meeting_point(p: Array, q: Array, r: Array, s: Array) -> tuple[float, float
     t = ((r[0] - p[0]) * d2[1] - (r[1] - p[1]) * d2[0]) / den
     x = p + t * d1
     return (float(round(x[0], 6)), float(round(x[1], 6)))
+
+
+def staple_legs(
+    x: float, y: float, radius: float, heading_deg: float, wire: float
+) -> tuple[Array, Array]:
+    """Where a hold-down's two legs stand (any length unit): either side of
+    its centre ``(x, y)`` along ``heading_deg``, ``radius`` reaching to the
+    legs' outsides, so each leg's axis is ``radius - wire / 2`` out.
+
+    >>> [leg.round(3).tolist() for leg in staple_legs(0.0, 0.0, 3.8, 90.0, 1.5)]
+    [[-0.0, -3.05], [0.0, 3.05]]
+    """
+    t = math.radians(heading_deg)
+    off = (radius - wire / 2) * np.array([math.cos(t), math.sin(t)])
+    centre = np.array([x, y], dtype=float)
+    return centre - off, centre + off

@@ -30,8 +30,8 @@ from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 from matplotlib.patches import Circle, Patch, Rectangle
 
+from knotloom.geometry import staple_legs
 from knotloom.pictures.svg import HOLD_DOWN
-from knotloom.planning.fixtures import Fixture
 from knotloom.robots.placement import MARGIN_DEG, MARGIN_MM
 from knotloom.robots.reach import ReachArea, reach_area, waypoint_margins
 from knotloom.robots.workcell import workcell
@@ -69,11 +69,8 @@ def _draw_cell(
         if f.get("kind") == "rod":
             ax.add_patch(Circle((x, y), rad, color=_FIXTURE, zorder=3))
         elif f.get("kind") == "hold-down":  # a staple's bar, over the string it holds
-            legs = Fixture(
-                "hold-down", x, y, rad, float(f["height"]), -1,
-                heading=float(f["heading"]), wire=float(f["wire"]),
-            ).legs()  # fmt: skip
-            ax.plot(*zip(*legs, strict=True), color=HOLD_DOWN, lw=2.0, zorder=4.5)
+            legs = np.array(staple_legs(x, y, rad, float(f["heading"]), float(f["wire"])))
+            ax.plot(legs[:, 0], legs[:, 1], color=HOLD_DOWN, lw=2.0, zorder=4.5)
         else:
             ax.add_patch(Rectangle((x - rad, y - rad), 2 * rad, 2 * rad, color=_FIXTURE, zorder=3))
     pts = np.asarray(plan.get("string", {}).get("points", []), dtype=float).reshape(-1, 3)

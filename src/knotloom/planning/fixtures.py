@@ -43,7 +43,7 @@ from typing import Literal
 import numpy as np
 
 from knotloom.errors import KnotInputError
-from knotloom.geometry import min_clearance
+from knotloom.geometry import min_clearance, staple_legs
 from knotloom.knots.realisable import passes_under
 from knotloom.layout.types import ROD_DIAMETER_MM
 from knotloom.planning.shape import Shape
@@ -97,9 +97,7 @@ class Fixture:
     def legs(self) -> tuple[tuple[float, float], tuple[float, float]]:
         """Where a hold-down's two legs stand, either side of its strand (its bar
         runs between them)."""
-        t = np.radians(self.heading)
-        off = (self.radius - self.wire / 2) * np.array([np.cos(t), np.sin(t)])
-        a, b = np.array([self.x, self.y]) - off, np.array([self.x, self.y]) + off
+        a, b = staple_legs(self.x, self.y, self.radius, self.heading, self.wire)
         return (float(a[0]), float(a[1])), (float(b[0]), float(b[1]))
 
     def outline(self) -> list[tuple[float, float, float]]:

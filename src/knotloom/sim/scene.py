@@ -48,6 +48,7 @@ from knotloom.geometry import (
     nearest_arc,
     nearest_on_polyline,
     point_at_arc,
+    staple_legs,
 )
 from knotloom.mjlog import mujoco_warnings
 from knotloom.robots.bodkin import LEAD_MM, Bodkin, bodkin
@@ -655,9 +656,7 @@ def _staple(world: ET.Element, k: int, f: Mapping[str, Any]) -> None:
     either side of the strand, and the bar between their tops along
     ``f["heading"]`` (degrees), its top at the planned height."""
     x, y, reach, top, wire = (f[key] * MM for key in ("x", "y", "radius", "height", "wire"))
-    heading = math.radians(float(f["heading"]))
-    u = np.array([math.cos(heading), math.sin(heading)])
-    legs = [np.array([x, y]) + side * (reach - wire / 2) * u for side in (-1, 1)]
+    legs = staple_legs(x, y, reach, float(f["heading"]), wire)
     bar = top - wire / 2
     if bar <= wire / 2:
         raise KnotInputError(f"plan.json: fixture {k}, a hold-down, is no taller than its wire")
