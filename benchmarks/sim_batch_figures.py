@@ -30,14 +30,14 @@ import numpy as np
 from readme import rewrite
 
 RESULTS = Path(__file__).resolve().parent / "results"
-HOLDERS = {"none": "mocap hands (`--robot none`)", "scara": "scara", "panda-pair": "panda-pair"}
+SHORT = {"none": "mocap hands", "scara": "scara", "panda-pair": "panda-pair"}
+HOLDERS = SHORT | {"none": "mocap hands (`--robot none`)"}
 NAMED = HOLDERS | {
     "none-hold-downs": "mocap hands, plans with hold-downs (`plan --hold-downs`)",
     "panda-pair-hold-downs": "panda-pair, plans with hold-downs",
 }
 FOUR = {"3_1": "3_1", "4_1": "4_1", "7_1": "7_1", "8_18": "double coin"}
 HELD = "-hold-downs"  # the rows of plans with hold-downs (``plan --hold-downs``)
-SHORT = {"none": "mocap hands", "scara": "scara", "panda-pair": "panda-pair"}
 
 
 def run(robot: str, max_crossings: int, jobs: int, hold_downs: bool = False) -> None:
